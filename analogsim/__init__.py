@@ -1,0 +1,26 @@
+"""analogsim: an emulator of the REAC electronic analog computer.
+
+>>> import analogsim
+>>> board = analogsim.load("patchboards/harmonic_oscillator.board")   # doctest: +SKIP
+>>> result = board.run(until=6.283185307179586)                        # doctest: +SKIP
+>>> result.final["x"]                                                   # doctest: +SKIP
+0.5
+"""
+
+from .errors import AnalogsimError
+from .netlist import Board, load_board, parse_board
+from .result import Overload, Result
+
+__all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads"]
+
+__version__ = "0.1.0"
+
+
+def load(path) -> Board:
+    """Read a patchboard file (``.board``)."""
+    return load_board(path)
+
+
+def loads(text: str, path: str = "<board>") -> Board:
+    """Parse the text of a patchboard."""
+    return parse_board(text, path)

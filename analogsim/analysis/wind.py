@@ -1,0 +1,578 @@
+"""The interim wind-model coefficients, recovered from the report's Table 1.
+
+The report's plots of its interim coefficients (Figures 21-24) did not survive
+OCR, but Table 1 lists the *calculated* frozen system function
+
+    H_f(jω, h) = (b0 + jω b1) / (a0 - ω² + jω a1)                     (30)
+
+at ω = 0.1 and ω = 0.01 rad/km for each altitude.  Multiplying out,
+
+    H a0 + jωH a1 - b0 - jω b1 = ω² H,
+
+whose real and imaginary parts at the two frequencies are four real linear
+equations in the four unknowns (equations.md §4).  The solve is exact, so the
+recovered coefficients reproduce the table to rounding.
+
+Units: altitude ``h`` in km, ``ω`` in rad/km, ``a0`` per km², ``a1``, ``b0``,
+``b1`` per km (as the report writes them).
+
+Between table altitudes the REAC's diode function generators interpolate
+linearly; :class:`WindModel` does the same over the usable altitudes and holds
+the end values constant beyond them.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..errors import Location, ProblemError
+from ..resources import data_path
+
+__all__ = [
+    "COEFFICIENT_NAMES",
+    "SCALING_MAXIMA",
+    "TABLE1_FILE",
+    "COEFFICIENTS_FILE",
+    "CoefficientRow",
+    "recover_coefficients",
+    "coefficients_from_frozen",
+    "load_wind_coefficients",
+    "write_wind_coefficients",
+    "LinearPiece",
+    "WindModel",
+    "FunctionModel",
+]
+
+#: Order of the coefficients everywhere in this package.
+COEFFICIENT_NAMES = ("a0", "a1", "b0", "b1")
+
+#: Scaling maxima of the report's system-function set-up (equations.md §3).
+SCALING_MAXIMA = {"a0": 0.05, "a1": 0.1, "b0": 0.01, "b1": 0.01}
+
+#: Package-data file names.
+TABLE1_FILE = "table1_frozen_system_function.csv"
+COEFFICIENTS_FILE = "wind_coefficients.csv"
+
+# What the report (and equations.md §4) says about rows whose recovered values
+# fall outside the scaling ranges; the numeric part of each reason is computed.
+_REPORT_NOTES = {
+    0.0: "the report says its data near 0 km were inaccurate",
+    10.0: "the calculated real part -0.185 at omega = 0.1 is most likely a lost digit",
+}
+
+_TABLE_COLUMNS = ("altitude_km", "omega", "calculated_re", "calculated_im", "usable")
+_COEFF_COLUMNS = ("altitude_km", "a0", "a1", "b0", "b1", "usable", "reason")
+
+
+@dataclass(frozen=True)
+class CoefficientRow:
+    """Wind-model coefficients at one table altitude.
+
+    Attributes
+    ----------
+    altitude_km : float
+        Altitude h in km.
+    a0, a1, b0, b1 : float
+        Coefficients of ``y'' + a1 y' + a0 y = b1 x' + b0 x`` (a0 per km²,
+        the others per km).
+    usable : bool
+        False for rows judged unusable (outside the scaling ranges or unstable).
+    reason : str
+        Why the row is unusable, with the recovered values; empty when usable.
+    """
+
+    altitude_km: float
+    a0: float
+    a1: float
+    b0: float
+    b1: float
+    usable: bool
+    reason: str = ""
+
+    def values(self) -> np.ndarray:
+        """The coefficients as an array ``[a0, a1, b0, b1]``."""
+        return np.array([self.a0, self.a1, self.b0, self.b1])
+
+
+# ---------------------------------------------------------------------------
+# Recovery from Table 1
+# ---------------------------------------------------------------------------
+
+
+def coefficients_from_frozen(omegas: Sequence[float], values: Sequence[complex]) -> np.ndarray:
+    """Solve (30) for ``[a0, a1, b0, b1]`` given H_f at two frequencies.
+
+    Parameters
+    ----------
+    omegas : sequence of 2 floats
+        Frequencies in rad/km (distinct, nonzero).
+    values : sequence of 2 complex
+        H_f(jω) at those frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[a0, a1, b0, b1]``.
+
+    Raises
+    ------
+    ProblemError
+        If the four equations are singular (e.g. equal frequencies).
+    """
+    matrix, rhs = [], []
+    for omega, value in zip(omegas, values):
+        H = complex(value)
+        # H a0 + jωH a1 - b0 - jω b1 = ω² H, split into real and imaginary parts.
+        terms = (H, 1j * omega * H, -1.0 + 0j, -1j * omega)
+        matrix.append([t.real for t in terms])
+        matrix.append([t.imag for t in terms])
+        rhs.extend([(omega**2 * H).real, (omega**2 * H).imag])
+    try:
+        return np.linalg.solve(np.array(matrix), np.array(rhs))
+    except np.linalg.LinAlgError as err:
+        raise ProblemError(
+            f"frozen system function at omega = {list(omegas)} does not determine "
+            "a0, a1, b0, b1 (singular equations)"
+        ) from err
+
+
+def _data_lines(path: Path):
+    """Yield ``(line_number, fields)`` for the non-comment, non-blank CSV lines."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ProblemError(f"cannot read {path}: {err.strerror}", Location(str(path))) from err
+    for number, line in enumerate(text.splitlines(), start=1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            yield number, next(csv.reader([line]))
+
+
+def _column_index(header: list[str], required: Sequence[str], where: Location) -> dict[str, int]:
+    """Map required column names to their positions, or say which are missing."""
+    missing = [name for name in required if name not in header]
+    if missing:
+        raise ProblemError(
+            f"missing column(s) {', '.join(missing)}; expected {','.join(required)}", where
+        )
+    return {name: header.index(name) for name in required}
+
+
+def _parse_float(text: str, column: str, where: Location) -> float:
+    """A finite float from a CSV field, or a ProblemError saying which field."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise ProblemError(f"column {column}: expected a finite number, got {text!r}", where)
+    return value
+
+
+def _parse_yes_no(text: str, column: str, where: Location) -> bool:
+    """``yes``/``no`` as a bool."""
+    word = text.strip().lower()
+    if word not in ("yes", "no"):
+        raise ProblemError(f"column {column}: expected yes or no, got {text!r}", where)
+    return word == "yes"
+
+
+def _read_table1(path: Path) -> dict[float, dict]:
+    """Table 1 grouped by altitude: ``{h: {"omega": [...], "H": [...], "usable": bool}}``."""
+    lines = _data_lines(path)
+    try:
+        number, header = next(lines)
+    except StopIteration:
+        raise ProblemError("empty table (no header line)", Location(str(path))) from None
+    cols = _column_index(header, _TABLE_COLUMNS, Location(str(path), number))
+    table: dict[float, dict] = {}
+    for number, fields in lines:
+        where = Location(str(path), number)
+        if len(fields) != len(header):
+            raise ProblemError(f"expected {len(header)} fields, got {len(fields)}", where)
+        get = {name: fields[i] for name, i in cols.items()}
+        h = _parse_float(get["altitude_km"], "altitude_km", where)
+        entry = table.setdefault(h, {"omega": [], "H": [], "usable": True, "where": where})
+        entry["omega"].append(_parse_float(get["omega"], "omega", where))
+        entry["H"].append(
+            complex(
+                _parse_float(get["calculated_re"], "calculated_re", where),
+                _parse_float(get["calculated_im"], "calculated_im", where),
+            )
+        )
+        # One "no" on either frequency's line disqualifies the altitude.
+        entry["usable"] &= _parse_yes_no(get["usable"], "usable", where)
+    for h, entry in table.items():
+        if len(set(entry["omega"])) != 2 or len(entry["omega"]) != 2:
+            raise ProblemError(
+                f"altitude {h:g} km: the two-frequency method needs exactly two "
+                f"distinct frequencies, got {entry['omega']}",
+                entry["where"],
+            )
+    return table
+
+
+def _violations(values: np.ndarray) -> list[str]:
+    """Reasons a coefficient set cannot be used: outside the maxima, or unstable."""
+    found = []
+    for name, value in zip(COEFFICIENT_NAMES, values):
+        problems = []
+        if name in ("a0", "a1") and value < 0:
+            problems.append("< 0 (unstable frozen filter)")
+        if abs(value) > SCALING_MAXIMA[name]:
+            problems.append(f"outside |{name}| <= {SCALING_MAXIMA[name]:g}")
+        if problems:
+            found.append(f"{name} = {value:.4g} " + " and ".join(problems))
+    return found
+
+
+def _judge(h: float, values: np.ndarray, table_usable: bool) -> tuple[bool, str]:
+    """Decide usability and write the reason (recovered values first, report's remark last)."""
+    reasons = _violations(values)
+    if not table_usable and not reasons:
+        reasons.append("marked unusable in Table 1's data file")
+    if h in _REPORT_NOTES and reasons:
+        reasons.append(_REPORT_NOTES[h])
+    return (not reasons, "; ".join(reasons))
+
+
+def recover_coefficients(table_path: str | Path | None = None) -> list[CoefficientRow]:
+    """Recover a0, a1, b0, b1 at every Table 1 altitude by the two-frequency method.
+
+    A row is usable when Table 1's data file does not mark it unusable *and*
+    its recovered coefficients lie inside :data:`SCALING_MAXIMA` with
+    ``a0, a1 >= 0``.  Unusable rows are kept, with the reason.
+
+    Parameters
+    ----------
+    table_path : str or Path, optional
+        A Table 1 CSV (columns ``altitude_km, omega, calculated_re,
+        calculated_im, usable``; ``#`` comments allowed).  Defaults to the
+        shipped copy of the report's table.
+
+    Returns
+    -------
+    list of CoefficientRow
+        One row per altitude, ascending.
+
+    Raises
+    ------
+    ProblemError
+        If the file cannot be read, lacks a column, has a bad number, or an
+        altitude does not have exactly two distinct frequencies.
+    """
+    path = Path(table_path) if table_path is not None else data_path(TABLE1_FILE)
+    rows = []
+    for h, entry in sorted(_read_table1(path).items()):
+        values = coefficients_from_frozen(entry["omega"], entry["H"])
+        usable, reason = _judge(h, values, entry["usable"])
+        rows.append(CoefficientRow(h, *map(float, values), usable=usable, reason=reason))
+    return rows
+
+
+# ---------------------------------------------------------------------------
+# The shipped coefficient file
+# ---------------------------------------------------------------------------
+
+
+def write_wind_coefficients(
+    rows: Sequence[CoefficientRow] | None = None, path: str | Path | None = None
+) -> Path:
+    """Write coefficient rows as CSV (default: recover from Table 1 into the package data).
+
+    Numbers are written in full (shortest round-trip form), so a model
+    read back from the file is the model recovered from the table, bit for
+    bit: the equations are ill-conditioned (condition numbers up to ~2e4),
+    and rounded coefficients would not give Table 1 back to rounding.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    rows = recover_coefficients() if rows is None else rows
+    path = Path(path) if path is not None else data_path(COEFFICIENTS_FILE)
+    with path.open("w", newline="", encoding="utf-8") as stream:
+        stream.write(
+            "# Interim wind-model coefficients recovered from Table 1 by the two-frequency\n"
+            "# method (equations.md section 4); generated by "
+            "analogsim.analysis.wind.write_wind_coefficients.\n"
+            "# altitude_km: km; a0: 1/km^2; a1, b0, b1: 1/km.  usable=no rows are kept "
+            "for the record only.\n"
+        )
+        writer = csv.writer(stream, lineterminator="\n")
+        writer.writerow(_COEFF_COLUMNS)
+        for row in rows:
+            numbers = [repr(float(getattr(row, name))) for name in COEFFICIENT_NAMES]
+            writer.writerow(
+                [f"{row.altitude_km:g}", *numbers, "yes" if row.usable else "no", row.reason]
+            )
+    return path
+
+
+def load_wind_coefficients(path: str | Path | None = None) -> list[CoefficientRow]:
+    """Read a coefficient CSV (default: the shipped ``wind_coefficients.csv``).
+
+    Returns
+    -------
+    list of CoefficientRow
+        In file order.
+
+    Raises
+    ------
+    ProblemError
+        If the file cannot be read or a field is malformed.
+    """
+    path = Path(path) if path is not None else data_path(COEFFICIENTS_FILE)
+    lines = _data_lines(path)
+    try:
+        number, header = next(lines)
+    except StopIteration:
+        raise ProblemError("empty coefficient file (no header line)", Location(str(path))) from None
+    cols = _column_index(header, _COEFF_COLUMNS, Location(str(path), number))
+    rows = []
+    for number, fields in lines:
+        where = Location(str(path), number)
+        if len(fields) != len(header):
+            raise ProblemError(f"expected {len(header)} fields, got {len(fields)}", where)
+        get = {name: fields[i] for name, i in cols.items()}
+        numbers = [_parse_float(get[n], n, where) for n in ("altitude_km", *COEFFICIENT_NAMES)]
+        usable = _parse_yes_no(get["usable"], "usable", where)
+        rows.append(CoefficientRow(*numbers, usable=usable, reason=get["reason"]))
+    return rows
+
+
+# ---------------------------------------------------------------------------
+# Coefficient models
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LinearPiece:
+    """The coefficients on one segment between corners: value + slope·(h - h_ref).
+
+    Integrators evaluate a segment through its own piece rather than through
+    the global interpolant, so that the piecewise-constant ``b1'`` is the
+    segment's slope even at the segment's end points (where the global
+    function would already have jumped to the next slope).
+    """
+
+    h_ref: float
+    value: tuple[float, float, float, float]
+    slope: tuple[float, float, float, float]
+
+    def coefficients(self, h: float) -> tuple[float, float, float, float]:
+        """``(a0, a1, b0, b1)`` at altitude ``h`` (km), extended linearly."""
+        d = h - self.h_ref
+        v, s = self.value, self.slope
+        return (v[0] + s[0] * d, v[1] + s[1] * d, v[2] + s[2] * d, v[3] + s[3] * d)
+
+    def b1_slope(self, h: float) -> float:
+        """``db1/dh`` on this segment (per km²)."""
+        return self.slope[3]
+
+
+def _as_output(value: np.ndarray, h) -> float | np.ndarray:
+    """A float for scalar input, an array otherwise."""
+    return float(value) if np.ndim(h) == 0 else value
+
+
+class WindModel:
+    """Piecewise-linear wind-model coefficients, constant beyond the end corners.
+
+    Parameters
+    ----------
+    corners : array_like
+        Strictly increasing altitudes (km) where the coefficients are given.
+    a0, a1, b0, b1 : array_like
+        Coefficient values at the corners.
+
+    Notes
+    -----
+    This is what the REAC's diode function generators do: straight lines
+    between break points, flat outside them.  Use :meth:`interim` for the
+    report's interim model (the usable Table 1 altitudes 2, 3, 4, 5, 7, 8,
+    9 km), or :meth:`from_rows` for any list of :class:`CoefficientRow`.
+    """
+
+    def __init__(self, corners, a0, a1, b0, b1):
+        self._corners = np.asarray(corners, dtype=float)
+        if self._corners.ndim != 1 or self._corners.size < 1:
+            raise ProblemError("a wind model needs at least one corner altitude")
+        columns = [np.asarray(c, dtype=float) for c in (a0, a1, b0, b1)]
+        if any(c.shape != self._corners.shape for c in columns):
+            raise ProblemError("each coefficient needs one value per corner altitude")
+        self._values = np.array(columns)
+        if np.any(np.diff(self._corners) <= 0):
+            raise ProblemError("corner altitudes must be strictly increasing")
+        if not np.all(np.isfinite(self._values)) or not np.all(np.isfinite(self._corners)):
+            raise ProblemError("wind-model corners and coefficients must be finite")
+        # Slope of each coefficient on each segment between consecutive corners.
+        self._slopes = np.diff(self._values, axis=1) / np.diff(self._corners)
+
+    @classmethod
+    def from_rows(cls, rows: Sequence[CoefficientRow]) -> "WindModel":
+        """A model over the usable rows of a coefficient table (sorted by altitude)."""
+        usable = sorted((r for r in rows if r.usable), key=lambda r: r.altitude_km)
+        if not usable:
+            raise ProblemError("no usable coefficient rows to build a wind model from")
+        columns = {n: [getattr(r, n) for r in usable] for n in COEFFICIENT_NAMES}
+        return cls([r.altitude_km for r in usable], **columns)
+
+    @classmethod
+    def interim(cls) -> "WindModel":
+        """The report's interim wind model, from the shipped coefficient file."""
+        return cls.from_rows(load_wind_coefficients())
+
+    @property
+    def corners(self) -> np.ndarray:
+        """The corner altitudes (km): where the coefficients have kinks."""
+        return self._corners.copy()
+
+    def values(self, name: str) -> np.ndarray:
+        """The corner values of coefficient ``name`` (``"a0"``, ``"a1"``, ``"b0"``, ``"b1"``)."""
+        return self._values[COEFFICIENT_NAMES.index(name)].copy()
+
+    def _interp(self, index: int, h):
+        return _as_output(np.interp(h, self._corners, self._values[index]), h)
+
+    def a0(self, h):
+        """a0(h) in 1/km² (vectorized over ``h`` in km)."""
+        return self._interp(0, h)
+
+    def a1(self, h):
+        """a1(h) in 1/km."""
+        return self._interp(1, h)
+
+    def b0(self, h):
+        """b0(h) in 1/km."""
+        return self._interp(2, h)
+
+    def b1(self, h):
+        """b1(h) in 1/km."""
+        return self._interp(3, h)
+
+    def coefficients(self, h) -> tuple:
+        """``(a0, a1, b0, b1)`` at ``h``."""
+        return tuple(self._interp(i, h) for i in range(4))
+
+    def b1_slope(self, h):
+        """db1/dh (1/km²): piecewise constant, zero beyond the end corners.
+
+        At a corner itself the slope of the segment *above* it is returned
+        (right-continuous), the one a forward run leaves the corner on.
+        """
+        h_arr = np.asarray(h, dtype=float)
+        segment = np.searchsorted(self._corners, h_arr, side="right") - 1
+        inside = (segment >= 0) & (segment < self._corners.size - 1)
+        slopes = np.zeros(h_arr.shape)
+        slopes[inside] = self._slopes[3][segment[inside]]
+        return _as_output(slopes, h)
+
+    def breakpoints(self, h_from: float, h_to: float) -> np.ndarray:
+        """Segment ends from ``h_from`` to ``h_to`` (either direction), corners in between."""
+        lo, hi = min(h_from, h_to), max(h_from, h_to)
+        inner = self._corners[(self._corners > lo) & (self._corners < hi)]
+        points = np.concatenate([[lo], inner, [hi]])
+        return points if h_to >= h_from else points[::-1]
+
+    def piece(self, h_mid: float) -> LinearPiece:
+        """The linear piece of the segment containing ``h_mid`` (not at a corner)."""
+        k = int(np.searchsorted(self._corners, h_mid, side="right")) - 1
+        if k < 0 or k >= self._corners.size - 1:
+            # Beyond the ends: held constant at the nearest end corner.
+            end = 0 if k < 0 else self._corners.size - 1
+            return LinearPiece(float(self._corners[end]), tuple(self._values[:, end]), (0.0,) * 4)
+        return LinearPiece(
+            float(self._corners[k]), tuple(self._values[:, k]), tuple(self._slopes[:, k])
+        )
+
+    def pieces(self, h_from: float, h_to: float) -> list[tuple[float, float, LinearPiece]]:
+        """``(start, end, piece)`` segments covering ``h_from → h_to``, split at corners."""
+        points = self.breakpoints(h_from, h_to)
+        return [
+            (float(a), float(b), self.piece(0.5 * (a + b))) for a, b in zip(points[:-1], points[1:])
+        ]
+
+    def __repr__(self) -> str:
+        return f"WindModel(corners={self._corners.tolist()})"
+
+
+class FunctionModel:
+    """Coefficients given as callables of altitude (for smooth test problems).
+
+    Parameters
+    ----------
+    a0, a1, b0, b1 : callable or float
+        Coefficient functions of ``h`` (km); numbers are taken as constants.
+    b1_slope : callable or float, optional
+        db1/dh; needed only by the state-space realization
+        (:func:`analogsim.analysis.variance.state_space`).  Defaults to 0
+        when ``b1`` is a number.
+    breakpoints : sequence of float, optional
+        Altitudes where the coefficients have kinks; integrators restart there.
+    """
+
+    def __init__(self, a0, a1, b0, b1, b1_slope=None, breakpoints: Sequence[float] = ()):
+        self._funcs = tuple(_as_callable(f) for f in (a0, a1, b0, b1))
+        if b1_slope is None and not callable(b1):
+            b1_slope = 0.0
+        self._b1_slope = None if b1_slope is None else _as_callable(b1_slope)
+        self._breaks = np.sort(np.asarray(breakpoints, dtype=float))
+
+    def a0(self, h):
+        """a0(h)."""
+        return self._funcs[0](h)
+
+    def a1(self, h):
+        """a1(h)."""
+        return self._funcs[1](h)
+
+    def b0(self, h):
+        """b0(h)."""
+        return self._funcs[2](h)
+
+    def b1(self, h):
+        """b1(h)."""
+        return self._funcs[3](h)
+
+    def coefficients(self, h) -> tuple:
+        """``(a0, a1, b0, b1)`` at ``h``."""
+        return tuple(f(h) for f in self._funcs)
+
+    def b1_slope(self, h):
+        """db1/dh, as supplied."""
+        if self._b1_slope is None:
+            raise ProblemError("this FunctionModel has no b1_slope; pass b1_slope=...")
+        return self._b1_slope(h)
+
+    @property
+    def corners(self) -> np.ndarray:
+        """The declared kink altitudes."""
+        return self._breaks.copy()
+
+    def pieces(self, h_from: float, h_to: float) -> list[tuple[float, float, "FunctionModel"]]:
+        """``(start, end, self)`` segments covering ``h_from → h_to``, split at breakpoints."""
+        lo, hi = min(h_from, h_to), max(h_from, h_to)
+        inner = self._breaks[(self._breaks > lo) & (self._breaks < hi)]
+        points = np.concatenate([[lo], inner, [hi]])
+        if h_to < h_from:
+            points = points[::-1]
+        return [(float(a), float(b), self) for a, b in zip(points[:-1], points[1:])]
+
+
+def _as_callable(f) -> Callable:
+    """A callable of h; numbers become constants that broadcast like ``h``."""
+    if callable(f):
+        return f
+    value = float(f)
+    return lambda h: value + 0.0 * np.asarray(h, dtype=float) if np.ndim(h) else value
+
+
+if __name__ == "__main__":  # regenerate the shipped coefficient file
+    print(write_wind_coefficients())

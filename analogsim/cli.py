@@ -1,0 +1,139 @@
+"""The command line: a thin layer over the library.
+
+Exit status: 0 success, 1 a finding (lint warnings, a failed check), 2 bad
+input (one line per error, never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .errors import AnalogsimError, Diagnostic, DiagnosticsError
+
+__all__ = ["main", "build_parser"]
+
+
+def _load_any(path: str):
+    """A board from a file."""
+    from .netlist import load_board
+
+    return load_board(path)
+
+
+def _parse_holds(items) -> list[tuple[float, float]]:
+    holds = []
+    for item in items or ():
+        at, sep, dur = item.partition(":")
+        try:
+            holds.append((float(at), float(dur)))
+        except ValueError:
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds") from None
+        if not sep:
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds")
+    return holds
+
+
+def cmd_run(args) -> int:
+    from .compile import parse_assignments
+
+    board = _load_any(args.board)
+    result = board.run(
+        until=args.until,
+        profile=args.profile,
+        params=parse_assignments(args.set, "set"),
+        freeze=parse_assignments(args.freeze, "freeze"),
+        samples=args.samples,
+        holds=_parse_holds(args.hold),
+        method=args.method,
+        rtol=args.rtol,
+        atol=args.atol,
+    )
+    if args.csv:
+        result.to_csv(args.csv)
+    if args.plot:
+        result.plot(args.plot)
+    if args.json:
+        print(result.to_json())
+    else:
+        for name, value in result.final.items():
+            print(f"{name:>12} = {value:+.9f}  (machine units, t = {result.t_end:g} s)")
+        for over in result.overloads:
+            print(over)
+        if not result.overloads:
+            print("no overloads")
+    for over in result.overloads if args.json else ():
+        print(over, file=sys.stderr)
+    return 0
+
+
+def cmd_lint(args) -> int:
+    status = 0
+    for path in args.files:
+        diags = _lint_one(path, args.profile)
+        for d in diags:
+            print(d)
+        if any(d.severity == "error" for d in diags):
+            status = 2
+        elif diags:
+            status = max(status, 1)
+    return status
+
+
+def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
+    try:
+        board = _load_any(path)
+        return board.lint(profile=profile)
+    except DiagnosticsError as err:
+        return err.diagnostics
+    except AnalogsimError as err:
+        return [Diagnostic("error", err.message, err.location)]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)")
+    run.add_argument("board")
+    run.add_argument("--until", type=float, help="machine seconds of OP (default: the board's operate time)")
+    run.add_argument("--profile", help="machine profile: ideal, reac (default: the board's)")
+    run.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param")
+    run.add_argument("--freeze", action="append", metavar="NET=VALUE", help="hold a net at a value")
+    run.add_argument("--hold", action="append", metavar="AT:DURATION", help="HOLD mode at machine time AT for DURATION s")
+    run.add_argument("--samples", type=int, help="samples over the run (default 1001)")
+    run.add_argument("--method", help="solve_ivp method (default DOP853)")
+    run.add_argument("--rtol", type=float, help="relative tolerance (default 1e-10)")
+    run.add_argument("--atol", type=float, help="absolute tolerance, machine units (default 1e-12)")
+    run.add_argument("--csv", help="write the channels to a CSV file")
+    run.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.set_defaults(func=cmd_run)
+
+    lint = sub.add_parser("lint", help="check boards; exit 0 clean, 1 warnings, 2 errors")
+    lint.add_argument("files", nargs="+")
+    lint.add_argument("--profile", help="check against this profile instead of the board's")
+    lint.set_defaults(func=cmd_lint)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except DiagnosticsError as err:
+        for d in err.diagnostics:
+            if d.severity == "error":
+                print(d, file=sys.stderr)
+        return 2
+    except AnalogsimError as err:
+        print(err, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,318 @@
+"""Compile a checked board into one flat state vector and one right-hand side.
+
+Passes, in order:
+
+1. check (all diagnostics; errors stop here),
+2. resolve params and settings to numbers (pot dials rounded to the profile's resolution),
+3. schedule the algebraic network with ``networkx.topological_generations``,
+4. generate straight-line code: one assignment per element, in schedule
+   order, using only synthetic names (``n3``, ``x[1]``) and numeric literals --
+   no text of the board reaches the generated source,
+5. classify nets as constant / affine in time, so that the breakpoints of
+   function generators driven by a time base become solver segment boundaries.
+
+The generated functions work element-wise, so the same source evaluates one
+state vector, a batch of them (sweeps, ensembles), or a whole trajectory.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+from .check import SettingResolver, algebraic_graph, check_board, errors_of, resolve_params
+from .elements import ELEMENTS
+from .errors import BoardError, DiagnosticsError, Location
+from .machine.profiles import Profile, get_profile
+from .netlist.ir import Board, Element
+
+__all__ = ["CompiledBoard", "compile_board", "parse_assignments"]
+
+
+@dataclass
+class CompiledBoard:
+    """A board ready to run: generated functions, state layout, watched outputs."""
+
+    board: Board
+    profile: Profile
+    params: dict[str, float]
+    freeze: dict[str, float]
+    net_names: list[str]
+    state_elements: list[Element]
+    watched: list[tuple[str, int]]  # (designator, net index)
+    ic_numbers: dict[int, float]
+    ic_nets: dict[int, int]  # state index -> net index
+    source: str
+    rhs: object  # f(t, x) -> dx/dt, x of shape (n,)
+    rhs_batch: object  # f(t, y) with y the (n*m,) ravel of an (n, m) batch
+    nets: object  # f(t, x) -> tuple of every net's value (x may be (n,) or (n, m))
+    fgen_inputs: list[tuple[int, tuple[float, ...]]]  # (net index, breakpoints) of each fgen
+    affine_nets: set[int] = field(default_factory=set)
+    rates: np.ndarray | None = None  # dx/dt of integrators with constant inputs, else 0
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_elements)
+
+    def net_index(self, name: str) -> int:
+        return self.net_names.index(name)
+
+    def initial_state(self) -> np.ndarray:
+        """IC mode: every integrator takes its IC (numbers first, then IC nets)."""
+        x = np.zeros(self.n_states)
+        for i, v in self.ic_numbers.items():
+            x[i] = v
+        if self.ic_nets:
+            values = self.nets(0.0, x)
+            for i, k in self.ic_nets.items():
+                x[i] = values[k]
+        return x
+
+    def net_values(self, t, x) -> np.ndarray:
+        """Every net's value: shape (n_nets,) for one state, (n_nets, m) for m states."""
+        values = self.nets(t, x)
+        shape = np.shape(x)[1:]
+        return np.array([np.broadcast_to(v, shape) for v in values], dtype=float)
+
+    def segment_times(self, t0: float, x0: np.ndarray, t1: float) -> list[float]:
+        """Times in (t0, t1) at which a function generator driven by a time base
+        passes one of its breakpoints."""
+        times: set[float] = set()
+        if not self.fgen_inputs:
+            return []
+        now = np.asarray(self.net_values(t0, x0))
+        ahead = np.asarray(self.net_values(t0, x0 + self.rates))  # one second later, if affine
+        for k, xs in self.fgen_inputs:
+            if k not in self.affine_nets:
+                continue
+            c0, c1 = now[k], ahead[k] - now[k]
+            if c1 == 0:
+                continue
+            for xb in xs:
+                t = t0 + (xb - c0) / c1
+                if t0 < t < t1 and not np.isclose(t, t0, rtol=0, atol=1e-12) and not np.isclose(t, t1, rtol=0, atol=1e-12):
+                    times.add(float(t))
+        return sorted(times)
+
+
+class _Context:
+    """What element emitters may ask for while code is generated."""
+
+    def __init__(self, names: dict[str, str], resolver: SettingResolver, profile: Profile, board: Board):
+        self.names = names
+        self.resolver = resolver
+        self.profile = profile
+        self.board = board
+        self.constants: dict[str, object] = {}
+
+    def net(self, name: str) -> str:
+        return self.names[name]
+
+    def gained(self, inp) -> str:
+        ref = self.net(inp.net)
+        return ref if inp.gain == 1.0 else f"{float(inp.gain)!r}*{ref}"
+
+    def pot_setting(self, el: Element) -> float:
+        k = self.resolver.number(el, "k")
+        if self.profile.pot_resolution:
+            k = round(k / self.profile.pot_resolution) * self.profile.pot_resolution
+        return float(k)
+
+    def reference_value(self, el: Element) -> float:
+        return float(self.resolver.number(el, "value"))
+
+    def table_function(self, el: Element) -> str:
+        tb = self.board.table(el.param("table"))
+        name = f"_fg{len(self.constants)}"
+        xs, ys = np.array(tb.x, float), np.array(tb.y, float)
+        # np.interp holds the end values beyond the table, as a diode function generator does
+        self.constants[name] = lambda v, xs=xs, ys=ys: np.interp(v, xs, ys)
+        return name
+
+
+def parse_assignments(items, what: str) -> dict[str, float]:
+    """``["NAME=VALUE", ...]`` (from the command line) -> dict; bad items raise."""
+    out: dict[str, float] = {}
+    for item in items or ():
+        if isinstance(item, tuple):
+            name, value = item
+        else:
+            name, sep, value = str(item).partition("=")
+            if not sep:
+                raise BoardError(f"--{what} {item!r}: expected NAME=VALUE")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise BoardError(f"--{what} {name}={value}: {value!r} is not a number") from None
+        if not np.isfinite(number):
+            raise BoardError(f"--{what} {name}={value}: expected a finite number")
+        out[name.strip()] = number
+    return out
+
+
+def compile_board(board: Board, profile: str | Profile | None = None, params=None, freeze=None) -> CompiledBoard:
+    """Check and compile ``board`` for a machine profile.
+
+    ``params`` overrides board params (``{"h1": 7}``); ``freeze`` holds nets at
+    fixed values (``{"h": 0.25}``), as the report froze the time input of its
+    function generators.  Raises :class:`DiagnosticsError` if a check fails.
+    """
+    prof = profile if isinstance(profile, Profile) else get_profile(profile or board.profile, board.header_location("profile"))
+    params = dict(params or {})
+    freeze = dict(freeze or {})
+    diags = check_board(board, profile=prof.name, params=params)
+    if errors_of(diags):
+        raise DiagnosticsError(diags)
+    values = resolve_params(board, params)
+    drivers = board.drivers()
+    for name in freeze:
+        if name not in drivers:
+            raise BoardError(f"--freeze {name}: no such net (nets: {', '.join(sorted(drivers))})", Location(board.path))
+    resolver = SettingResolver(board, values, set(drivers))
+
+    graph = algebraic_graph(board)
+    schedule = [net for level in nx.topological_generations(graph) for net in sorted(level)]
+    net_names = schedule
+    names = {net: f"n{i}" for i, net in enumerate(net_names)}
+    states = [el for el in board.elements if ELEMENTS[el.kind].integrates]
+    state_of = {el.designator: i for i, el in enumerate(states)}
+    ctx = _Context(names, resolver, prof, board)
+
+    body: list[str] = []
+    derivs: list[str] = []
+    clip = prof.clip
+    for net in net_names:
+        el = drivers[net]
+        rule = ELEMENTS[el.kind]
+        var = names[net]
+        if net in freeze:
+            body.append(f"    {var} = {float(freeze[net])!r}")
+            continue
+        if rule.integrates:
+            body.append(f"    {var} = _clip(x[{state_of[el.designator]}])" if clip else f"    {var} = x[{state_of[el.designator]}]")
+            continue
+        expr = rule.emit(el, ctx)
+        body.append(f"    {var} = _clip({expr})" if clip and rule.watched else f"    {var} = {expr}")
+    for el in states:
+        i = state_of[el.designator]
+        expr = "0.0" if el.output in freeze else ELEMENTS[el.kind].emit(el, ctx)
+        derivs.append(f"_sat(x[{i}], {expr})" if clip else expr)
+
+    ic_numbers, ic_nets = _initial_conditions(board, states, resolver, graph)
+    source = _generate(body, derivs, net_names, names)
+    namespace = _namespace(ctx.constants, clip, batch=False)
+    exec(compile(source, "<analogsim board>", "exec"), namespace)  # generated from validated IR only
+    batch_ns = _namespace(ctx.constants, clip, batch=True)
+    exec(compile(source, "<analogsim board>", "exec"), batch_ns)
+
+    watched = [(drivers[n].designator, k) for k, n in enumerate(net_names) if ELEMENTS[drivers[n].kind].watched]
+    fgen_inputs = [
+        (net_names.index(el.inputs[0].net), board.table(el.param("table")).x)
+        for el in board.elements
+        if el.kind == "fgen"
+    ]
+    compiled = CompiledBoard(
+        board=board,
+        profile=prof,
+        params=values,
+        freeze=freeze,
+        net_names=net_names,
+        state_elements=states,
+        watched=watched,
+        ic_numbers=ic_numbers,
+        ic_nets={i: net_names.index(n) for i, n in ic_nets.items()},
+        source=source,
+        rhs=namespace["_rhs"],
+        rhs_batch=batch_ns["_rhs_batch"],
+        nets=batch_ns["_nets"],
+        fgen_inputs=fgen_inputs,
+    )
+    _classify_time(compiled, drivers)
+    return compiled
+
+
+def _initial_conditions(board, states, resolver, graph):
+    ic_numbers: dict[int, float] = {}
+    ic_nets: dict[int, str] = {}
+    state_outputs = {el.output for el in states}
+    for i, el in enumerate(states):
+        net, value = resolver.net_or_number(el, "ic")
+        if net is None:
+            ic_numbers[i] = value
+            continue
+        depends = (nx.ancestors(graph, net) | {net}) & state_outputs
+        if depends:
+            owners = ", ".join(sorted(e.designator for e in states if e.output in depends))
+            raise BoardError(
+                f"IC of {el.designator} comes from net {net!r}, which depends on integrator outputs "
+                f"({owners}); in IC mode it must come from the references through pots",
+                el.location,
+            )
+        ic_nets[i] = net
+    return ic_numbers, ic_nets
+
+
+def _generate(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str]) -> str:
+    all_nets = ", ".join(names[n] for n in net_names)
+    lines = ["def _nets(t, x):", *body, f"    return ({all_nets},)", ""]
+    lines += ["def _rhs(t, x):", *body, f"    return _array([{', '.join(derivs)}])", ""]
+    lines += ["def _rhs_batch(t, y):", "    x = y.reshape(_N, -1)", *body, "    _d = _empty(x.shape)"]
+    lines += [f"    _d[{i}] = {d}" for i, d in enumerate(derivs)]
+    lines += ["    return _d.reshape(-1)", ""]
+    return "\n".join(lines).replace("_N,", f"{max(len(derivs), 1)},")
+
+
+def _namespace(constants: dict[str, object], clip: float | None, batch: bool) -> dict[str, object]:
+    ns: dict[str, object] = {"__builtins__": {}, "_array": np.array, "_empty": np.empty}
+    ns.update(constants)
+    if clip is not None:
+        lim = float(clip)
+        if batch:
+            ns["_clip"] = lambda v: np.clip(v, -lim, lim)
+            ns["_sat"] = lambda s, d: np.where(((s >= lim) & (d > 0)) | ((s <= -lim) & (d < 0)), 0.0, d)
+        else:
+            ns["_clip"] = lambda v: lim if v > lim else (-lim if v < -lim else v)
+            # a saturated integrator stops charging until its input reverses
+            ns["_sat"] = lambda s, d: 0.0 if (s >= lim and d > 0) or (s <= -lim and d < 0) else d
+    return ns
+
+
+def _classify_time(compiled: CompiledBoard, drivers: dict[str, Element]) -> None:
+    """Mark nets that are constant or affine in machine time (time bases and
+    what linear elements make of them), and the constant rates of integrators."""
+    CONST, AFFINE, OTHER = 0, 1, 2
+    kind: dict[str, int] = {}
+
+    def classify(net: str) -> int:
+        if net in kind:
+            return kind[net]
+        kind[net] = OTHER  # provisional; breaks cycles through integrators
+        el = drivers[net]
+        if net in compiled.freeze or el.kind == "ref":
+            result = CONST
+        elif el.kind == "int":
+            result = AFFINE if all(classify(i.net) == CONST for i in el.inputs) else OTHER
+        elif el.kind in ("sum", "inv", "pot"):
+            result = max((classify(i.net) for i in el.inputs), default=CONST)
+        elif el.kind == "mul":
+            a, b = (classify(i.net) for i in el.inputs)
+            result = max(a, b) if min(a, b) == CONST else OTHER
+        elif el.kind == "fgen":
+            result = CONST if classify(el.inputs[0].net) == CONST else OTHER
+        else:
+            result = OTHER
+        kind[net] = result
+        return result
+
+    for net in compiled.net_names:
+        classify(net)
+    compiled.affine_nets = {k for k, n in enumerate(compiled.net_names) if kind[n] == AFFINE}
+    rates = np.zeros(compiled.n_states)
+    x = compiled.initial_state()
+    dx = compiled.rhs(0.0, x)
+    for i, el in enumerate(compiled.state_elements):
+        if kind[el.output] == AFFINE and el.output not in compiled.freeze:
+            rates[i] = dx[i]
+    compiled.rates = rates

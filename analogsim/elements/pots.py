@@ -1,0 +1,35 @@
+"""Coefficient potentiometers: they only attenuate."""
+
+from __future__ import annotations
+
+from .base import ElementRule, ParamSpec
+
+__all__ = ["POT"]
+
+
+def _emit_pot(el, ctx) -> str:
+    return f"{ctx.pot_setting(el)!r}*{ctx.net(el.inputs[0].net)}"
+
+
+POT = ElementRule(
+    kind="pot",
+    aliases=("potentiometer",),
+    prefix="P",
+    family="pot",
+    min_inputs=1,
+    max_inputs=1,
+    gains=False,
+    params=(
+        ParamSpec(
+            "k",
+            "expr",
+            required=True,
+            doc="setting, 0 ≤ k ≤ 1 (a number or a formula of board params); "
+            "a coefficient above 1 needs a gain-10 input after the pot",
+        ),
+    ),
+    equation="out = k·in",
+    doc="coefficient potentiometer (grounded, unloaded in the ideal profile)",
+    watched=False,
+    emit=_emit_pot,
+)

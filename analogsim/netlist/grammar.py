@@ -1,0 +1,154 @@
+"""The patchboard grammar, as a table of rules.
+
+One row per statement keyword, plus one row per element kind (taken from
+:mod:`analogsim.elements`).  The generic parser in :mod:`.parser` reads a line
+by looking up its first word here and binding the remaining words to the
+row's fields; ``docs/patchboard-format.md`` shows this table (a test keeps
+the two in step).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from ..elements import ELEMENTS
+
+__all__ = [
+    "Field",
+    "StatementRule",
+    "STATEMENTS",
+    "ELEMENT_FORM",
+    "FILE_EXTENSION",
+    "NAME_RE",
+    "NET_RE",
+    "DESIGNATOR_RE",
+    "MAX_FILE_BYTES",
+    "MAX_STATEMENTS",
+    "MAX_TABLE_POINTS",
+]
+
+#: The one extension of patchboard files.
+FILE_EXTENSION = ".board"
+
+#: Resource limits (a board of the period had some tens of elements).
+MAX_FILE_BYTES = 1_000_000
+MAX_STATEMENTS = 5_000
+MAX_TABLE_POINTS = 1_000
+
+NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}\Z")
+# nets are labels, written as on a diagram: "x", "-x", "x'", "-h.bar"; no arithmetic
+NET_RE = re.compile(r"[A-Za-z+\-][A-Za-z0-9_'.+\-]{0,63}\Z")
+DESIGNATOR_RE = re.compile(r"[A-Za-z]{1,3}[0-9]{1,4}[A-Za-z]?\Z")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One word of a statement: positional (``key`` empty) or ``key=value``."""
+
+    name: str
+    type: str  # name | net | expr | number | text | path | word
+    required: bool = True
+    doc: str = ""
+    keyword: bool = False
+
+
+@dataclass(frozen=True)
+class StatementRule:
+    keyword: str
+    fields: tuple[Field, ...]
+    doc: str
+    example: str
+    block: str = ""  # the rule of the lines of a block it opens, if any
+
+    @property
+    def form(self) -> str:
+        parts = [self.keyword]
+        for f in self.fields:
+            word = f"{f.name}=…" if f.keyword else f.name.upper()
+            if f.type == "text":
+                word += "…"
+            parts.append(word if f.required else f"[{word}]")
+        return " ".join(parts)
+
+
+STATEMENTS: dict[str, StatementRule] = {
+    rule.keyword: rule
+    for rule in (
+        StatementRule(
+            "title",
+            (Field("text", "text", doc="free text to the end of the line"),),
+            "what the board computes",
+            "title Harmonic oscillator x'' = -x",
+        ),
+        StatementRule(
+            "profile",
+            (Field("name", "name", doc="a machine profile: ideal, reac"),),
+            "the machine the board is patched for (default ideal)",
+            "profile reac",
+        ),
+        StatementRule(
+            "operate",
+            (Field("seconds", "expr", doc="machine seconds (number or formula of params)"),),
+            "how long OP mode lasts (the default of `run --until`)",
+            "operate 62.83",
+        ),
+        StatementRule(
+            "time",
+            (
+                Field("unit", "word", doc="unit of the problem's independent variable"),
+                Field("per_second", "number", False, "problem units per machine second (default 1)", True),
+                Field("start", "number", False, "problem value at machine time 0 (default 0)", True),
+            ),
+            "the time scale: t_problem = start + per_second · t_machine",
+            "time km per_second=0.1 start=2",
+        ),
+        StatementRule(
+            "problem",
+            (Field("path", "path", doc="a .problem file, relative to the board"),),
+            "the equations in problem units this board implements (for `check`)",
+            "problem harmonic_oscillator.problem",
+        ),
+        StatementRule(
+            "param",
+            (
+                Field("name", "name"),
+                Field("=", "word", doc="a literal ="),
+                Field("expr", "text", doc="a formula of numbers and earlier params"),
+            ),
+            "a board parameter, usable in settings and changed with `--set NAME=VALUE`",
+            "param h1 = 7",
+        ),
+        StatementRule(
+            "channel",
+            (
+                Field("name", "name", doc="recorder channel name"),
+                Field("net", "net", doc="the net it records"),
+                Field("scale", "number", False, "problem units per machine unit (default 1; negative reverses the pen)", True),
+                Field("unit", "word", False, "problem unit of the channel", True),
+                Field("var", "word", False, "problem variable (or derivative, x') it shows (default: its name)", True),
+            ),
+            "a recorder channel (probe)",
+            "channel x x scale=1 unit=m",
+        ),
+        StatementRule(
+            "table",
+            (
+                Field("name", "name"),
+                Field("file", "path", False, "CSV beside the board; without it, an inline block follows", True),
+                Field("x", "word", False, "CSV column of the breakpoints (default: first)", True),
+                Field("y", "word", False, "CSV column of the values (default: second)", True),
+                Field("xscale", "number", False, "factor taking CSV x to machine units (default 1)", True),
+                Field("yscale", "number", False, "factor taking CSV y to machine units (default 1)", True),
+            ),
+            "a function table in machine units; inline rows `X Y` follow until `end`",
+            "table a0bar file=wind.csv x=altitude_km y=a0 xscale=0.05 yscale=20",
+            block="X Y (two numbers a row), closed by a line `end`",
+        ),
+    )
+}
+
+#: The form of an element line (every line whose first word is a designator).
+ELEMENT_FORM = "DESIGNATOR KIND OUTPUT [INPUT[*GAIN]]… [KEY=VALUE]…"
+
+ELEMENT_KINDS = ELEMENTS

@@ -1,0 +1,473 @@
+"""The generic patchboard parser: text -> :class:`~analogsim.netlist.ir.Board`.
+
+Each line is split into words (keeping their columns), its first word looked
+up in the grammar table (:mod:`.grammar`), and the remaining words bound to
+the fields of that rule.  Parsing stops at the first malformed line with a
+:class:`~analogsim.errors.ParseError` naming file, line and column; the
+semantic checks (nets, loops, profile limits) come later, in
+:mod:`analogsim.check`, and are collected together.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..elements import ELEMENTS, element_rule
+from ..errors import AnalogsimError, Location, ParseError
+from ..expr import parse_expr
+from . import grammar as g
+from .ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
+
+__all__ = ["load_board", "parse_board", "read_text", "Word", "split_words", "resolve_beside"]
+
+
+@dataclass(frozen=True)
+class Word:
+    text: str
+    col: int  # 1-based
+
+
+def read_text(path: str | os.PathLike, kind: str = "board", max_bytes: int = g.MAX_FILE_BYTES) -> str:
+    """Read a text file, turning every way it can fail into one clear error."""
+    p = Path(path)
+    loc = Location(str(path))
+    try:
+        size = p.stat().st_size
+    except FileNotFoundError:
+        raise ParseError(f"no such {kind} file", loc) from None
+    except OSError as err:
+        raise ParseError(f"cannot read {kind} file: {err.strerror}", loc) from None
+    if p.is_dir():
+        raise ParseError(f"is a folder, expected a {kind} file", loc)
+    if size > max_bytes:
+        raise ParseError(f"{kind} file is {size} bytes, more than the limit of {max_bytes}", loc)
+    try:
+        data = p.read_bytes()
+    except OSError as err:
+        raise ParseError(f"cannot read {kind} file: {err.strerror}", loc) from None
+    return decode_text(data, str(path), kind)
+
+
+def decode_text(data: bytes, path: str, kind: str = "board") -> str:
+    if b"\x00" in data:
+        line = data[: data.index(b"\x00")].count(b"\n") + 1
+        raise ParseError(f"a NUL byte: this is not a {kind} text file", Location(path, line))
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data[: err.start].count(b"\n") + 1
+        raise ParseError(f"byte 0x{data[err.start]:02x} is not UTF-8 text", Location(path, line)) from None
+    return text
+
+
+def split_words(line: str) -> tuple[list[Word], str]:
+    """Words of a line with their columns, and its trailing comment (``# ...``)."""
+    words: list[Word] = []
+    comment = ""
+    i, n = 0, len(line)
+    while i < n:
+        ch = line[i]
+        if ch.isspace():
+            i += 1
+            continue
+        if ch == "#":
+            comment = line[i + 1 :].strip()
+            break
+        start = i
+        while i < n and not line[i].isspace() and line[i] != "#":
+            i += 1
+        words.append(Word(line[start:i], start + 1))
+    return words, comment
+
+
+def load_board(path: str | os.PathLike) -> Board:
+    """Read and parse a patchboard file (``.board``)."""
+    text = read_text(path, "board")
+    return parse_board(text, str(path))
+
+
+def parse_board(text: str, path: str = "<board>") -> Board:
+    """Parse the text of a board; ``path`` is used for messages and relative files."""
+    return _BoardParser(text, path).parse()
+
+
+def resolve_beside(path: str, relative: str, loc: Location, allow_outside: bool = False) -> Path:
+    """A file named in a board, resolved beside it; it may not leave the board's folder."""
+    base = Path(path).resolve().parent if path and not path.startswith("<") else Path.cwd()
+    target = (base / relative).resolve()
+    if not allow_outside and base not in target.parents and target != base:
+        raise ParseError(f"file {relative!r} lies outside the board's folder", loc)
+    return target
+
+
+class _BoardParser:
+    def __init__(self, text: str, path: str):
+        self.path = path
+        self.lines = text.splitlines()
+        self.header: dict[str, object] = {}
+        self.header_locs: list[tuple[str, Location]] = []
+        self.params: list[Param] = []
+        self.tables: list[Table] = []
+        self.elements: list[Element] = []
+        self.channels: list[Channel] = []
+        self.comments: list[Comment] = []
+        self.order: list[tuple[str, int]] = []
+
+    def loc(self, lineno: int, col: int | None = None) -> Location:
+        return Location(self.path, lineno, col)
+
+    # -- driver ----------------------------------------------------------------------
+    def parse(self) -> Board:
+        if len(self.lines) > g.MAX_STATEMENTS * 4:
+            raise ParseError(f"more than {g.MAX_STATEMENTS * 4} lines", self.loc(1))
+        i = 0
+        statements = 0
+        while i < len(self.lines):
+            lineno = i + 1
+            words, comment = split_words(self.lines[i])
+            i += 1
+            if not words:
+                if comment or self.lines[i - 1].lstrip().startswith("#"):
+                    self.comments.append(Comment(comment, self.loc(lineno, 1)))
+                    self.order.append(("comment", len(self.comments) - 1))
+                continue
+            statements += 1
+            if statements > g.MAX_STATEMENTS:
+                raise ParseError(f"more than {g.MAX_STATEMENTS} statements", self.loc(lineno))
+            head = words[0].text
+            rule = g.STATEMENTS.get(head)
+            if rule is not None:
+                bound = self.bind(rule, words, lineno)
+                if rule.keyword == "table" and "file" not in bound:
+                    i = self.inline_table(bound, words, comment, lineno, i)
+                else:
+                    getattr(self, f"on_{rule.keyword}")(bound, words, comment, lineno)
+            elif g.DESIGNATOR_RE.match(head):
+                self.on_element(words, comment, lineno)
+            elif head == "end":
+                raise ParseError("`end` without an open `table` block", self.loc(lineno, words[0].col))
+            else:
+                raise ParseError(
+                    f"unknown statement {head!r}: expected one of {', '.join(g.STATEMENTS)}, "
+                    f"or an element line `{g.ELEMENT_FORM}`",
+                    self.loc(lineno, words[0].col),
+                )
+        if not self.elements:
+            raise ParseError("empty board: no element lines", self.loc(max(1, len(self.lines))))
+        return self.build()
+
+    def build(self) -> Board:
+        h = self.header
+        return Board(
+            path=self.path,
+            title=h.get("title", ""),
+            profile=h.get("profile", "ideal"),
+            operate=h.get("operate"),
+            time=h.get("time", TimeBase()),
+            problem=h.get("problem", ""),
+            params=tuple(self.params),
+            tables=tuple(self.tables),
+            elements=tuple(self.elements),
+            channels=tuple(self.channels),
+            comments=tuple(self.comments),
+            order=tuple(self.order),
+            header_locations=tuple(self.header_locs),
+        )
+
+    # -- generic binding of words to a rule's fields ---------------------------------
+    def bind(self, rule: g.StatementRule, words: list[Word], lineno: int) -> dict[str, tuple[object, Location]]:
+        positional = [f for f in rule.fields if not f.keyword]
+        keywords = {f.name: f for f in rule.fields if f.keyword}
+        bound: dict[str, tuple[object, Location]] = {}
+        rest = words[1:]
+        for fi, fld in enumerate(positional):
+            if fld.type == "text":
+                if not rest:
+                    raise ParseError(f"`{rule.keyword}` needs {fld.name}: expected `{rule.form}`", self.loc(lineno, words[-1].col))
+                start = rest[0].col - 1
+                line = self.lines[lineno - 1]
+                text = line[start:].split("#", 1)[0].strip()
+                bound[fld.name] = (text, self.loc(lineno, rest[0].col))
+                rest = []
+                break
+            if not rest or "=" in rest[0].text and fld.type != "word":
+                if fld.required:
+                    where = rest[0].col if rest else len(self.lines[lineno - 1]) + 1
+                    raise ParseError(f"`{rule.keyword}` needs {fld.name}: expected `{rule.form}`", self.loc(lineno, where))
+                break
+            word = rest.pop(0)
+            bound[fld.name] = (self.convert(fld, word, lineno, rule.keyword), self.loc(lineno, word.col))
+        for word in rest:
+            key, sep, value = word.text.partition("=")
+            if not sep or key not in keywords:
+                expected = ", ".join(f"{k}=" for k in keywords) or "nothing more"
+                raise ParseError(f"unexpected {word.text!r} in `{rule.keyword}`: expected {expected}", self.loc(lineno, word.col))
+            if key in bound:
+                raise ParseError(f"{key}= given twice", self.loc(lineno, word.col))
+            vword = Word(value, word.col + len(key) + 1)
+            bound[key] = (self.convert(keywords[key], vword, lineno, rule.keyword), self.loc(lineno, word.col))
+        return bound
+
+    def convert(self, fld: g.Field, word: Word, lineno: int, keyword: str):
+        loc = self.loc(lineno, word.col)
+        text = word.text
+        if fld.type == "name":
+            if not g.NAME_RE.match(text):
+                raise ParseError(f"{fld.name} {text!r} is not a name: expected a letter, then letters, digits or _", loc)
+            return text
+        if fld.type == "net":
+            return self.net_name(text, loc)
+        if fld.type == "number":
+            return self.number(text, loc, f"{keyword} {fld.name}")
+        if fld.type == "expr":
+            return parse_expr(text, loc)
+        if fld.type in ("word", "path"):
+            if not text:
+                raise ParseError(f"{fld.name} is empty", loc)
+            return text
+        raise AssertionError(fld.type)
+
+    def net_name(self, text: str, loc: Location) -> str:
+        if not g.NET_RE.match(text):
+            raise ParseError(
+                f"net {text!r} is not a net name: expected a letter, + or -, then letters, digits, _ ' . + -", loc
+            )
+        return text
+
+    @staticmethod
+    def number(text: str, loc: Location, what: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise ParseError(f"{what} {text!r} is not a number", loc) from None
+        if not math.isfinite(value):
+            raise ParseError(f"{what} is {text}, expected a finite number", loc)
+        return value
+
+    # -- header statements -------------------------------------------------------------
+    def set_header(self, key: str, value, lineno: int, col: int = 1) -> None:
+        if key in self.header:
+            raise ParseError(f"`{key}` given twice (first at line {dict(self.header_locs)[key].line})", self.loc(lineno, col))
+        self.header[key] = value
+        self.header_locs.append((key, self.loc(lineno, col)))
+        self.order.append((key, 0))
+
+    def on_title(self, b, words, comment, lineno):
+        self.set_header("title", b["text"][0], lineno)
+
+    def on_profile(self, b, words, comment, lineno):
+        self.set_header("profile", b["name"][0], lineno)
+
+    def on_operate(self, b, words, comment, lineno):
+        self.set_header("operate", b["seconds"][0], lineno)
+
+    def on_problem(self, b, words, comment, lineno):
+        self.set_header("problem", b["path"][0], lineno)
+
+    def on_time(self, b, words, comment, lineno):
+        tb = TimeBase(
+            unit=b["unit"][0],
+            per_second=b.get("per_second", (1.0,))[0],
+            start=b.get("start", (0.0,))[0],
+            location=self.loc(lineno, 1),
+        )
+        if tb.per_second <= 0:
+            raise ParseError("time per_second must be positive", b["per_second"][1])
+        self.set_header("time", tb, lineno)
+
+    def on_param(self, b, words, comment, lineno):
+        if b["="][0] != "=":
+            raise ParseError("expected `param NAME = FORMULA`", b["="][1])
+        name = b["name"][0]
+        if any(p.name == name for p in self.params):
+            raise ParseError(f"param {name!r} defined twice", b["name"][1])
+        expr = parse_expr(b["expr"][0], b["expr"][1])
+        self.params.append(Param(name, expr, comment, self.loc(lineno, 1)))
+        self.order.append(("param", len(self.params) - 1))
+
+    def on_channel(self, b, words, comment, lineno):
+        name = b["name"][0]
+        if any(c.name == name for c in self.channels):
+            raise ParseError(f"channel {name!r} defined twice", b["name"][1])
+        scale = b.get("scale", (1.0,))[0]
+        if scale == 0:
+            raise ParseError("channel scale must not be 0", b["scale"][1])
+        ch = Channel(
+            name, b["net"][0], scale, b.get("unit", ("",))[0], b.get("var", ("",))[0], comment, self.loc(lineno, 1)
+        )
+        self.channels.append(ch)
+        self.order.append(("channel", len(self.channels) - 1))
+
+    # -- tables --------------------------------------------------------------------------
+    def on_table(self, b, words, comment, lineno):
+        name = b["name"][0]
+        loc = b["file"][1]
+        target = resolve_beside(self.path, b["file"][0], loc)
+        try:
+            text = read_text(target, "table CSV")
+        except AnalogsimError as err:
+            raise ParseError(f"table {name!r}: {err.message} ({b['file'][0]})", loc) from None
+        xs, ys = self.csv_columns(text, b, loc, str(target))
+        source = tuple((k, str(b[k][0]) if k not in ("xscale", "yscale") else repr(b[k][0]))
+                       for k in ("file", "x", "y", "xscale", "yscale") if k in b)
+        xscale = b.get("xscale", (1.0,))[0]
+        yscale = b.get("yscale", (1.0,))[0]
+        self.add_table(name, [x * xscale for x in xs], [y * yscale for y in ys], source, comment, lineno)
+
+    def csv_columns(self, text: str, b, loc: Location, target: str):
+        rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].lstrip().startswith("#")]
+        if not rows:
+            raise ParseError(f"table CSV {target} is empty", loc)
+        header = [c.strip() for c in rows[0]]
+        has_header = any(not _is_number(c) for c in header)
+        body = rows[1:] if has_header else rows
+
+        def column(key: str, default: int) -> int:
+            if key not in b:
+                return default
+            want = b[key][0]
+            if has_header and want in header:
+                return header.index(want)
+            raise ParseError(f"table CSV has no column {want!r} (columns: {', '.join(header)})", b[key][1])
+
+        ix, iy = column("x", 0), column("y", 1)
+        xs, ys = [], []
+        for n, row in enumerate(body, start=2 if has_header else 1):
+            if max(ix, iy) >= len(row) or not row[ix].strip() or not row[iy].strip():
+                continue  # a short or blank cell: no point in this row
+            for i in (ix, iy):
+                cell = row[i].strip()
+                value = _to_float(cell)
+                if value is None or not math.isfinite(value):
+                    raise ParseError(f"{cell!r} is not a finite number (in {target}, row {n})", loc)
+            xs.append(float(row[ix]))
+            ys.append(float(row[iy]))
+        return xs, ys
+
+    def inline_table(self, b, words, comment, lineno, i) -> int:
+        name = b["name"][0]
+        xs: list[float] = []
+        ys: list[float] = []
+        while i < len(self.lines):
+            rowno = i + 1
+            rwords, _ = split_words(self.lines[i])
+            i += 1
+            if not rwords:
+                continue
+            if rwords[0].text == "end" and len(rwords) == 1:
+                self.add_table(name, xs, ys, (), comment, lineno)
+                return i
+            if len(rwords) != 2:
+                raise ParseError(
+                    f"table {name!r} row: expected two numbers `X Y` or `end`, found {len(rwords)} words",
+                    self.loc(rowno, rwords[0].col),
+                )
+            xs.append(self.number(rwords[0].text, self.loc(rowno, rwords[0].col), f"table {name} x"))
+            ys.append(self.number(rwords[1].text, self.loc(rowno, rwords[1].col), f"table {name} y"))
+        raise ParseError(f"table {name!r} is not closed by `end`", self.loc(lineno, 1))
+
+    def add_table(self, name, xs, ys, source, comment, lineno):
+        loc = self.loc(lineno, 1)
+        if any(t.name == name for t in self.tables):
+            raise ParseError(f"table {name!r} defined twice", loc)
+        if len(xs) < 2:
+            raise ParseError(f"table {name!r} has {len(xs)} points, expected at least 2", loc)
+        if len(xs) > g.MAX_TABLE_POINTS:
+            raise ParseError(f"table {name!r} has {len(xs)} points, more than the limit of {g.MAX_TABLE_POINTS}", loc)
+        if any(b <= a for a, b in zip(xs, xs[1:])):
+            raise ParseError(f"table {name!r}: breakpoints must increase strictly", loc)
+        self.tables.append(Table(name, tuple(xs), tuple(ys), source, comment, loc))
+        self.order.append(("table", len(self.tables) - 1))
+
+    # -- elements --------------------------------------------------------------------------
+    def on_element(self, words: list[Word], comment: str, lineno: int) -> None:
+        des = words[0]
+        if len(words) < 3:
+            raise ParseError(
+                f"element {des.text}: expected `{g.ELEMENT_FORM}`", self.loc(lineno, words[-1].col)
+            )
+        kind_word, out_word = words[1], words[2]
+        rule = element_rule(kind_word.text)
+        if rule is None:
+            raise ParseError(
+                f"element {des.text}: unknown kind {kind_word.text!r}, expected one of {', '.join(ELEMENTS)}",
+                self.loc(lineno, kind_word.col),
+            )
+        if any(e.designator == des.text for e in self.elements):
+            first = next(e for e in self.elements if e.designator == des.text)
+            raise ParseError(f"duplicate designator {des.text} (first at line {first.location.line})", self.loc(lineno, des.col))
+        if "=" in out_word.text or "*" in out_word.text:
+            raise ParseError(f"element {des.text}: expected its output net after the kind, found {out_word.text!r}", self.loc(lineno, out_word.col))
+        output = self.net_name(out_word.text, self.loc(lineno, out_word.col))
+        inputs: list[Input] = []
+        params: list[tuple[str, str]] = []
+        for word in words[3:]:
+            loc = self.loc(lineno, word.col)
+            if "=" in word.text:
+                key, _, value = word.text.partition("=")
+                spec = rule.param_spec(key)
+                if spec is None:
+                    allowed = ", ".join(f"{p.name}=" for p in rule.params) or "no settings"
+                    raise ParseError(f"element {des.text} ({rule.kind}): unknown setting {key!r}, expected {allowed}", loc)
+                if any(k == key for k, _ in params):
+                    raise ParseError(f"element {des.text}: {key}= given twice", loc)
+                if not value:
+                    raise ParseError(f"element {des.text}: {key}= has no value", loc)
+                self.check_param(des.text, spec, value, Location(self.path, lineno, word.col + len(key) + 1))
+                params.append((key, value))
+                continue
+            if params:
+                raise ParseError(f"element {des.text}: input {word.text!r} after settings; inputs come first", loc)
+            inputs.append(self.input(des.text, rule, word, lineno))
+        for spec in rule.params:
+            if spec.required and spec.name not in dict(params):
+                raise ParseError(f"element {des.text} ({rule.kind}) needs {spec.name}=: {spec.doc}", self.loc(lineno, des.col))
+        if len(inputs) < rule.min_inputs or (rule.max_inputs is not None and len(inputs) > rule.max_inputs):
+            raise ParseError(
+                f"element {des.text} ({rule.kind}) has {len(inputs)} inputs, expected {rule.inputs_text}",
+                self.loc(lineno, (words[3].col if len(words) > 3 else out_word.col)),
+            )
+        el = Element(des.text, rule.kind, output, tuple(inputs), tuple(params), comment, self.loc(lineno, des.col))
+        self.elements.append(el)
+        self.order.append(("element", len(self.elements) - 1))
+
+    def input(self, designator: str, rule, word: Word, lineno: int) -> Input:
+        loc = self.loc(lineno, word.col)
+        net, star, gain_text = word.text.rpartition("*") if "*" in word.text else (word.text, "", "")
+        if star:
+            if not rule.gains:
+                raise ParseError(f"element {designator} ({rule.kind}) inputs take no gain: found {word.text!r}", loc)
+            gain = self.number(gain_text, Location(self.path, lineno, word.col + len(net) + 1), f"input gain of {designator}")
+            if gain <= 0:
+                raise ParseError(
+                    f"input gain of {designator} is {gain_text}: gains are positive (use an inverter for a sign)", loc
+                )
+        else:
+            gain = 1.0
+        return Input(self.net_name(net, loc), gain, loc)
+
+    def check_param(self, designator: str, spec, value: str, loc: Location) -> None:
+        if spec.kind == "expr":
+            parse_expr(value, loc)
+        elif spec.kind == "net-or-expr":
+            if not g.NET_RE.match(value):
+                parse_expr(value, loc)
+        elif spec.kind == "table":
+            if not g.NAME_RE.match(value):
+                raise ParseError(f"element {designator}: table name {value!r} is not a name", loc)
+
+
+def _to_float(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _is_number(text: str) -> bool:
+    return _to_float(text) is not None

@@ -1,0 +1,220 @@
+"""The problem-file grammar, as a table of rules.
+
+One :class:`StatementRule` per keyword.  The generic parser in :mod:`.parser`
+looks up a line's first word here and reads the rest of the line as the
+rule's head fields, then either ``= EXPR`` (``value``) or ``key=value``
+options.  ``docs/problem-format.md`` shows :func:`rules_markdown` (a test keeps
+the two in step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .statements import (
+    EqStatement,
+    FunctionStatement,
+    IndependentStatement,
+    InitStatement,
+    MaxStatement,
+    ParamStatement,
+    Statement,
+    TableStatement,
+    TitleStatement,
+    VarStatement,
+)
+
+__all__ = [
+    "Field",
+    "StatementRule",
+    "STATEMENTS",
+    "FILE_EXTENSION",
+    "MAX_FILE_BYTES",
+    "MAX_STATEMENTS",
+    "FIELD_TYPES",
+    "rules_markdown",
+]
+
+#: The one extension of problem files.
+FILE_EXTENSION = ".problem"
+#: Resource limits: a problem of the period fitted on a page.
+MAX_FILE_BYTES = 1_000_000
+MAX_STATEMENTS = 5_000
+
+#: What each field type accepts.
+FIELD_TYPES: dict[str, str] = {
+    "name": "a new name: ASCII letter, then letters, digits, `_`; no `__`; not a built-in function or constant",
+    "ref": "a declared variable with primes for its derivative: `x`, `x'`, `x''` ...",
+    "signature": "`NAME(ARG)`, ARG being the independent variable",
+    "text": "free text to the end of the line",
+    "expr": "an expression (see below); may contain spaces",
+    "unit": "a unit, written without spaces: `m`, `m/s^2`, `N*s/m`, `rad/km`",
+    "file": "a CSV path relative to the problem file, inside its folder",
+    "column": "a CSV column: its header name or its number from 1",
+}
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a statement: positional, the ``= EXPR`` value, or a ``key=value`` option."""
+
+    name: str
+    type: str
+    required: bool = True
+    doc: str = ""
+    attr: str = ""  # statement attribute; default: name
+
+    @property
+    def attribute(self) -> str:
+        return self.attr or self.name
+
+
+@dataclass(frozen=True)
+class StatementRule:
+    keyword: str
+    statement: type[Statement]
+    doc: str
+    example: str
+    head: tuple[Field, ...] = ()
+    value: Field | None = None  # "= EXPR" after the head
+    options: tuple[Field, ...] = ()  # key=value after the head
+    block: str = ""  # when it opens a block: what the block holds
+    repeat: str = "any"  # "once", "at most once", "any"
+
+    @property
+    def form(self) -> str:
+        parts = [self.keyword]
+        for f in self.head:
+            parts.append(_HEAD_FORMS[f.type])
+        if self.value is not None:
+            parts.append("= EXPR")
+        for f in self.options:
+            word = f"{f.name}={f.type.upper()}"
+            parts.append(word if f.required else f"[{word}]")
+        return " ".join(parts)
+
+
+_HEAD_FORMS = {"name": "NAME", "ref": "NAME'…", "signature": "NAME(ARG)", "text": "TEXT…"}
+
+_NAME = Field("name", "name", doc="the name being declared")
+_REF = Field("name", "ref", doc="variable and derivative order (primes)")
+
+STATEMENTS: dict[str, StatementRule] = {
+    rule.keyword: rule
+    for rule in (
+        StatementRule(
+            "title",
+            TitleStatement,
+            "a one-line description of the problem",
+            "title Damped mass-spring oscillator",
+            head=(Field("text", "text", doc="the title"),),
+            repeat="at most once",
+        ),
+        StatementRule(
+            "independent",
+            IndependentStatement,
+            "the independent variable (time, altitude ...) and the range to solve over, from < to",
+            "independent t unit=s from=0 to=20",
+            head=(_NAME,),
+            options=(
+                Field("unit", "unit", False, "its unit (default: none)"),
+                Field("from", "expr", True, "start of the range (numbers and params)", attr="start"),
+                Field("to", "expr", True, "end of the range, greater than from", attr="stop"),
+            ),
+            repeat="once",
+        ),
+        StatementRule(
+            "param",
+            ParamStatement,
+            "a named constant; its expression may use numbers, pi, e and params declared above it",
+            "param w = 2*pi*0.5",
+            head=(_NAME,),
+            value=Field("value", "expr", doc="its value"),
+        ),
+        StatementRule(
+            "var",
+            VarStatement,
+            "a dependent variable; its order comes from its eq",
+            "var x unit=m max=1",
+            head=(_NAME,),
+            options=(
+                Field("unit", "unit", False, "its unit (default: none)"),
+                Field("max", "expr", False, "estimated maximum of |x| (numbers and params)"),
+            ),
+        ),
+        StatementRule(
+            "max",
+            MaxStatement,
+            "estimated maximum of |derivative|, for derivatives 0 .. n of a variable of order n",
+            "max x' = 2",
+            head=(_REF,),
+            value=Field("value", "expr", doc="a positive number (numbers and params)"),
+        ),
+        StatementRule(
+            "init",
+            InitStatement,
+            "initial value of a variable or of a derivative below its order (default 0)",
+            "init x' = 0",
+            head=(_REF,),
+            value=Field("value", "expr", doc="numbers and params"),
+        ),
+        StatementRule(
+            "table",
+            TableStatement,
+            "a piecewise-linear coefficient of the independent variable, constant beyond its ends; "
+            "with file= the points come from a CSV file, without it from the lines up to `end`",
+            "table a0 file=coeffs.csv x=altitude_km y=a0",
+            head=(_NAME,),
+            options=(
+                Field("file", "file", False, "CSV file beside the problem file"),
+                Field("x", "column", False, "column of x (default: the first)", attr="x_column"),
+                Field("y", "column", False, "column of y (default: the second)", attr="y_column"),
+                Field("unit", "unit", False, "unit of the values (default: none)"),
+            ),
+            block="inline form: lines of two numbers `x y` (or `x, y`), then a line `end`",
+        ),
+        StatementRule(
+            "function",
+            FunctionStatement,
+            "a coefficient given by an expression of the independent variable",
+            "function u(t) = sin(2*t)",
+            head=(Field("name", "signature", doc="name and argument"),),
+            value=Field("value", "expr", doc="numbers, params, the argument, tables and functions declared above"),
+        ),
+        StatementRule(
+            "eq",
+            EqStatement,
+            "the equation of one variable: its highest derivative on the left; one per variable",
+            "eq x'' = -2*zeta*w*x' - w**2*x + u(t)",
+            head=(_REF,),
+            value=Field(
+                "value",
+                "expr",
+                doc="params, the independent variable, variables and their derivatives below their order, "
+                "table and function calls",
+            ),
+        ),
+    )
+}
+
+
+def rules_markdown() -> str:
+    """The statement table of ``docs/problem-format.md``."""
+    lines = [
+        "| keyword | form | fields | meaning | how often | example |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for rule in STATEMENTS.values():
+        fields = []
+        for f in rule.head:
+            fields.append(f"{_HEAD_FORMS[f.type]} ({f.type}): {f.doc}")
+        if rule.value is not None:
+            fields.append(f"EXPR: {rule.value.doc}")
+        for f in rule.options:
+            need = "required" if f.required else "optional"
+            fields.append(f"`{f.name}=` ({f.type}, {need}): {f.doc}")
+        meaning = rule.doc + (f"; {rule.block}" if rule.block else "")
+        lines.append(
+            f"| `{rule.keyword}` | `{rule.form}` | {'<br>'.join(fields)} | {meaning} | {rule.repeat} | `{rule.example}` |"
+        )
+    return "\n".join(lines)

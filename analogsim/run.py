@@ -1,0 +1,225 @@
+"""Running a compiled board through the machine's modes: IC, OP, HOLD.
+
+OP integrates with :func:`scipy.integrate.solve_ivp`, split into segments at
+the times a function generator driven by a time base passes a breakpoint
+(so no step straddles a corner).  Every watched output (amplifiers,
+multipliers, function generators) has a solver event at ``|v| = 1``: the
+overload lamp lights at the root the solver finds, not at the nearest sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .compile import CompiledBoard, compile_board
+from .errors import RunError
+from .netlist.ir import Board
+from .result import Overload, Result
+
+__all__ = ["Machine", "run_board", "DEFAULT_SOLVER"]
+
+#: Defaults tight enough for 1e-6 machine units on the shipped boards.
+DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+
+
+class _OverloadWatch:
+    """Event functions for every watched output, sharing one evaluation of the
+    network per (t, x), and keeping each output's running peak."""
+
+    def __init__(self, compiled: CompiledBoard):
+        self.compiled = compiled
+        self.level = compiled.profile.overload
+        self.index = np.array([k for _, k in compiled.watched], dtype=int)
+        self.names = [d for d, _ in compiled.watched]
+        self.peak = np.zeros(len(self.index))
+        self.peak_time = np.zeros(len(self.index))
+        self.first: dict[int, float] = {}
+        self._key = None
+        self._values = None
+        self.events = [self._event(j) for j in range(len(self.index))]
+
+    def values(self, t: float, x: np.ndarray) -> np.ndarray:
+        key = (t, x.tobytes())
+        if key != self._key:
+            v = np.asarray(self.compiled.nets(t, x), dtype=float)[self.index]
+            self._key, self._values = key, v
+            self.observe(np.array([t]), v[:, None])
+        return self._values
+
+    def observe(self, t: np.ndarray, values: np.ndarray) -> None:
+        """Fold samples (rows: watched outputs, columns: times) into the peaks."""
+        if values.size == 0:
+            return
+        mag = np.abs(values)
+        j = np.argmax(mag, axis=1)
+        best = mag[np.arange(len(j)), j]
+        better = best > np.abs(self.peak)
+        self.peak = np.where(better, values[np.arange(len(j)), j], self.peak)
+        self.peak_time = np.where(better, t[j], self.peak_time)
+        for w in np.nonzero(best > self.level)[0]:
+            if w not in self.first:
+                over = np.nonzero(mag[w] > self.level)[0][0]
+                self.first[int(w)] = float(t[over])
+
+    def _event(self, j: int):
+        def event(t, x):
+            return abs(self.values(t, x)[j]) - self.level
+
+        event.direction = 1.0
+        return event
+
+    def crossed(self, j: int, t: float) -> None:
+        if j not in self.first or t < self.first[j]:
+            self.first[j] = float(t)
+
+    def overloads(self) -> list[Overload]:
+        out = []
+        for j, t in sorted(self.first.items(), key=lambda kv: kv[1]):
+            k = self.index[j]
+            out.append(
+                Overload(
+                    element=self.names[j],
+                    net=self.compiled.net_names[k],
+                    time=t,
+                    peak=float(self.peak[j]),
+                    peak_time=float(self.peak_time[j]),
+                    clipped=self.compiled.profile.clip is not None and abs(self.peak[j]) >= self.compiled.profile.clip - 1e-12,
+                )
+            )
+        return out
+
+
+class Machine:
+    """A patched machine.  Starts in IC mode; ``op`` and ``hold`` advance it.
+
+    >>> m = board.machine()            # doctest: +SKIP
+    >>> m.op(3.0); m.hold(1.0); m.op(3.0)
+    >>> result = m.result()
+    """
+
+    def __init__(self, compiled: CompiledBoard, samples_per_second: float | None = None, samples: int | None = None, **solver):
+        self.compiled = compiled
+        self.solver = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
+        self.samples = samples
+        self.samples_per_second = samples_per_second
+        self.ic()
+
+    # -- modes -------------------------------------------------------------------------
+    def ic(self) -> None:
+        """IC (reset) mode: integrators take their initial conditions, the record is cleared."""
+        self.mode = "IC"
+        self.t = 0.0
+        self.x = self.compiled.initial_state()
+        self.watch = _OverloadWatch(self.compiled)
+        self._t: list[np.ndarray] = [np.array([0.0])]
+        self._x: list[np.ndarray] = [self.x[:, None].copy()]
+        self._modes: list[str] = ["IC"]
+        self.watch.observe(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
+
+    def op(self, duration: float, samples: int | None = None) -> None:
+        """OP mode for ``duration`` machine seconds from the present state."""
+        if not (duration > 0 and math.isfinite(duration)):
+            raise RunError(f"operate time {duration!r}: expected a positive number of machine seconds")
+        self.mode = "OP"
+        t0, t1 = self.t, self.t + duration
+        n = samples or self.samples or (int(duration * self.samples_per_second) + 1 if self.samples_per_second else 1001)
+        grid = np.linspace(t0, t1, max(int(n), 2))
+        bounds = [t0, *self.compiled.segment_times(t0, self.x, t1), t1]
+        x = self.x
+        for ta, tb in zip(bounds, bounds[1:]):
+            inside = grid[(grid > ta) & (grid <= tb)]
+            if inside.size == 0 or inside[-1] != tb:
+                inside = np.append(inside, tb)
+            x = self._segment(ta, tb, x, inside)
+        self.t, self.x = t1, x
+
+    def hold(self, duration: float) -> None:
+        """HOLD mode: the integrators keep their charge while time passes."""
+        if not (duration >= 0 and math.isfinite(duration)):
+            raise RunError(f"hold time {duration!r}: expected a non-negative number of machine seconds")
+        self.mode = "HOLD"
+        self.t += duration
+        self._t.append(np.array([self.t]))
+        self._x.append(self.x[:, None].copy())
+        self._modes.append("HOLD")
+
+    def result(self) -> Result:
+        t = np.concatenate(self._t)
+        x = np.concatenate(self._x, axis=1)
+        modes = np.array(self._modes)
+        return Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
+
+    # -- the solver -----------------------------------------------------------------------
+    def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
+        compiled = self.compiled
+        if compiled.n_states == 0:
+            states = np.zeros((0, t_eval.size))
+        else:
+            try:
+                sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=self.watch.events, **self.solver)
+            except (ValueError, TypeError) as err:
+                raise RunError(f"solver settings rejected: {err}") from None
+            if sol.status < 0:
+                raise RunError(f"the solver stopped at t={sol.t[-1] if sol.t.size else ta:g} s of machine time: {sol.message}")
+            for j, times in enumerate(sol.t_events):
+                if len(times):
+                    self.watch.crossed(j, float(times[0]))
+            states = sol.y
+        self._check_finite(t_eval, states)
+        self.watch.observe(t_eval, self._watched(t_eval, states))
+        self._t.append(t_eval)
+        self._x.append(states)
+        self._modes.extend(["OP"] * t_eval.size)
+        return states[:, -1].copy() if states.size else x0
+
+    def _watched(self, t, states) -> np.ndarray:
+        if not len(self.watch.index):
+            return np.zeros((0, np.size(t)))
+        return self.compiled.net_values(t, states)[self.watch.index]
+
+    def _check_finite(self, t: np.ndarray, states: np.ndarray) -> None:
+        values = self.compiled.net_values(t, states)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            col = int(np.nonzero(bad.any(axis=0))[0][0])
+            k = int(np.nonzero(bad[:, col])[0][0])
+            driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
+            raise RunError(
+                f"{driver.designator} (net {self.compiled.net_names[k]!r}) became {values[k, col]} at "
+                f"t={t[col]:g} s of machine time",
+                driver.location,
+            )
+
+
+def run_board(board: Board, until=None, profile=None, params=None, freeze=None, samples=None, holds=(), **solver) -> Result:
+    """IC, then OP until machine time ``until`` (default: the board's ``operate``).
+
+    ``holds`` is a sequence of ``(at, duration)``: HOLD at machine time ``at`` for
+    ``duration`` seconds, then OP again; the run still ends at ``until``.
+    """
+    compiled = compile_board(board, profile=profile, params=params, freeze=freeze)
+    if until is None:
+        if board.operate is None:
+            raise RunError("the board has no `operate` time; give --until", board.header_location("operate"))
+        until = board.operate.value(compiled.params)
+    if not (until > 0 and math.isfinite(until)):
+        raise RunError(f"operate time {until!r}: expected a positive number of machine seconds", board.header_location("operate"))
+    machine = Machine(compiled, samples=samples, **solver)
+    now = 0.0
+    for at, duration in sorted(holds):
+        if not now < at < until:
+            raise RunError(f"hold at {at:g} s does not lie inside the run after the previous hold ({now:g} to {until:g} s)")
+        machine.op(at - now, samples=_share(samples, at - now, until))
+        machine.hold(min(duration, until - at))
+        now = machine.t
+    if until - now > 0:
+        machine.op(until - now, samples=_share(samples, until - now, until))
+    return machine.result()
+
+
+def _share(samples, part, whole):
+    n = samples or 1001
+    return max(2, int(round(n * part / whole)))

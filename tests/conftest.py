@@ -1,0 +1,34 @@
+"""Shared fixtures: the repository's folders, and a runner for the command line."""
+
+from __future__ import annotations
+
+import io
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+
+import pytest
+
+from analogsim.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+BOARDS = ROOT / "patchboards"
+
+
+@pytest.fixture
+def cli():
+    """Run ``analogsim ARGS...`` in-process; returns (status, stdout, stderr)."""
+
+    def run(*args: str):
+        out, err = io.StringIO(), io.StringIO()
+        with redirect_stdout(out), redirect_stderr(err):
+            try:
+                status = main([str(a) for a in args])
+            except SystemExit as exc:  # argparse
+                status = exc.code
+        return status, out.getvalue(), err.getvalue()
+
+    return run
+
+
+def board_text(*lines: str) -> str:
+    return "\n".join(lines) + "\n"

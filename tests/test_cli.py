@@ -1,0 +1,78 @@
+"""The command line: JSON output, exit statuses, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from .conftest import BOARDS
+
+
+def test_run_json_harmonic_oscillator(cli):
+    status, out, err = cli("run", BOARDS / "harmonic_oscillator.board", "--until", "6.283185307179586", "--json")
+    assert status == 0, err
+    data = json.loads(out)
+    assert abs(data["final"]["x"] - 0.5) < 1e-6
+    assert data["overloads"] == []
+    assert data["t_end"] == pytest.approx(2 * math.pi)
+
+
+def test_run_reports_overloads(cli):
+    status, out, err = cli("run", BOARDS / "overload_demo.board", "--json")
+    data = json.loads(out)
+    assert [o["element"] for o in data["overloads"]] == ["A1"]
+    assert data["overloads"][0]["time"] == pytest.approx(2 * math.log(10), abs=1e-6)
+    assert "OVERLOAD A1" in err
+
+
+def test_run_text_csv_and_plot(cli, tmp_path):
+    csv_path, png = tmp_path / "r.csv", tmp_path / "r.png"
+    status, out, err = cli("run", BOARDS / "damped_oscillator.board", "--csv", csv_path, "--plot", png)
+    assert status == 0, err
+    assert "no overloads" in out
+    assert csv_path.read_text().startswith("t,x,xdot")
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_run_with_hold_and_set(cli):
+    status, out, err = cli("run", BOARDS / "harmonic_oscillator.board", "--until", "3", "--hold", "1:2", "--json")
+    data = json.loads(out)
+    # 3 s of machine time with 2 s held: the oscillator has run for 1 s only
+    assert data["final"]["x"] == pytest.approx(0.5 * math.cos(1.0), abs=1e-8)
+
+
+def test_lint_exit_statuses(cli):
+    status, out, _ = cli("lint", BOARDS / "harmonic_oscillator.board", BOARDS / "damped_oscillator.board")
+    assert (status, out) == (0, "")
+    status, out, _ = cli("lint", BOARDS / "overload_demo.board")
+    assert status in (0, 1)
+
+
+def test_shipped_boards_lint_clean(cli):
+    for path in sorted(BOARDS.glob("*.board")):
+        status, out, _ = cli("lint", path)
+        if path.stem == "overload_demo":
+            assert status in (0, 1), out
+        else:
+            assert (status, out) == (0, ""), f"{path.name}: {out}"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["run", "missing.board"], "missing.board: error: no such board file"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--set", "x"], "--set 'x': expected NAME=VALUE"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--freeze", "x=abc"], "--freeze x=abc: 'abc' is not a number"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--hold", "5"], "--hold '5': expected AT:DURATION"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--profile", "eniac"], "unknown machine profile 'eniac'"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--until", "-1"], "operate time -1.0: expected a positive number"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(cli, args, message):
+    status, out, err = cli(*args)
+    assert status == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err
