@@ -90,6 +90,28 @@ def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
         return [Diagnostic("error", err.message, err.location)]
 
 
+def cmd_tables(args) -> int:
+    from pathlib import Path
+
+    from .netlist import load_board
+    from .resources import patchboards_dir, repo_root
+    from .scaling import stale_tables, write_tables
+
+    boards = [Path(b) for b in args.boards] or sorted(patchboards_dir().glob("*.board"))
+    root = repo_root()
+    folder = Path(args.out) if args.out else (root / "scaling_tables" if root else Path("scaling_tables"))
+    if args.check:
+        stale = stale_tables(boards, folder, load_board)
+        for p in stale:
+            print(f"{p}: stale: differs from its board (run `analogsim tables`)")
+        if not stale:
+            print(f"{len(boards)} scaling tables up to date in {folder}")
+        return 1 if stale else 0
+    for p in write_tables(boards, folder, load_board):
+        print(f"wrote {p}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -114,6 +136,12 @@ def build_parser() -> argparse.ArgumentParser:
     lint.add_argument("files", nargs="+")
     lint.add_argument("--profile", help="check against this profile instead of the board's")
     lint.set_defaults(func=cmd_lint)
+
+    tables = sub.add_parser("tables", help="regenerate the scaling tables (or --check them)")
+    tables.add_argument("boards", nargs="*", help="boards (default: every board in patchboards/)")
+    tables.add_argument("--check", action="store_true", help="exit 1 naming every stale table")
+    tables.add_argument("--out", help="folder of the tables (default: scaling_tables/)")
+    tables.set_defaults(func=cmd_tables)
     return parser
 
 

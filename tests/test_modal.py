@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
+from scipy.integrate import solve_ivp, trapezoid
 
 from analogsim.errors import ParseError, ProblemError
 from analogsim.analysis import modal as md
@@ -237,15 +237,16 @@ def test_appendix2_response_is_both_modes():
 # ---------------------------------------------------------------- exact solver
 
 
-def _random_series(n, seed, uneven=True):
+def _random_series(n, seed, step=(0.3, 1.7)):
     rng = np.random.default_rng(seed)
-    steps = rng.uniform(0.3, 1.7, n - 1) if uneven else np.ones(n - 1)
-    t = 3.0 + np.concatenate([[0.0], np.cumsum(steps)])
+    t = 3.0 + np.concatenate([[0.0], np.cumsum(rng.uniform(*step, n - 1))])
     return t, 0.05 * rng.standard_normal(n)
 
 
-def test_exact_response_against_solve_ivp():
-    t, a = _random_series(30, 7)
+# Long steps take the closed-form moments; steps with ω h < 0.1 their series.
+@pytest.mark.parametrize("step", [(0.3, 1.7), (0.005, 0.06)])
+def test_exact_response_against_solve_ivp(step):
+    t, a = _random_series(30, 7, step)
     t_eval = np.linspace(t[0], t[-1], 257)
     q0, qdot0 = np.array([0.01, -0.02]), np.array([0.003, 0.01])
     ex = md.exact_response(None, t, a, t_eval, q0=q0, qdot0=qdot0)
@@ -336,7 +337,7 @@ def test_duhamel_trapezoid_equals_the_direct_sums():
         direct = np.empty(n)
         for k in range(n):
             y = N[: k + 1] * np.sin(w * (tau[k] - tau[: k + 1])) / w
-            direct[k] = np.trapezoid(y, dx=dt) if k else 0.0
+            direct[k] = trapezoid(y, dx=dt) if k else 0.0
         assert md.duhamel_trapezoid(w, N, dt) == pytest.approx(direct, abs=1e-12 * np.max(np.abs(direct)))
     both = md.duhamel_trapezoid([0.61, 3.06], np.vstack([N, 2 * N]), dt)
     assert both.shape == (2, n)
@@ -383,6 +384,10 @@ def test_trapezoid_rejects_uneven_samples():
         md.duhamel_trapezoid(1.0, [0, 1], 0.0)
     with pytest.raises(ProblemError, match="omega must be positive"):
         md.duhamel_trapezoid([1.0, -1.0], [0, 1], 0.5)
+    with pytest.raises(ProblemError, match=r"N_samples has 3 rows for 2 frequencies"):
+        md.duhamel_trapezoid([1.0, 2.0], np.zeros((3, 4)), 0.5)
+    with pytest.raises(ProblemError, match="N_samples must be a finite 1-D or 2-D array"):
+        md.duhamel_trapezoid(1.0, [0.0, float("nan")], 0.5)
 
 
 # ---------------------------------------------------------------- gust record

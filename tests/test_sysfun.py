@@ -75,7 +75,9 @@ def test_frozen_start_with_frozen_coefficients_stays_on_the_frozen_value(omega):
 
 
 def test_explicit_initial_state_and_sampling():
-    sol = solve_system_function(CONSTANT, 0.1, 0.0, 10.0, init=(0.1, -0.1, 0.0, 0.0), h_eval=[0, 5, 10])
+    sol = solve_system_function(
+        CONSTANT, 0.1, 0.0, 10.0, init=(0.1, -0.1, 0.0, 0.0), h_eval=[0, 5, 10]
+    )
     np.testing.assert_array_equal(sol.h, [0, 5, 10])
     assert (sol.Hr[0], sol.Hi[0]) == (0.1, -0.1)
 
@@ -108,7 +110,8 @@ def test_series_for_constant_coefficients_is_the_frozen_value():
     series = successive_approximations([A0, A1, 1.0], [B0, B1], 0.1, (0.0, 10.0), order=2)
     t = np.linspace(0, 10, 11)
     jw = 0.1j
-    np.testing.assert_allclose(series.term(0, t), (B0 + jw * B1) / (A0 + jw**2 + jw * A1), rtol=1e-13)
+    frozen = (B0 + jw * B1) / (A0 + jw**2 + jw * A1)
+    np.testing.assert_allclose(series.term(0, t), frozen, rtol=1e-13)
     assert np.max(np.abs(series.term(1, t))) < 1e-14 and np.max(np.abs(series.term(2, t))) < 1e-14
 
 
@@ -116,7 +119,9 @@ def test_series_converges_to_the_euler_closed_form():
     # First order: A = p + 1/(1 + t), B = 1; the series is one in powers of 1/(ω(1 + t)).
     # The series is asymptotic: its terms shrink like 1/(ω(1 + t)) only while that is small.
     t = np.linspace(30.0, 100.0, 101)
-    series = successive_approximations([lambda s: 1 / (1 + s), 1.0], [1.0], 1.0, (30.0, 100.0), order=2)
+    series = successive_approximations(
+        [lambda s: 1 / (1 + s), 1.0], [1.0], 1.0, (30.0, 100.0), order=2
+    )
     exact = euler_system_function(1.0, t)
     errors = [np.max(np.abs(series.partial_sum(n, t) - exact)) for n in range(3)]
     assert errors[1] < 0.2 * errors[0] and errors[2] < 0.2 * errors[1]
@@ -134,7 +139,9 @@ def test_series_error_shrinks_with_order_for_slow_coefficients(omega, L):
     # Exact reference: start far upstream, where the coefficients are constant to
     # e^{-30} and every correction term vanishes, on the series value H_f there.
     t = np.linspace(-2 * L, 3 * L, 201)
-    exact = solve_system_function(FunctionModel(a0, a1, b0, b1), omega, -15 * L, 4 * L, init="frozen", h_eval=t).H
+    exact = solve_system_function(
+        FunctionModel(a0, a1, b0, b1), omega, -15 * L, 4 * L, init="frozen", h_eval=t
+    ).H
     errors = [np.max(np.abs(series.partial_sum(n, t) - exact)) for n in range(3)]
     assert errors[1] < 0.2 * errors[0] and errors[2] < 0.3 * errors[1]
 

@@ -87,7 +87,8 @@ def test_lyapunov_and_adjoint_covariances_agree(model, h1, h2):
 
 
 def test_covariance_on_the_diagonal_is_the_variance(model):
-    assert adjoint_covariance(model, 7.0, 7.0, H0) == pytest.approx(adjoint_variance(model, 7.0, H0), rel=1e-12)
+    variance = adjoint_variance(model, 7.0, H0)
+    assert adjoint_covariance(model, 7.0, 7.0, H0) == pytest.approx(variance, rel=1e-12)
     row = lyapunov_covariance(model, 5.0, np.array([5.0, 7.0, 9.0, 3.0]), H0)
     assert row[0] == pytest.approx(lyapunov_variance(model, H0, 5.0).variance[0], rel=1e-12)
     assert row[3] == pytest.approx(lyapunov_covariance(model, 3.0, 5.0, H0), rel=1e-12)
@@ -113,7 +114,7 @@ def test_monte_carlo_is_reproducible_and_zero_at_the_start(model):
 
 @pytest.mark.parametrize("h1", H1S)
 @pytest.mark.parametrize("omega", [0.1, 0.01])
-def test_zadeh_transform_of_the_weighting_function_is_the_zero_state_system_function(model, h1, omega):
+def test_zadeh_transform_of_weighting_function_is_zero_state_system_function(model, h1, omega):
     z = zadeh_from_weighting(model, h1, omega, H0)
     sol = solve_system_function(model, omega, H0, h1, init="zero", h_eval=[h1])
     assert abs(z - sol.H[0]) <= 1e-8 * abs(sol.H[0])

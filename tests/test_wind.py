@@ -112,7 +112,10 @@ def test_write_then_load_round_trips(tmp_path, rows):
 @pytest.mark.parametrize(
     "text, match",
     [
-        ("altitude_km,omega,calculated_re,usable\n", r"bad\.csv:1: error: missing column\(s\) calculated_im"),
+        (
+            "altitude_km,omega,calculated_re,usable\n",
+            r"bad\.csv:1: error: missing column\(s\) calculated_im",
+        ),
         (
             "altitude_km,omega,calculated_re,calculated_im,usable\n2,0.1,x,0.1,yes\n",
             r"bad\.csv:2: error: column calculated_re: expected a finite number, got 'x'",
@@ -177,12 +180,15 @@ def test_b1_slope_is_piecewise_constant_and_zero_beyond_the_ends(model, rows):
 
 def test_pieces_split_at_corners_in_either_direction(model):
     up = model.pieces(2.5, 7.5)
-    assert [(a, b) for a, b, _ in up] == [(2.5, 3.0), (3.0, 4.0), (4.0, 5.0), (5.0, 7.0), (7.0, 7.5)]
+    assert [(a, b) for a, b, _ in up] == [
+        (2.5, 3.0), (3.0, 4.0), (4.0, 5.0), (5.0, 7.0), (7.0, 7.5)
+    ]
     down = model.pieces(9.5, 8.5)
     assert [(a, b) for a, b, _ in down] == [(9.5, 9.0), (9.0, 8.5)]
     for a, b, piece in up + down:
         for h in (a, 0.5 * (a + b), b):
-            assert piece.coefficients(h) == pytest.approx(model.coefficients(h), rel=1e-13, abs=1e-18)
+            want = model.coefficients(h)
+            assert piece.coefficients(h) == pytest.approx(want, rel=1e-13, abs=1e-18)
 
 
 def test_bad_models_are_refused():

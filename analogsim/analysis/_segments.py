@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ProblemError, RunError
 
-__all__ = ["SegmentedSolution", "integrate_pieces"]
+__all__ = ["SegmentedSolution", "integrate_pieces", "grid_with_corners"]
 
 #: Default absolute tolerance: the wind problems' states are O(1e-4 .. 1).
 DEFAULT_ATOL = 1e-15
@@ -100,3 +100,10 @@ def integrate_pieces(
         h = pieces[0][0] if pieces else 0.0
         segments.append((h, h, lambda t, y=y: np.repeat(y[:, None], np.size(t), axis=1)))
     return SegmentedSolution(tuple(segments), y)
+
+
+def grid_with_corners(model, lo: float, hi: float, points: int) -> np.ndarray:
+    """``points`` even samples of ``[lo, hi]`` plus the model's corners inside (so kinks show)."""
+    corners = np.asarray(getattr(model, "corners", ()), dtype=float)
+    inside = corners[(corners > lo) & (corners < hi)]
+    return np.unique(np.concatenate([np.linspace(lo, hi, points), inside]))

@@ -517,6 +517,10 @@ def duhamel_trapezoid(omega, N_samples, dt) -> np.ndarray:
     if np.any(~np.isfinite(omega_arr)) or np.any(omega_arr <= 0):
         raise ProblemError(f"omega must be positive and finite, got {omega!r}")
     N = np.asarray(N_samples, dtype=float)
+    if N.ndim == 2 and N.shape[0] not in (1, omega_arr.size):
+        raise ProblemError(f"N_samples has {N.shape[0]} rows for {omega_arr.size} frequencies")
+    if N.ndim not in (1, 2) or not np.all(np.isfinite(N)):
+        raise ProblemError("N_samples must be a finite 1-D or 2-D array")
     squeeze = N.ndim == 1 and np.ndim(omega) == 0
     N2 = np.broadcast_to(np.atleast_2d(N), (omega_arr.size, N.shape[-1]))
     eta, _ = _trapezoid_modal(omega_arr, N2, dt)

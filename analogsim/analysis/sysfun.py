@@ -30,7 +30,7 @@ from numpy.polynomial import Chebyshev
 from scipy.integrate import solve_ivp
 
 from ..errors import ProblemError, RunError
-from ._segments import DEFAULT_ATOL, integrate_pieces
+from ._segments import DEFAULT_ATOL, grid_with_corners, integrate_pieces
 
 __all__ = [
     "SystemFunctionSolution",
@@ -112,7 +112,7 @@ def system_function_rhs(piece, omega: float) -> Callable:
     return rhs
 
 
-def _initial_state(model, init, omega: float, h0: float, first_piece) -> np.ndarray:
+def _initial_state(init, omega: float, h0: float, first_piece) -> np.ndarray:
     """``[Hr, Hi, Hr', Hi']`` at ``h0`` for the named or given initial condition."""
     if isinstance(init, str):
         if init == "zero":
@@ -129,16 +129,9 @@ def _initial_state(model, init, omega: float, h0: float, first_piece) -> np.ndar
     return state
 
 
-def _default_grid(model, h0: float, h1: float, points: int = 401) -> np.ndarray:
-    """An even grid over the span, with the coefficient corners added (so kinks show)."""
-    corners = np.asarray(getattr(model, "corners", ()), dtype=float)
-    inside = corners[(corners > h0) & (corners < h1)]
-    return np.unique(np.concatenate([np.linspace(h0, h1, points), inside]))
-
-
 def _eval_grid(h_eval, h0: float, h1: float, model) -> np.ndarray:
     if h_eval is None:
-        return _default_grid(model, h0, h1)
+        return grid_with_corners(model, h0, h1, 401)
     grid = np.atleast_1d(np.asarray(h_eval, dtype=float))
     if np.any(grid < h0) or np.any(grid > h1):
         raise ProblemError(f"h_eval must lie in [{h0:g}, {h1:g}] km")
@@ -196,7 +189,7 @@ def solve_system_function(
     if not h1 > h0:
         raise ProblemError(f"solve_system_function runs upwards: need h1 > h0, got {h0:g}, {h1:g}")
     pieces = model.pieces(h0, h1)
-    y0 = _initial_state(model, init, omega, h0, pieces[0][2])
+    y0 = _initial_state(init, omega, h0, pieces[0][2])
     grid = _eval_grid(h_eval, h0, h1, model)
     solution = integrate_pieces(
         pieces, lambda piece: system_function_rhs(piece, omega), y0, rtol=rtol, atol=atol

@@ -24,7 +24,7 @@ intensity per km (``E[x(h) x(h')] = δ(h - h')``); ``σ²`` in units of ``y²``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, NamedTuple
 
 import numpy as np
@@ -32,7 +32,7 @@ from scipy.linalg import expm
 from scipy.stats import chi2
 
 from ..errors import ProblemError
-from ._segments import DEFAULT_ATOL, SegmentedSolution, integrate_pieces
+from ._segments import DEFAULT_ATOL, SegmentedSolution, grid_with_corners, integrate_pieces
 
 __all__ = [
     "StateSpace",
@@ -227,13 +227,18 @@ def lyapunov_covariance(model, h1: float, h2, h0: float, rtol: float = 1e-11):
 # ---------------------------------------------------------------------------
 
 
+def _adjoint_derivative(a0: float, a1: float, lam1: float, lam2: float) -> list[float]:
+    """``-Aᵀ λ`` for ``A = [[0, 1], [-a0, -a1]]``."""
+    return [a0 * lam2, -lam1 + a1 * lam2]
+
+
 def _adjoint_rhs(piece, extra: Callable | None = None) -> Callable:
     """``λ' = -Aᵀ λ`` (backwards in τ), plus ``extra(τ, λ, g)`` for any accumulators."""
 
     def rhs(tau, y):
         a0, a1, b_1, b_2 = _ab(piece, tau)
         lam1, lam2 = y[0], y[1]
-        d_lam = [a0 * lam2, -lam1 + a1 * lam2]
+        d_lam = _adjoint_derivative(a0, a1, lam1, lam2)
         if extra is None:
             return d_lam
         return d_lam + extra(tau, y, lam1 * b_1 + lam2 * b_2)
@@ -265,8 +270,8 @@ class WeightingFunction:
     tau: np.ndarray
     g: np.ndarray
     lam: np.ndarray
-    _solution: SegmentedSolution
-    _model: object
+    _solution: SegmentedSolution = field(repr=False)
+    _model: object = field(repr=False)
 
     def __call__(self, tau):
         g = _weighting_values(self._model, self._solution, tau)
@@ -304,10 +309,7 @@ def weighting_function(
     h1, h0 = float(h1), float(h0)
     _check_span(h0, h1, "h0", "h1")
     sol = integrate_pieces(model.pieces(h1, h0), _adjoint_rhs, _START, rtol=rtol, atol=DEFAULT_ATOL)
-    if tau is None:
-        corners = np.asarray(getattr(model, "corners", ()), dtype=float)
-        inside = corners[(corners > h0) & (corners < h1)]
-        tau = np.unique(np.concatenate([np.linspace(h0, h1, 801), inside]))
+    tau = grid_with_corners(model, h0, h1, 801) if tau is None else tau
     tau = np.atleast_1d(np.asarray(tau, dtype=float))
     if np.any(tau < h0) or np.any(tau > h1):
         raise ProblemError(f"tau must lie in [{h0:g}, {h1:g}] km")
@@ -347,7 +349,9 @@ def adjoint_variance(model, h1, h0: float, rtol: float = 1e-11):
     """
     h1_arr = np.atleast_1d(np.asarray(h1, dtype=float))
     _check_span(float(h0), float(h1_arr.min()), "h0", "h1")
-    square = lambda tau, y, g: [-g * g]  # noqa: E731 -- backwards: q(h0) = ∫ g² dτ
+    def square(tau, y, g):
+        return [-g * g]  # run backwards, so q(h0) = ∫_{h0}^{h1} g² dτ
+
     out = np.array([_adjoint_run(model, h, float(h0), square, 1, rtol)[2] for h in h1_arr])
     return float(out[0]) if np.ndim(h1) == 0 else out
 
@@ -360,7 +364,11 @@ def _both_adjoints_rhs(piece) -> Callable:
         la1, la2, lb1, lb2 = y[0], y[1], y[2], y[3]
         g_a = la1 * b_1 + la2 * b_2
         g_b = lb1 * b_1 + lb2 * b_2
-        return [a0 * la2, -la1 + a1 * la2, a0 * lb2, -lb1 + a1 * lb2, -g_a * g_b]
+        return [
+            *_adjoint_derivative(a0, a1, la1, la2),
+            *_adjoint_derivative(a0, a1, lb1, lb2),
+            -g_a * g_b,
+        ]
 
     return rhs
 
@@ -490,7 +498,11 @@ def _discretize(pieces, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _matrix_sqrt(Q: np.ndarray) -> np.ndarray:
-    """``L`` with ``L Lᵀ = Q`` for a stack of PSD 2×2 matrices (Q is nearly rank 1 for small steps)."""
+    """``L`` with ``L Lᵀ = Q`` for a stack of PSD 2×2 matrices.
+
+    An eigen-square-root rather than Cholesky: for small steps Q is nearly
+    rank 1 (``B Bᵀ Δ``) and Cholesky can fail on its rounding.
+    """
     w, V = np.linalg.eigh(Q)
     return V * np.sqrt(np.clip(w, 0.0, None))[:, None, :]
 

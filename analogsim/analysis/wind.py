@@ -142,25 +142,39 @@ def coefficients_from_frozen(omegas: Sequence[float], values: Sequence[complex])
         ) from err
 
 
-def _data_lines(path: Path):
-    """Yield ``(line_number, fields)`` for the non-comment, non-blank CSV lines."""
+def _records(path: Path, required: Sequence[str], what: str):
+    """Yield ``(location, {column: text})`` for each data line of a ``#``-commented CSV.
+
+    Raises
+    ------
+    ProblemError
+        If the file cannot be read, has no header, lacks a required column,
+        or a line has the wrong number of fields.
+    """
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
         raise ProblemError(f"cannot read {path}: {err.strerror}", Location(str(path))) from err
+    header = None
     for number, line in enumerate(text.splitlines(), start=1):
-        if line.strip() and not line.lstrip().startswith("#"):
-            yield number, next(csv.reader([line]))
-
-
-def _column_index(header: list[str], required: Sequence[str], where: Location) -> dict[str, int]:
-    """Map required column names to their positions, or say which are missing."""
-    missing = [name for name in required if name not in header]
-    if missing:
-        raise ProblemError(
-            f"missing column(s) {', '.join(missing)}; expected {','.join(required)}", where
-        )
-    return {name: header.index(name) for name in required}
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        where = Location(str(path), number)
+        fields = next(csv.reader([line]))
+        if header is None:
+            missing = [name for name in required if name not in fields]
+            if missing:
+                raise ProblemError(
+                    f"missing column(s) {', '.join(missing)}; expected {','.join(required)}",
+                    where,
+                )
+            header = fields
+        elif len(fields) != len(header):
+            raise ProblemError(f"expected {len(header)} fields, got {len(fields)}", where)
+        else:
+            yield where, dict(zip(header, fields))
+    if header is None:
+        raise ProblemError(f"empty {what} (no header line)", Location(str(path)))
 
 
 def _parse_float(text: str, column: str, where: Location) -> float:
@@ -184,18 +198,8 @@ def _parse_yes_no(text: str, column: str, where: Location) -> bool:
 
 def _read_table1(path: Path) -> dict[float, dict]:
     """Table 1 grouped by altitude: ``{h: {"omega": [...], "H": [...], "usable": bool}}``."""
-    lines = _data_lines(path)
-    try:
-        number, header = next(lines)
-    except StopIteration:
-        raise ProblemError("empty table (no header line)", Location(str(path))) from None
-    cols = _column_index(header, _TABLE_COLUMNS, Location(str(path), number))
     table: dict[float, dict] = {}
-    for number, fields in lines:
-        where = Location(str(path), number)
-        if len(fields) != len(header):
-            raise ProblemError(f"expected {len(header)} fields, got {len(fields)}", where)
-        get = {name: fields[i] for name, i in cols.items()}
+    for where, get in _records(path, _TABLE_COLUMNS, "table"):
         h = _parse_float(get["altitude_km"], "altitude_km", where)
         entry = table.setdefault(h, {"omega": [], "H": [], "usable": True, "where": where})
         entry["omega"].append(_parse_float(get["omega"], "omega", where))
@@ -329,18 +333,8 @@ def load_wind_coefficients(path: str | Path | None = None) -> list[CoefficientRo
         If the file cannot be read or a field is malformed.
     """
     path = Path(path) if path is not None else data_path(COEFFICIENTS_FILE)
-    lines = _data_lines(path)
-    try:
-        number, header = next(lines)
-    except StopIteration:
-        raise ProblemError("empty coefficient file (no header line)", Location(str(path))) from None
-    cols = _column_index(header, _COEFF_COLUMNS, Location(str(path), number))
     rows = []
-    for number, fields in lines:
-        where = Location(str(path), number)
-        if len(fields) != len(header):
-            raise ProblemError(f"expected {len(header)} fields, got {len(fields)}", where)
-        get = {name: fields[i] for name, i in cols.items()}
+    for where, get in _records(path, _COEFF_COLUMNS, "coefficient file"):
         numbers = [_parse_float(get[n], n, where) for n in ("altitude_km", *COEFFICIENT_NAMES)]
         usable = _parse_yes_no(get["usable"], "usable", where)
         rows.append(CoefficientRow(*numbers, usable=usable, reason=get["reason"]))
@@ -476,10 +470,7 @@ class WindModel:
 
     def breakpoints(self, h_from: float, h_to: float) -> np.ndarray:
         """Segment ends from ``h_from`` to ``h_to`` (either direction), corners in between."""
-        lo, hi = min(h_from, h_to), max(h_from, h_to)
-        inner = self._corners[(self._corners > lo) & (self._corners < hi)]
-        points = np.concatenate([[lo], inner, [hi]])
-        return points if h_to >= h_from else points[::-1]
+        return _span_points(self._corners, h_from, h_to)
 
     def piece(self, h_mid: float) -> LinearPiece:
         """The linear piece of the segment containing ``h_mid`` (not at a corner)."""
@@ -558,12 +549,15 @@ class FunctionModel:
 
     def pieces(self, h_from: float, h_to: float) -> list[tuple[float, float, "FunctionModel"]]:
         """``(start, end, self)`` segments covering ``h_from → h_to``, split at breakpoints."""
-        lo, hi = min(h_from, h_to), max(h_from, h_to)
-        inner = self._breaks[(self._breaks > lo) & (self._breaks < hi)]
-        points = np.concatenate([[lo], inner, [hi]])
-        if h_to < h_from:
-            points = points[::-1]
+        points = _span_points(self._breaks, h_from, h_to)
         return [(float(a), float(b), self) for a, b in zip(points[:-1], points[1:])]
+
+
+def _span_points(breaks: np.ndarray, h_from: float, h_to: float) -> np.ndarray:
+    """``h_from``, the breaks strictly between, ``h_to``: in the direction of travel."""
+    lo, hi = min(h_from, h_to), max(h_from, h_to)
+    points = np.concatenate([[lo], breaks[(breaks > lo) & (breaks < hi)], [hi]])
+    return points if h_to >= h_from else points[::-1]
 
 
 def _as_callable(f) -> Callable:
@@ -571,7 +565,11 @@ def _as_callable(f) -> Callable:
     if callable(f):
         return f
     value = float(f)
-    return lambda h: value + 0.0 * np.asarray(h, dtype=float) if np.ndim(h) else value
+
+    def constant(h):
+        return np.full(np.shape(h), value) if np.ndim(h) else value
+
+    return constant
 
 
 if __name__ == "__main__":  # regenerate the shipped coefficient file

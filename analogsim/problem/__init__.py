@@ -19,10 +19,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import Location, ProblemError
 from .build import build_problem
 from .exact import ExactSolution, solve_exact
 from .formula import Formula, parse_formula
-from .grammar import FILE_EXTENSION, STATEMENTS, rules_markdown
+from .grammar import FILE_EXTENSION, MAX_FILE_BYTES, STATEMENTS, rules_markdown
 from .model import Function, Independent, Problem, Variable, derivative_unit
 from .names import call_name, derivative_name, display_name, prime_name, split_name
 from .parser import decode_problem_bytes, parse_statements, read_problem_text
@@ -78,5 +79,9 @@ def parse_problem(text: str | bytes, path: str = "<string>", *, base_dir: str | 
     """
     if isinstance(text, (bytes, bytearray)):
         text = decode_problem_bytes(bytes(text), path)
+    if not isinstance(text, str):
+        raise ProblemError(f"problem text must be str or bytes, not {type(text).__name__}", Location(path))
+    if len(text) > MAX_FILE_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
+        raise ProblemError(f"problem text is longer than the {MAX_FILE_BYTES} bytes allowed", Location(path))
     statements = parse_statements(text, path, Path(base_dir) if base_dir is not None else None)
     return build_problem(statements, path)

@@ -166,7 +166,7 @@ class _Builder:
                     )
                     raise ExpressionError(f"{why}; a param may use only numbers, pi, e and params declared above it", st.value.location_of(n))
                 self.unknown(st.value, n, context, "numbers, pi, e and params declared above it")
-            values[st.name] = float(self.overrides[st.name]) if st.name in self.overrides else st.value.expr.value(values)
+            values[st.name] = float(self.overrides[st.name]) if st.name in self.overrides else _value(st.value, values, context)
         return values
 
     def constant(self, formula: Formula, params: dict, context: str) -> float:
@@ -174,23 +174,22 @@ class _Builder:
         for n in formula.names:
             if n not in CONSTANTS and n not in params:
                 self.unknown(formula, n, context, "numbers, pi, e and params")
-        return formula.expr.value(params)
+        return _value(formula, params, context)
 
     def unknown(self, formula: Formula, name: str, context: str, expected: str):
+        """Raise the error for ``name``, which ``context`` does not allow."""
         shown = self.shown(name)
-        kind, base, order = split_name(name)
-        if kind == "derivative" and base not in self.declared:
-            what = f"unknown variable {base!r} (in {shown})"
-        elif self.kind(base) is not None:
-            what = f"{shown} ({self.kind(base)})"
-            if kind == "derivative" and not isinstance(self.declared[base], VarStatement):
-                what = f"{shown}: {base!r} is {self.kind(base)}; only variables have derivatives, and"
-            raise ExpressionError(f"{what} cannot be used in {context}: expected {expected}", formula.location_of(name))
-        else:
-            what = f"unknown name {shown!r}"
+        kind, base, _ = split_name(name)
+        where = formula.location_of(name)
+        declared_as = self.kind(base)
+        if kind == "derivative" and declared_as is not None and not isinstance(self.declared[base], VarStatement):
+            raise ExpressionError(f"{shown} in {context}: {base!r} is {declared_as}, and only variables have derivatives", where)
+        if declared_as is not None:
+            raise ExpressionError(f"{shown} ({declared_as}) cannot be used in {context}: expected {expected}", where)
+        what = f"unknown variable {base!r} (in {shown})" if kind == "derivative" else f"unknown name {shown!r}"
         close = difflib.get_close_matches(base, [*self.declared, *CONSTANTS], n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ExpressionError(f"{what} in {context}{hint}: expected {expected}", formula.location_of(name))
+        raise ExpressionError(f"{what} in {context}{hint}: expected {expected}", where)
 
     def shown(self, name: str) -> str:
         kind, base, order = split_name(name)
@@ -327,10 +326,9 @@ class _Builder:
                 if kind == "call" and (base in out or isinstance(self.declared.get(base), TableStatement)):
                     continue
                 if kind == "call" and isinstance(self.declared.get(base), FunctionStatement):
+                    where = "itself" if base == st.name else f"{base!r}, which is declared below it (line {self.declared[base].line})"
                     raise ExpressionError(
-                        f"{context} calls {base!r}, which is declared "
-                        f"{'at the same line' if base == st.name else f'below it (line {self.declared[base].line})'}; "
-                        "a function may call tables and functions declared above it",
+                        f"{context} calls {where}; a function may call tables and functions declared above it",
                         st.value.location_of(n),
                     )
                 self.unknown(st.value, n, context, f"numbers, params, {ind}, and calls of tables and functions above it")
@@ -367,7 +365,7 @@ class _Builder:
                     continue
                 if kind == "name" and isinstance(decl, (TableStatement, FunctionStatement)):
                     raise ExpressionError(
-                        f"{self.kind(base)} {base!r} used without its argument in {context}: write {base}({ind})",
+                        f"{self.kind(base).split()[-1]} {base!r} used without its argument in {context}: write {base}({ind})",
                         st.value.location_of(n),
                     )
                 if kind == "call" and decl is not None:
@@ -417,6 +415,13 @@ class _Builder:
             chains=tuple(chains),
             equations=tuple((i, compile_expr(expr, known)) for i, expr in eq_rows),
         )
+
+
+def _value(formula: Formula, env: dict, context: str) -> float:
+    try:
+        return formula.expr.value(env)
+    except ExpressionError as err:
+        raise ExpressionError(f"{context}: {err.message}", err.location) from None
 
 
 def _table_call(table: Table, independent: str):

@@ -33,6 +33,7 @@ __all__ = [
     "MAX_STATEMENTS",
     "FIELD_TYPES",
     "rules_markdown",
+    "field_types_markdown",
 ]
 
 #: The one extension of problem files.
@@ -79,7 +80,7 @@ class StatementRule:
     value: Field | None = None  # "= EXPR" after the head
     options: tuple[Field, ...] = ()  # key=value after the head
     block: str = ""  # when it opens a block: what the block holds
-    repeat: str = "any"  # "once", "at most once", "any"
+    repeat: str = "any number"  # "once", "at most once", "any number"
 
     @property
     def form(self) -> str:
@@ -139,13 +140,13 @@ STATEMENTS: dict[str, StatementRule] = {
             head=(_NAME,),
             options=(
                 Field("unit", "unit", False, "its unit (default: none)"),
-                Field("max", "expr", False, "estimated maximum of |x| (numbers and params)"),
+                Field("max", "expr", False, "estimated maximum magnitude of the variable (numbers and params)"),
             ),
         ),
         StatementRule(
             "max",
             MaxStatement,
-            "estimated maximum of |derivative|, for derivatives 0 .. n of a variable of order n",
+            "estimated maximum magnitude of a derivative, for derivatives 0 .. n of a variable of order n",
             "max x' = 2",
             head=(_REF,),
             value=Field("value", "expr", doc="a positive number (numbers and params)"),
@@ -215,6 +216,18 @@ def rules_markdown() -> str:
             fields.append(f"`{f.name}=` ({f.type}, {need}): {f.doc}")
         meaning = rule.doc + (f"; {rule.block}" if rule.block else "")
         lines.append(
-            f"| `{rule.keyword}` | `{rule.form}` | {'<br>'.join(fields)} | {meaning} | {rule.repeat} | `{rule.example}` |"
+            f"| `{rule.keyword}` | `{rule.form}` | {_cell('<br>'.join(fields))} | {_cell(meaning)} | {rule.repeat} "
+            f"| `{rule.example}` |"
         )
     return "\n".join(lines)
+
+
+def field_types_markdown() -> str:
+    """The field-type table of ``docs/problem-format.md``."""
+    lines = ["| type | accepts |", "| --- | --- |"]
+    lines += [f"| {name} | {_cell(doc)} |" for name, doc in FIELD_TYPES.items()]
+    return "\n".join(lines)
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|")

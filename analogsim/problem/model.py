@@ -55,6 +55,10 @@ class Variable:
     initial: tuple[float, ...]
     location: Location = field(default=Location(), repr=False)
 
+    def __post_init__(self):
+        object.__setattr__(self, "maxima", MappingProxyType(dict(self.maxima)))
+        object.__setattr__(self, "initial", tuple(float(x) for x in self.initial))
+
     @property
     def max(self) -> float | None:
         return self.maxima[0]

@@ -98,10 +98,12 @@ def parse_statements(text: str, path: str = "<string>", base_dir: Path | None = 
         values, cols = _read_fields(rule, line, m.end(), loc)
         if rule.block:
             if values.get("file") is None:
+                for column in ("x_column", "y_column"):
+                    if values.get(column) is not None:
+                        where = Location(path, number, cols[column])
+                        raise ParseError("x= and y= select CSV columns and need file=; an inline table lists x y lines up to 'end'", where)
                 block, i = _read_block(values["name"], lines, i, path, loc)
                 values["x"], values["y"] = read_inline_table(values["name"], block, path, loc)
-                if values.get("x_column") is not None or values.get("y_column") is not None:
-                    raise ParseError("x= and y= select CSV columns and need file=", loc)
             else:
                 values["x"], values["y"], values["source"] = read_csv_table(
                     values["name"], values["file"], values.get("x_column"), values.get("y_column"), base_dir, loc
