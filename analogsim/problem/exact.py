@@ -208,7 +208,7 @@ def _run_segment(fun, a, b, y0, method, rtol, atol, problem, count, max_evaluati
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
         raise ProblemError(f"{doing}: {err}", problem.location) from None
     if sol.status != 0:
-        where = sol.t[-1] if sol.t.size else a
+        where = float(sol.t[-1]) if sol.t.size else a
         raise ProblemError(f"{doing}: stopped at {name} = {where!r}: {sol.message}", problem.location)
     if not np.all(np.isfinite(sol.y)):
         raise ProblemError(f"{doing}: the solution became non-finite (NaN or overflow)", problem.location)
