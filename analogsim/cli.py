@@ -81,6 +81,8 @@ def cmd_lint(args) -> int:
 
 
 def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
+    if str(path).endswith(".problem"):
+        return _lint_problem(path)
     try:
         board = _load_any(path)
         return board.lint(profile=profile)
@@ -88,6 +90,21 @@ def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
         return err.diagnostics
     except AnalogsimError as err:
         return [Diagnostic("error", err.message, err.location)]
+
+
+def cmd_check(args) -> int:
+    from .compare import check_board
+    from .compile import parse_assignments
+
+    board = _load_any(args.board)
+    report = check_board(board, profile=args.profile, params=parse_assignments(args.set, "set"), tolerance_pct=args.tolerance)
+    if args.json:
+        import json
+
+        print(json.dumps(report.to_dict(), indent=2))
+    else:
+        print(report.to_text())
+    return 0 if report.passed else 1
 
 
 def cmd_tables(args) -> int:
@@ -110,6 +127,44 @@ def cmd_tables(args) -> int:
     for p in write_tables(boards, folder, load_board):
         print(f"wrote {p}")
     return 0
+
+
+def cmd_reproduce(args) -> int:
+    import json
+
+    from . import record
+
+    if args.name == "list":
+        for name, (_, description) in record.REGISTRY.items():
+            print(f"{name:<20} {description}")
+        return 0
+    if args.plot:
+        from pathlib import Path
+
+        Path(args.plot).mkdir(parents=True, exist_ok=True)
+    rep = record.reproduce(args.name, plot_dir=args.plot, profile=args.profile or "ideal")
+    print(json.dumps(rep.to_dict(), indent=2, default=_json_default) if args.json else rep.to_text())
+    return 0
+
+
+def _json_default(value):
+    import numpy as np
+
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
+
+
+def _lint_problem(path: str) -> list[Diagnostic]:
+    from .problem import load_problem
+
+    try:
+        load_problem(path)
+    except AnalogsimError as err:
+        return [Diagnostic("error", err.message, err.location)]
+    return []
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -137,11 +192,26 @@ def build_parser() -> argparse.ArgumentParser:
     lint.add_argument("--profile", help="check against this profile instead of the board's")
     lint.set_defaults(func=cmd_lint)
 
+    check = sub.add_parser("check", help="compare a board with the exact solution of its problem (exit 1 if it fails)")
+    check.add_argument("board")
+    check.add_argument("--profile", help="machine profile (default: the board's)")
+    check.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param (shared problem params follow)")
+    check.add_argument("--tolerance", type=float, default=0.1, help="pass mark, percent of full scale (default 0.1)")
+    check.add_argument("--json", action="store_true", help="print one JSON object")
+    check.set_defaults(func=cmd_check)
+
     tables = sub.add_parser("tables", help="regenerate the scaling tables (or --check them)")
     tables.add_argument("boards", nargs="*", help="boards (default: every board in patchboards/)")
     tables.add_argument("--check", action="store_true", help="exit 1 naming every stale table")
     tables.add_argument("--out", help="folder of the tables (default: scaling_tables/)")
     tables.set_defaults(func=cmd_tables)
+
+    rep = sub.add_parser("reproduce", help="reproduce a historical result beside the record (`reproduce list`)")
+    rep.add_argument("name", help="a result name, or `list`")
+    rep.add_argument("--json", action="store_true", help="print one JSON object (its `rows` a list of objects)")
+    rep.add_argument("--plot", metavar="DIR", help="write the result's plots into DIR")
+    rep.add_argument("--profile", help="machine profile for the emulated runs (default ideal)")
+    rep.set_defaults(func=cmd_reproduce)
     return parser
 
 

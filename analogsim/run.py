@@ -19,7 +19,7 @@ from .errors import RunError
 from .netlist.ir import Board
 from .result import Overload, Result
 
-__all__ = ["Machine", "run_board", "DEFAULT_SOLVER"]
+__all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER"]
 
 #: Defaults tight enough for 1e-6 machine units on the shipped boards.
 DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
@@ -136,6 +136,26 @@ class Machine:
             x = self._segment(ta, tb, x, inside)
         self.t, self.x = t1, x
 
+    def op_until_steady(self, chunk: float, tol: float = 1e-9, max_time: float = 1e5) -> float:
+        """OP in chunks of ``chunk`` seconds until the machine is at rest.
+
+        At rest means every integrator's rate ``|dx/dt|`` is below ``tol``
+        machine units per second (so every amplifier output has stopped moving).
+        Returns the machine time it took; raises :class:`RunError` if the
+        machine is still moving after ``max_time`` (a diverging or undamped set-up).
+        """
+        start = self.t
+        while True:
+            rate = float(np.max(np.abs(self.compiled.rhs(self.t, self.x)), initial=0.0))
+            if rate < tol:
+                return self.t - start
+            if self.t - start >= max_time:
+                raise RunError(
+                    f"no steady state after {max_time:g} s of machine time: the fastest integrator still "
+                    f"moves at {rate:.3g} machine units per second (an unstable or undamped frozen set-up?)"
+                )
+            self.op(chunk, samples=101)
+
     def hold(self, duration: float) -> None:
         """HOLD mode: the integrators keep their charge while time passes."""
         if not (duration >= 0 and math.isfinite(duration)):
@@ -201,6 +221,8 @@ def run_board(board: Board, until=None, profile=None, params=None, freeze=None, 
     ``duration`` seconds, then OP again; the run still ends at ``until``.
     """
     compiled = compile_board(board, profile=profile, params=params, freeze=freeze)
+    if until is None and freeze:
+        return run_to_steady_state(compiled, samples=samples, **solver)
     if until is None:
         if board.operate is None:
             raise RunError("the board has no `operate` time; give --until", board.header_location("operate"))
@@ -218,6 +240,21 @@ def run_board(board: Board, until=None, profile=None, params=None, freeze=None, 
     if until - now > 0:
         machine.op(until - now, samples=_share(samples, until - now, until))
     return machine.result()
+
+
+def run_to_steady_state(compiled: CompiledBoard, samples=None, tol: float = 1e-9, max_time: float = 1e5, **solver) -> Result:
+    """A frozen run: OP until every integrator is at rest (see :meth:`Machine.op_until_steady`)."""
+    board = compiled.board
+    chunk = board.operate.value(compiled.params) if board.operate is not None else 10.0
+    machine = Machine(compiled, samples=samples, **solver)
+    took = machine.op_until_steady(chunk, tol=tol, max_time=max_time)
+    result = machine.result()
+    frozen = ", ".join(f"{k}={v:g}" for k, v in compiled.freeze.items())
+    result.notes.append(
+        f"frozen run ({frozen}): steady state after {took:g} s of machine time "
+        f"(every integrator rate below {tol:g} machine units per second)"
+    )
+    return result
 
 
 def _share(samples, part, whole):

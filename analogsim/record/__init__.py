@@ -1,0 +1,76 @@
+"""The record: historical results reproduced on the emulated machine, each
+printed beside the report's numbers.
+
+Each result is a module of this package with ``NAME``, ``TITLE`` and
+``reproduce(plot_dir=None, profile="ideal") -> Reproduction``; the registry
+below names them so that ``analogsim reproduce list`` can show them without
+importing them all.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+
+from ..errors import AnalogsimError
+
+__all__ = ["Reproduction", "REGISTRY", "reproduce", "names"]
+
+#: name -> (module, one-line description)
+REGISTRY: dict[str, tuple[str, str]] = {}
+
+
+def register(name: str, module: str, description: str) -> None:
+    REGISTRY[name] = (module, description)
+
+
+@dataclass
+class Reproduction:
+    """A reproduced result: rows of data (one dict per row, the same keys in
+    every row), notes on what was run and why, and any plots written."""
+
+    name: str
+    title: str
+    rows: list[dict]
+    notes: list[str] = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+    plots: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "title": self.title, "rows": self.rows, "notes": self.notes, "plots": self.plots, **self.extra}
+
+    def to_text(self) -> str:
+        out = [self.title, "=" * len(self.title)]
+        if self.rows:
+            keys = list(self.rows[0])
+            cells = [[_fmt(r.get(k)) for k in keys] for r in self.rows]
+            widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(keys)]
+            out.append("  ".join(k.rjust(w) for k, w in zip(keys, widths)))
+            out += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
+        out += [f"note: {n}" for n in self.notes]
+        out += [f"plot: {p}" for p in self.plots]
+        return "\n".join(out)
+
+
+def _fmt(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if value is None:
+        return "-"
+    return str(value)
+
+
+def names() -> list[str]:
+    return list(REGISTRY)
+
+
+def reproduce(name: str, plot_dir=None, profile: str = "ideal", **options) -> Reproduction:
+    """Reproduce the named historical result."""
+    if name not in REGISTRY:
+        raise AnalogsimError(f"no reproducible result {name!r}; known: {', '.join(REGISTRY) or 'none'}")
+    module = importlib.import_module(REGISTRY[name][0])
+    return module.reproduce(plot_dir=plot_dir, profile=profile, **options)
+
+
+# The registry: one line per result (the modules are imported only when run).
+register("wind-coefficients", "analogsim.record.wind_coefficients", "interim wind-model coefficients recovered from Table 1")
