@@ -107,6 +107,28 @@ def cmd_check(args) -> int:
     return 0 if report.passed else 1
 
 
+def cmd_scale(args) -> int:
+    import os
+    from pathlib import Path
+
+    from .problem import load_problem
+    from .scaling.scaler import scale_problem
+
+    problem = load_problem(args.problem)
+    out = Path(args.output)
+    if out.suffix != ".board":
+        raise AnalogsimError(f"-o {out}: a board file ends in .board")
+    ref = os.path.relpath(Path(args.problem).resolve(), out.resolve().parent)
+    scaled = scale_problem(problem, time_scale=args.time_scale, problem_ref=ref)
+    out.write_text(scaled.text)
+    for w in scaled.warnings:
+        print(f"{args.problem}: warning: {w}", file=sys.stderr)
+    if ref.startswith(".."):
+        print(f"{out}: warning: its problem {ref} lies outside the board's folder; `check` needs it beside the board", file=sys.stderr)
+    print(f"wrote {out} (time scale {scaled.time_scale:g} {problem.independent.unit or 'units'} per machine second)")
+    return 0
+
+
 def cmd_tables(args) -> int:
     from pathlib import Path
 
@@ -199,6 +221,12 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--tolerance", type=float, default=0.1, help="pass mark, percent of full scale (default 0.1)")
     check.add_argument("--json", action="store_true", help="print one JSON object")
     check.set_defaults(func=cmd_check)
+
+    scale = sub.add_parser("scale", help="scale a problem into a runnable board")
+    scale.add_argument("problem", help="a .problem file")
+    scale.add_argument("-o", "--output", required=True, help="the board to write (.board)")
+    scale.add_argument("--time-scale", type=float, help="problem units per machine second (default: chosen)")
+    scale.set_defaults(func=cmd_scale)
 
     tables = sub.add_parser("tables", help="regenerate the scaling tables (or --check them)")
     tables.add_argument("boards", nargs="*", help="boards (default: every board in patchboards/)")

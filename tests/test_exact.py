@@ -262,5 +262,16 @@ def test_evaluation_limit():
 def test_nan_right_side_is_a_failure():
     # sqrt of a negative number is NaN at once: no step can be taken
     p = parse_problem("independent t from=0 to=1\nvar y\ninit y = -1\neq y' = sqrt(y)\n")
-    with pytest.raises(ProblemError, match=r"the exact solver \(DOP853\) integrating t from 0\.0 to 1\.0"):
+    with pytest.raises(
+        ProblemError,
+        match=r"the exact solver \(DOP853\) integrating t from 0\.0 to 1\.0: the right-hand side is not finite "
+        r"\(NaN or infinite\) at t = 0, y = -1; check the equations for square roots",
+    ):
+        solve_exact(p)
+
+
+def test_right_side_leaving_its_domain_mid_run_is_a_failure():
+    # sqrt(0.5 - t) is NaN past t = 0.5: the solver cannot get through
+    p = parse_problem("independent t from=0 to=1\nvar x max=1\neq x' = sqrt(0.5 - t)\n")
+    with pytest.raises(ProblemError, match=r"integrating t from 0\.0 to 1\.0: (stopped at t = 0\.4999|the right-hand side is not finite)"):
         solve_exact(p)

@@ -365,6 +365,7 @@ ERRORS = [
     ("param sin = 1\n", ParseError, r"param name 'sin' is a built-in function", "2:7"),
     ("param pi = 3\n", ParseError, r"param name 'pi' is a built-in constant", "2:7"),
     ("var x(3)\n", ParseError, r"bad var name 'x\(3\)': expected an ASCII letter followed by letters, digits or _", "2:5"),
+    ("var unit=m\n", ParseError, r"expected a name before the options of 'var', found unit=; form: var NAME \[unit=UNIT\] \[max=EXPR\]", "2:5"),
     ("var x unit=m step=1\n", ParseError, r"unknown option step= for var: expected unit=, max=", "2:14"),
     ("var x mx=1\n", ParseError, r"unknown option mx= \(did you mean max=\?\)", "2:7"),
     ("var x junk max=1\n", ParseError, r"unexpected 'junk': expected options unit= max=", "2:7"),

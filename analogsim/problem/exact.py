@@ -25,11 +25,20 @@ from scipy.integrate import solve_ivp
 from ..errors import ProblemError
 from .model import Problem
 
-__all__ = ["ExactSolution", "solve_exact", "LOOSEST_RTOL", "TIGHTEST_RTOL", "ATOL_FACTOR", "METHODS"]
+__all__ = [
+    "ExactSolution",
+    "solve_exact",
+    "LOOSEST_RTOL",
+    "TIGHTEST_RTOL",
+    "ATOL_FACTOR",
+    "METHODS",
+    "MAX_EVALUATIONS",
+    "MAX_NONFINITE",
+]
 
 #: The loosest relative tolerance accepted; a reference must be well below any analog error.
 LOOSEST_RTOL = 1e-10
-#: Below this scipy silently raises the tolerance (100 machine epsilons).
+#: Below this scipy raises the tolerance itself, with a warning (100 machine epsilons).
 TIGHTEST_RTOL = 100 * np.finfo(float).eps
 #: Default absolute tolerance of a state: this times its estimated maximum.
 ATOL_FACTOR = 1e-13
@@ -37,6 +46,10 @@ ATOL_FACTOR = 1e-13
 METHODS = ("DOP853", "Radau")
 #: Right-hand-side evaluations after which a run is abandoned.
 MAX_EVALUATIONS = 2_000_000
+#: Consecutive non-finite right-hand sides after which a run is abandoned.  A
+#: trial stage may overflow once and be rejected; a hundred in a row (about
+#: nine rejected steps, the step shrunk a millionfold) is no transient.
+MAX_NONFINITE = 100
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +103,11 @@ class ExactSolution:
 
 class _TooManyEvaluations(Exception):
     pass
+
+
+class _NonFinite(Exception):
+    def __init__(self, t, y):
+        self.t, self.y = t, y
 
 
 def solve_exact(
@@ -149,12 +167,22 @@ def solve_exact(
     t_eval_a = None if t_eval is None else _check_t_eval(t_eval, problem)
 
     count = [0]
+    nonfinite = [0, None]  # length of the current streak, and where it began
 
     def fun(t, y):
         count[0] += 1
         if count[0] > max_evaluations:
             raise _TooManyEvaluations
-        return problem.rhs(t, y)
+        d = problem.rhs(t, y)
+        if np.isfinite(d).all():
+            nonfinite[0] = 0
+        else:
+            if nonfinite[0] == 0:
+                nonfinite[1] = (t, np.array(y, copy=True))
+            nonfinite[0] += 1
+            if nonfinite[0] >= MAX_NONFINITE:
+                raise _NonFinite(*nonfinite[1])
+        return d
 
     y = problem.initial_state()
     dense, ts, ys = [], [], []
@@ -195,16 +223,23 @@ def solve_exact(
 def _run_segment(fun, a, b, y0, method, rtol, atol, problem, count, max_evaluations):
     name = problem.independent.name
     doing = f"the exact solver ({method}) integrating {name} from {a!r} to {b!r}"
+    # a right side that is not finite where the segment starts can never recover
+    if not np.all(np.isfinite(problem.rhs(a, y0))):
+        raise _nonfinite_error(doing, problem, a, y0)
     try:
-        sol = solve_ivp(
-            fun, (a, b), y0, method=method, rtol=rtol, atol=atol, dense_output=True,
-            vectorized=(method == "Radau"),
-        )
+        # trial stages may overflow and be rejected; numpy need not warn about it
+        with np.errstate(all="ignore"):
+            sol = solve_ivp(
+                fun, (a, b), y0, method=method, rtol=rtol, atol=atol, dense_output=True,
+                vectorized=(method == "Radau"),
+            )
     except _TooManyEvaluations:
         hint = "; the problem may be stiff: try method='Radau'" if method == "DOP853" else ""
         raise ProblemError(
             f"{doing}: gave up after {max_evaluations} evaluations of the right-hand side{hint}", problem.location
         ) from None
+    except _NonFinite as err:
+        raise _nonfinite_error(doing, problem, err.t, err.y) from None
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
         raise ProblemError(f"{doing}: {err}", problem.location) from None
     if sol.status != 0:
@@ -213,6 +248,17 @@ def _run_segment(fun, a, b, y0, method, rtol, atol, problem, count, max_evaluati
     if not np.all(np.isfinite(sol.y)):
         raise ProblemError(f"{doing}: the solution became non-finite (NaN or overflow)", problem.location)
     return sol
+
+
+def _nonfinite_error(doing: str, problem: Problem, t, y) -> ProblemError:
+    y = np.asarray(y, dtype=float).reshape(len(problem.state_names()), -1)[:, 0]
+    state = ", ".join(f"{n} = {float(v):.6g}" for n, v in zip(problem.state_names(), y))
+    return ProblemError(
+        f"{doing}: the right-hand side is not finite (NaN or infinite) at {problem.independent.name} = "
+        f"{float(t):.9g}, {state}; check the equations for square roots or logarithms of negative values, "
+        "division by zero, or overflow",
+        problem.location,
+    )
 
 
 def _check_rtol(rtol, problem: Problem) -> float:
@@ -263,7 +309,7 @@ def _check_inside(t: np.ndarray, start: float, stop: float, problem: Problem) ->
     slack = 1e-12 * max(abs(start), abs(stop), stop - start)
     if t.size and (t.min() < start - slack or t.max() > stop + slack):
         raise ProblemError(
-            f"t_eval from {t.min()!r} to {t.max()!r} leaves the range {start!r} .. {stop!r} of "
+            f"t_eval from {float(t.min())!r} to {float(t.max())!r} leaves the range {start!r} .. {stop!r} of "
             f"{problem.independent.name!r}",
             problem.location,
         )

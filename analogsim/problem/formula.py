@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from ..errors import ExpressionError, Location
-from ..expr import FUNCTIONS, Expr, parse_expr
+from ..expr import FUNCTIONS, MAX_LENGTH, Expr, parse_expr
 from .names import MAX_ORDER, call_name, demangle_text, derivative_name, prime_name, split_name
 
 __all__ = ["Formula", "Call", "parse_formula"]
@@ -113,6 +113,8 @@ def parse_formula(text: str, location: Location | None = None, independent: str 
     def at(offset: int) -> Location:
         return Location(loc.path, loc.line, base + offset if loc.col is not None else None)
 
+    if len(text) > MAX_LENGTH:
+        raise ExpressionError(f"expression of {len(text)} characters, longer than the {MAX_LENGTH} allowed", loc)
     for i, ch in enumerate(text):
         if not ch.isascii() or (not ch.isprintable() and ch != "\t"):
             raise ExpressionError(

@@ -97,17 +97,7 @@ def parse_statements(text: str, path: str = "<string>", base_dir: Path | None = 
             raise _unknown_keyword(m.group(), loc)
         values, cols = _read_fields(rule, line, m.end(), loc)
         if rule.block:
-            if values.get("file") is None:
-                for column in ("x_column", "y_column"):
-                    if values.get(column) is not None:
-                        where = Location(path, number, cols[column])
-                        raise ParseError("x= and y= select CSV columns and need file=; an inline table lists x y lines up to 'end'", where)
-                block, i = _read_block(values["name"], lines, i, path, loc)
-                values["x"], values["y"] = read_inline_table(values["name"], block, path, loc)
-            else:
-                values["x"], values["y"], values["source"] = read_csv_table(
-                    values["name"], values["file"], values.get("x_column"), values.get("y_column"), base_dir, loc
-                )
+            i = _read_points(values, cols, lines, i, path, base_dir, loc)
         statements.append(rule.statement(location=loc, cols=tuple(cols.items()), **values))
     if not statements:
         raise ProblemError(
@@ -115,6 +105,24 @@ def parse_statements(text: str, path: str = "<string>", base_dir: Path | None = 
             Location(path, 1 if text else None, 1 if text else None),
         )
     return tuple(statements)
+
+
+def _read_points(values: dict, cols: dict, lines: list[str], i: int, path: str, base_dir: Path, loc: Location) -> int:
+    """Points of a table, from its CSV file or its inline block; returns the next line index."""
+    if values.get("file") is not None:
+        values["x"], values["y"], values["source"] = read_csv_table(
+            values["name"], values["file"], values.get("x_column"), values.get("y_column"), base_dir, loc
+        )
+        return i
+    for column in ("x_column", "y_column"):
+        if values.get(column) is not None:
+            raise ParseError(
+                "x= and y= select CSV columns and need file=; an inline table lists x y lines up to 'end'",
+                Location(path, loc.line, cols[column]),
+            )
+    block, i = _read_block(values["name"], lines, i, path, loc)
+    values["x"], values["y"] = read_inline_table(values["name"], block, path, loc)
+    return i
 
 
 def _strip_comment(line: str, path: str, number: int) -> str:
@@ -143,6 +151,12 @@ def _read_fields(rule: StatementRule, line: str, pos: int, loc: Location):
         pos = _skip_space(line, pos)
         pos = _read_head(rule, f, line, pos, loc, values, cols)
     rest = line[pos:]
+    if rule.value is None and rule.options and rest.lstrip().startswith("="):
+        # "independent unit=s ...": the name is missing and an option was read as one
+        raise ParseError(
+            f"expected a name before the options of {rule.keyword!r}, found {values.get('name')}=; form: {rule.form}",
+            Location(loc.path, loc.line, cols.get("name", pos + 1)),
+        )
     if rule.value is not None:
         start = _skip_space(line, pos)
         if start >= len(line) or line[start] != "=":
