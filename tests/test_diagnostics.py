@@ -184,8 +184,11 @@ def test_compile_raises_all_errors_together():
 
 @pytest.mark.parametrize("path", sorted(BOARDS.glob("*.board")), ids=lambda p: p.name)
 def test_garbage_line_names_file_and_line(path, tmp_path, cli):
+    import shutil
+
+    shutil.copytree(BOARDS, tmp_path / "boards")  # with the CSV files beside the boards
     text = path.read_text()
-    bad = tmp_path / path.name
+    bad = tmp_path / "boards" / path.name
     bad.write_text(text + "@@ garbage ))\n")
     status, out, err = cli("lint", bad)
     line = len(text.splitlines()) + 1

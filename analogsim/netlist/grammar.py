@@ -34,7 +34,7 @@ FILE_EXTENSION = ".board"
 #: Resource limits (a board of the period had some tens of elements).
 MAX_FILE_BYTES = 1_000_000
 MAX_STATEMENTS = 5_000
-MAX_TABLE_POINTS = 1_000
+MAX_TABLE_POINTS = 10_000
 
 NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}\Z")
 # nets are labels, written as on a diagram: "x", "-x", "x'", "-h.bar"; no arithmetic

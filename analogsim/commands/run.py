@@ -1,0 +1,73 @@
+"""`analogsim run`."""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import AnalogsimError
+
+from ._common import load_any as _load_any
+
+
+def _parse_holds(items) -> list[tuple[float, float]]:
+    holds = []
+    for item in items or ():
+        at, sep, dur = item.partition(":")
+        try:
+            holds.append((float(at), float(dur)))
+        except ValueError:
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds") from None
+        if not sep:
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds")
+    return holds
+
+
+def run(args) -> int:
+    from ..compile import parse_assignments
+
+    board = _load_any(args.board)
+    result = board.run(
+        until=args.until,
+        profile=args.profile,
+        params=parse_assignments(args.set, "set"),
+        freeze=parse_assignments(args.freeze, "freeze"),
+        samples=args.samples,
+        holds=_parse_holds(args.hold),
+        method=args.method,
+        rtol=args.rtol,
+        atol=args.atol,
+    )
+    if args.csv:
+        result.to_csv(args.csv)
+    if args.plot:
+        result.plot(args.plot)
+    if args.json:
+        print(result.to_json())
+    else:
+        for name, value in result.final.items():
+            print(f"{name:>12} = {value:+.9f}  (machine units, t = {result.t_end:g} s)")
+        for over in result.overloads:
+            print(over)
+        if not result.overloads:
+            print("no overloads")
+    for over in result.overloads if args.json else ():
+        print(over, file=sys.stderr)
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)")
+    p.add_argument("board")
+    p.add_argument("--until", type=float, help="machine seconds of OP (default: the board's operate time)")
+    p.add_argument("--profile", help="machine profile: ideal, reac (default: the board's)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param")
+    p.add_argument("--freeze", action="append", metavar="NET=VALUE", help="hold a net at a value")
+    p.add_argument("--hold", action="append", metavar="AT:DURATION", help="HOLD mode at machine time AT for DURATION s")
+    p.add_argument("--samples", type=int, help="samples over the run (default 1001)")
+    p.add_argument("--method", help="solve_ivp method (default DOP853)")
+    p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-10)")
+    p.add_argument("--atol", type=float, help="absolute tolerance, machine units (default 1e-12)")
+    p.add_argument("--csv", help="write the channels to a CSV file")
+    p.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
