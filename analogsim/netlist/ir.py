@@ -133,6 +133,7 @@ class Board:
     comments: tuple[Comment, ...] = field(default=(), compare=False)
     order: tuple[tuple[str, int], ...] = field(default=(), compare=False, repr=False)
     header_locations: tuple[tuple[str, Location], ...] = field(default=(), compare=False, repr=False)
+    header_comments: tuple[tuple[str, str], ...] = field(default=(), compare=False, repr=False)
 
     # -- lookups -------------------------------------------------------------------
     def element(self, designator: str) -> Element:

@@ -111,6 +111,7 @@ class _BoardParser:
         self.lines = text.splitlines()
         self.header: dict[str, object] = {}
         self.header_locs: list[tuple[str, Location]] = []
+        self.header_comments: list[tuple[str, str]] = []
         self.params: list[Param] = []
         self.tables: list[Table] = []
         self.elements: list[Element] = []
@@ -133,8 +134,11 @@ class _BoardParser:
             i += 1
             if not words:
                 if comment or self.lines[i - 1].lstrip().startswith("#"):
-                    self.comments.append(Comment(comment, self.loc(lineno, 1)))
+                    raw = self.lines[i - 1].lstrip()[1:].rstrip()  # keep the author's indentation
+                    self.comments.append(Comment(raw, self.loc(lineno, 1)))
                     self.order.append(("comment", len(self.comments) - 1))
+                else:
+                    self.order.append(("blank", 0))  # kept so a written board keeps its layout
                 continue
             statements += 1
             if statements > g.MAX_STATEMENTS:
@@ -177,6 +181,7 @@ class _BoardParser:
             comments=tuple(self.comments),
             order=tuple(self.order),
             header_locations=tuple(self.header_locs),
+            header_comments=tuple(self.header_comments),
         )
 
     # -- generic binding of words to a rule's fields ---------------------------------
@@ -250,24 +255,26 @@ class _BoardParser:
         return value
 
     # -- header statements -------------------------------------------------------------
-    def set_header(self, key: str, value, lineno: int, col: int = 1) -> None:
+    def set_header(self, key: str, value, lineno: int, col: int = 1, comment: str = "") -> None:
         if key in self.header:
             raise ParseError(f"`{key}` given twice (first at line {dict(self.header_locs)[key].line})", self.loc(lineno, col))
         self.header[key] = value
         self.header_locs.append((key, self.loc(lineno, col)))
         self.order.append((key, 0))
+        if comment:
+            self.header_comments.append((key, comment))
 
     def on_title(self, b, words, comment, lineno):
-        self.set_header("title", b["text"][0], lineno)
+        self.set_header("title", b["text"][0], lineno, comment=comment)
 
     def on_profile(self, b, words, comment, lineno):
-        self.set_header("profile", b["name"][0], lineno)
+        self.set_header("profile", b["name"][0], lineno, comment=comment)
 
     def on_operate(self, b, words, comment, lineno):
-        self.set_header("operate", b["seconds"][0], lineno)
+        self.set_header("operate", b["seconds"][0], lineno, comment=comment)
 
     def on_problem(self, b, words, comment, lineno):
-        self.set_header("problem", b["path"][0], lineno)
+        self.set_header("problem", b["path"][0], lineno, comment=comment)
 
     def on_time(self, b, words, comment, lineno):
         tb = TimeBase(
@@ -278,7 +285,7 @@ class _BoardParser:
         )
         if tb.per_second <= 0:
             raise ParseError("time per_second must be positive", b["per_second"][1])
-        self.set_header("time", tb, lineno)
+        self.set_header("time", tb, lineno, comment=comment)
 
     def on_param(self, b, words, comment, lineno):
         if b["="][0] != "=":

@@ -69,11 +69,13 @@ def write_board(board: Board) -> str:
     written_headers = {k for k, _ in order if k in _HEADERS}
     lines: list[str] = []
     for key, index in order:
-        if key == "comment":
-            text = board.comments[index].text
-            lines.append(f"# {text}" if text else "#")
+        if key == "blank":
+            lines.append("")
+        elif key == "comment":
+            lines.append("#" + board.comments[index].text)
         elif key in _HEADERS:
-            lines.extend(_header(board, key))
+            note = dict(board.header_comments).get(key, "")
+            lines.extend(_with_comment(line, note) for line in _header(board, key))
         elif key == "param":
             p = board.params[index]
             lines.append(_with_comment(f"param {p.name} = {p.expr.text}", p.comment))

@@ -29,7 +29,7 @@ import numpy as np
 from ..analysis.sysfun import frozen_system_function, solve_system_function
 from ..analysis.wind import WindModel
 from . import Reproduction
-from .sysfun_boards import BOARD_FILES, HM, channel_scale, clamp_ics, load_sysfun_board, overload_dicts
+from .sysfun_boards import BOARD_FILES, HM, beyond_full_scale, channel_scale, clamp_ics, load_sysfun_board, overload_dicts
 
 NAME = "fig30"
 TITLE = "Figure 30: time-varying system function on the Figure 25/26 boards, 2 to 20 km, vs the exact solution and H_f"
@@ -61,6 +61,7 @@ def run_start(model, omega: float, start: str, profile: str = "ideal", samples: 
     wanted = starting_state(model, omega, start)
     ics, clamp_notes = clamp_ics(board, wanted)
     result = board.run(profile=profile, params=ics, samples=samples)
+    overloads = beyond_full_scale(result.overloads)
     h = np.clip(result.problem_t, H0, H1)
     init = (ics["Hr0"], ics["Hi0"], ics["dHr0"], ics["dHi0"])
     exact = solve_system_function(model, omega, H0, H1, init=init, h_eval=h)
@@ -90,8 +91,8 @@ def run_start(model, omega: float, start: str, profile: str = "ideal", samples: 
         "final_Hi": float(machine["Hi"][-1]),
         "max_departure_from_frozen_pct_hm": float(departure.max()),
         "departure_at_km": float(h[int(np.argmax(departure))]),
-        "overload": bool(result.overloads),
-        "overloads": overload_dicts(result.overloads),
+        "overload": bool(overloads),
+        "overloads": overload_dicts(overloads),
         "note": note,
     }
     traces = {"h": h, "H": H, "exact": exact.H, "frozen": frozen, "wanted": wanted, "ics": ics}

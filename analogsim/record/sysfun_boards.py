@@ -39,6 +39,7 @@ __all__ = [
     "clamp_ics",
     "channel_scale",
     "overload_dicts",
+    "beyond_full_scale",
 ]
 
 #: The board of each frequency (rad/km).
@@ -80,6 +81,16 @@ def channel_scale(board, name: str) -> float:
         if ch.name == name:
             return float(ch.scale)
     raise RunError(f"board {board.path} has no channel {name!r}")
+
+
+def beyond_full_scale(overloads, level: float = 1.0) -> list:
+    """The overloads whose peak is beyond ``level``.
+
+    A net that sits exactly at one machine unit (a time base frozen at
+    ``h/ = 1``, an IC set to the full reference) meets the overload event's
+    root at once without ever exceeding full scale; it is not an overload.
+    """
+    return [o for o in overloads if abs(o.peak) > level]
 
 
 def overload_dicts(overloads) -> list[dict]:
@@ -164,7 +175,8 @@ def frozen_run(
     if steady:
         final = result.final
         H = complex(final["Hr"] * channel_scale(board, "Hr"), final["Hi"] * channel_scale(board, "Hi"))
-    return FrozenRun(float(altitude_km), H, steady, float(machine.t), list(result.overloads), message)
+    overloads = beyond_full_scale(result.overloads, compiled.profile.overload)
+    return FrozenRun(float(altitude_km), H, steady, float(machine.t), overloads, message)
 
 
 def clamp_ics(board, ics: dict[str, float]) -> tuple[dict[str, float], list[str]]:
