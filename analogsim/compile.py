@@ -106,6 +106,9 @@ class _Context:
         self.profile = profile
         self.board = board
         self.constants: dict[str, object] = {}
+        self.batch_constants: dict[str, object] = {}  # per-member values in batch mode
+        self.swept: dict[str, np.ndarray] = {}
+        self.members = 1
 
     def net(self, name: str) -> str:
         return self.names[name]
@@ -116,9 +119,36 @@ class _Context:
 
     def pot_setting(self, el: Element) -> float:
         k = self.resolver.number(el, "k")
+        return self.dial(k)
+
+    def dial(self, k):
         if self.profile.pot_resolution:
-            k = round(k / self.profile.pot_resolution) * self.profile.pot_resolution
-        return float(k)
+            k = np.round(np.asarray(k) / self.profile.pot_resolution) * self.profile.pot_resolution
+        return float(k) if np.ndim(k) == 0 else k
+
+    def pot_code(self, el: Element) -> str:
+        """The pot's setting as code: a literal, or (in a batched sweep of a
+        param the setting depends on) the name of one setting per member."""
+        swept = self.swept_value(el, "k")
+        if swept is None:
+            return repr(self.pot_setting(el))
+        name = f"_k{len(self.batch_constants)}"
+        values = self.dial(swept)
+        self.batch_constants[name] = values
+        self.constants.setdefault(name, float(values[0]))
+        return name
+
+    def swept_value(self, el: Element, key: str):
+        """The setting's value for every member of a sweep, or None if it does not depend on one."""
+        if not self.swept:
+            return None
+        from .expr import parse_expr
+
+        expr = parse_expr(el.param(key), el.location)
+        if not expr.names & self.swept.keys():
+            return None
+        env = {**self.resolver.params, **self.swept}
+        return np.broadcast_to(np.asarray(expr.evaluate(env), dtype=float), (self.members,)).copy()
 
     def reference_value(self, el: Element) -> float:
         return float(self.resolver.number(el, "value"))
@@ -152,12 +182,15 @@ def parse_assignments(items, what: str) -> dict[str, float]:
     return out
 
 
-def compile_board(board: Board, profile: str | Profile | None = None, params=None, freeze=None) -> CompiledBoard:
+def compile_board(board: Board, profile: str | Profile | None = None, params=None, freeze=None, sweep=None) -> CompiledBoard:
     """Check and compile ``board`` for a machine profile.
 
     ``params`` overrides board params (``{"h1": 7}``); ``freeze`` holds nets at
     fixed values (``{"h": 0.25}``), as the report froze the time input of its
-    function generators.  Raises :class:`DiagnosticsError` if a check fails.
+    function generators.  ``sweep`` maps params to arrays of values, one per
+    member of a batched run: settings that depend on them become arrays in the
+    batch right-hand side (see :mod:`analogsim.sweep`).  Raises
+    :class:`DiagnosticsError` if a check fails.
     """
     prof = profile if isinstance(profile, Profile) else get_profile(profile or board.profile, board.header_location("profile"))
     params = dict(params or {})
@@ -179,6 +212,9 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
     states = [el for el in board.elements if ELEMENTS[el.kind].integrates]
     state_of = {el.designator: i for i, el in enumerate(states)}
     ctx = _Context(names, resolver, prof, board)
+    if sweep:
+        ctx.swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
+        ctx.members = len(next(iter(ctx.swept.values())))
 
     body: list[str] = []
     derivs: list[str] = []
@@ -204,7 +240,7 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
     source = _generate(body, derivs, net_names, names)
     namespace = _namespace(ctx.constants, clip, batch=False)
     exec(compile(source, "<analogsim board>", "exec"), namespace)  # generated from validated IR only
-    batch_ns = _namespace(ctx.constants, clip, batch=True)
+    batch_ns = _namespace({**ctx.constants, **ctx.batch_constants}, clip, batch=True)
     exec(compile(source, "<analogsim board>", "exec"), batch_ns)
 
     watched = [(drivers[n].designator, k) for k, n in enumerate(net_names) if ELEMENTS[drivers[n].kind].watched]

@@ -78,6 +78,8 @@ class _OverloadWatch:
     def overloads(self) -> list[Overload]:
         out = []
         for j, t in sorted(self.first.items(), key=lambda kv: kv[1]):
+            if abs(self.peak[j]) <= self.level:
+                continue  # the event fires on touching the level (0 -> 0); the lamp needs |v| > 1
             k = self.index[j]
             out.append(
                 Overload(
@@ -145,9 +147,21 @@ class Machine:
         machine is still moving after ``max_time`` (a diverging or undamped set-up).
         """
         start = self.t
+        clip = self.compiled.profile.clip
         while True:
             rate = float(np.max(np.abs(self.compiled.rhs(self.t, self.x)), initial=0.0))
+            size = float(np.max(np.abs(self.x), initial=0.0))
+            if size > 1e3:
+                raise RunError(
+                    f"the frozen set-up diverges: an integrator reached {size:.3g} machine units after "
+                    f"{self.t - start:g} s of machine time (no steady state)"
+                )
             if rate < tol:
+                if clip is not None and size >= clip - 1e-12:
+                    raise RunError(
+                        f"the machine came to rest with an integrator held at the clip level ({clip:g}) after "
+                        f"{self.t - start:g} s: a saturated amplifier, not a steady state"
+                    )
                 return self.t - start
             if self.t - start >= max_time:
                 raise RunError(

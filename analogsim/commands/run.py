@@ -26,6 +26,8 @@ def run(args) -> int:
     from ..compile import parse_assignments
 
     board = _load_any(args.board)
+    if args.sweep:
+        return _sweep(args, board, parse_assignments(args.set, "set"))
     result = board.run(
         until=args.until,
         profile=args.profile,
@@ -55,6 +57,27 @@ def run(args) -> int:
     return 0
 
 
+def _sweep(args, board, params) -> int:
+    import json
+
+    from ..sweep import parse_sweep, sweep_board
+
+    name, values = parse_sweep(args.sweep)
+    result = sweep_board(
+        board, name, values, until=args.until, profile=args.profile, params=params,
+        samples=args.samples or 1001, progress=not args.quiet,
+        method=args.method, rtol=args.rtol, atol=args.atol,
+    )
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        for j, v in enumerate(result.values):
+            finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.traces)
+            lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads[j]) or "no overloads"
+            print(f"{name}={v:<12g} {finals}  {lamps}")
+    return 0
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)")
     p.add_argument("board")
@@ -70,4 +93,6 @@ def add_parser(sub) -> None:
     p.add_argument("--csv", help="write the channels to a CSV file")
     p.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     p.set_defaults(func=run)

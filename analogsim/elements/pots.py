@@ -8,7 +8,7 @@ __all__ = ["POT"]
 
 
 def _emit_pot(el, ctx) -> str:
-    return f"{ctx.pot_setting(el)!r}*{ctx.net(el.inputs[0].net)}"
+    return f"{ctx.pot_code(el)}*{ctx.net(el.inputs[0].net)}"
 
 
 POT = ElementRule(
