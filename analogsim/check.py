@@ -207,8 +207,15 @@ class _Checker:
         for el in self.board.elements:
             try:
                 self.setting(el, resolver, profile)
+                self.validated(el, resolver, profile)
             except AnalogsimError as err:
                 self.error(f"{el.designator}: {err.message}", el.location)
+
+    def validated(self, el: Element, resolver: SettingResolver, profile: Profile | None) -> None:
+        """The findings of an element family's own ``validate`` (elements/base.py)."""
+        validate = ELEMENTS[el.kind].validate
+        for severity, message in validate(el, resolver, profile) if validate else ():
+            (self.error if severity == "error" else self.warning)(message, el.location)
 
     def setting(self, el: Element, resolver: SettingResolver, profile: Profile | None) -> None:
         if el.kind == "pot":

@@ -49,6 +49,7 @@ class CompiledBoard:
     rhs_batch: object  # f(t, y) with y the (n*m,) ravel of an (n, m) batch
     nets: object  # f(t, x) -> tuple of every net's value (x may be (n,) or (n, m))
     fgen_inputs: list[tuple[int, tuple[float, ...]]]  # (net index, breakpoints) of each fgen
+    nets_point: object = None  # like ``nets`` for one state, with the scalar helpers (fast)
     affine_nets: set[int] = field(default_factory=set)
     rates: np.ndarray | None = None  # dx/dt of integrators with constant inputs, else 0
 
@@ -73,8 +74,10 @@ class CompiledBoard:
     def net_values(self, t, x) -> np.ndarray:
         """Every net's value: shape (n_nets,) for one state, (n_nets, m) for m states."""
         values = self.nets(t, x)
-        shape = np.shape(x)[1:]
-        return np.array([np.broadcast_to(v, shape) for v in values], dtype=float)
+        out = np.empty((len(values),) + np.shape(x)[1:])
+        for k, v in enumerate(values):
+            out[k] = v  # constants broadcast along the samples
+        return out
 
     def segment_times(self, t0: float, x0: np.ndarray, t1: float) -> list[float]:
         """Times in (t0, t1) at which a function generator driven by a time base
@@ -107,6 +110,7 @@ class _Context:
         self.board = board
         self.constants: dict[str, object] = {}
         self.batch_constants: dict[str, object] = {}  # per-member values in batch mode
+        self.scalar_constants: dict[str, object] = {}  # faster twins for one state at a time
         self.swept: dict[str, np.ndarray] = {}
         self.members = 1
 
@@ -159,7 +163,27 @@ class _Context:
         xs, ys = np.array(tb.x, float), np.array(tb.y, float)
         # np.interp holds the end values beyond the table, as a diode function generator does
         self.constants[name] = lambda v, xs=xs, ys=ys: np.interp(v, xs, ys)
+        self.scalar_constants[name] = _scalar_table(tuple(tb.x), tuple(tb.y))
         return name
+
+
+def _scalar_table(xs: tuple[float, ...], ys: tuple[float, ...]):
+    """Piecewise-linear interpolation of one float, held beyond the ends
+    (np.interp's result, without its per-call overhead on scalars)."""
+    import bisect
+
+    slopes = tuple((y1 - y0) / (x1 - x0) for x0, x1, y0, y1 in zip(xs, xs[1:], ys, ys[1:]))
+    lo, hi, last = xs[0], xs[-1], len(xs) - 2
+
+    def f(v):
+        if v <= lo:
+            return ys[0]
+        if v >= hi:
+            return ys[-1]
+        i = min(bisect.bisect_right(xs, v) - 1, last)
+        return ys[i] + slopes[i] * (v - xs[i])
+
+    return f
 
 
 def parse_assignments(items, what: str) -> dict[str, float]:
@@ -238,7 +262,7 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
 
     ic_numbers, ic_nets = _initial_conditions(board, states, resolver, graph)
     source = _generate(body, derivs, net_names, names)
-    namespace = _namespace(ctx.constants, clip, batch=False)
+    namespace = _namespace({**ctx.constants, **ctx.scalar_constants}, clip, batch=False)
     exec(compile(source, "<analogsim board>", "exec"), namespace)  # generated from validated IR only
     batch_ns = _namespace({**ctx.constants, **ctx.batch_constants}, clip, batch=True)
     exec(compile(source, "<analogsim board>", "exec"), batch_ns)
@@ -264,6 +288,7 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
         rhs_batch=batch_ns["_rhs_batch"],
         nets=batch_ns["_nets"],
         fgen_inputs=fgen_inputs,
+        nets_point=namespace["_nets"],
     )
     _classify_time(compiled, drivers)
     return compiled

@@ -18,6 +18,7 @@ from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .netlist.ir import Board
 from .result import Overload, Result
+from .switching import Switches, solve_switched
 
 __all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER"]
 
@@ -37,17 +38,32 @@ class _OverloadWatch:
         self.peak = np.zeros(len(self.index))
         self.peak_time = np.zeros(len(self.index))
         self.first: dict[int, float] = {}
-        self._key = None
+        self._t = None
+        self._x = None
         self._values = None
+        self._seen_t: list[float] = []
+        self._seen_v: list[np.ndarray] = []
+        nets = compiled.nets_point or compiled.nets
+        index = self.index
+        self._evaluate = lambda t, x: np.array(nets(t, x), dtype=float)[index]
         self.events = [self._event(j) for j in range(len(self.index))]
 
     def values(self, t: float, x: np.ndarray) -> np.ndarray:
-        key = (t, x.tobytes())
-        if key != self._key:
-            v = np.asarray(self.compiled.nets(t, x), dtype=float)[self.index]
-            self._key, self._values = key, v
-            self.observe(np.array([t]), v[:, None])
+        # solve_ivp hands the same (t, y) to every event function of a step:
+        # evaluate the network once for all of them
+        if t is not self._t or x is not self._x:
+            if self._x is None or t != self._t or not np.array_equal(x, self._x):
+                self._values = self._evaluate(t, x)
+                self._seen_t.append(t)
+                self._seen_v.append(self._values)
+            self._t, self._x = t, x
         return self._values
+
+    def flush(self) -> None:
+        """Fold the points the events looked at (solver steps, roots) into the peaks."""
+        if self._seen_t:
+            self.observe(np.array(self._seen_t), np.array(self._seen_v).T)
+            self._seen_t, self._seen_v = [], []
 
     def observe(self, t: np.ndarray, values: np.ndarray) -> None:
         """Fold samples (rows: watched outputs, columns: times) into the peaks."""
@@ -65,8 +81,10 @@ class _OverloadWatch:
                 self.first[int(w)] = float(t[over])
 
     def _event(self, j: int):
+        level, values = self.level, self.values
+
         def event(t, x):
-            return abs(self.values(t, x)[j]) - self.level
+            return abs(values(t, x)[j]) - level
 
         event.direction = 1.0
         return event
@@ -76,6 +94,7 @@ class _OverloadWatch:
             self.first[j] = float(t)
 
     def overloads(self) -> list[Overload]:
+        self.flush()
         out = []
         for j, t in sorted(self.first.items(), key=lambda kv: kv[1]):
             if abs(self.peak[j]) <= self.level:
@@ -107,6 +126,7 @@ class Machine:
         self.solver = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
         self.samples = samples
         self.samples_per_second = samples_per_second
+        self.switches = Switches(compiled)  # comparators, limiters: the solver restarts at each switch
         self.ic()
 
     # -- modes -------------------------------------------------------------------------
@@ -184,7 +204,9 @@ class Machine:
         t = np.concatenate(self._t)
         x = np.concatenate(self._x, axis=1)
         modes = np.array(self._modes)
-        return Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
+        result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
+        result.notes.extend(self.switches.notes)
+        return result
 
     # -- the solver -----------------------------------------------------------------------
     def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
@@ -193,7 +215,10 @@ class Machine:
             states = np.zeros((0, t_eval.size))
         else:
             try:
-                sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=self.watch.events, **self.solver)
+                if self.switches:
+                    sol = solve_switched(self.switches, ta, tb, x0, t_eval, self.watch.events, self.solver)
+                else:
+                    sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=self.watch.events, **self.solver)
             except (ValueError, TypeError) as err:
                 raise RunError(f"solver settings rejected: {err}") from None
             if sol.status < 0:
@@ -202,8 +227,10 @@ class Machine:
                 if len(times):
                     self.watch.crossed(j, float(times[0]))
             states = sol.y
-        self._check_finite(t_eval, states)
-        self.watch.observe(t_eval, self._watched(t_eval, states))
+        values = self.compiled.net_values(t_eval, states)
+        self._check_finite(t_eval, values)
+        self.watch.flush()
+        self.watch.observe(t_eval, values[self.watch.index])
         self._t.append(t_eval)
         self._x.append(states)
         self._modes.extend(["OP"] * t_eval.size)
@@ -214,8 +241,7 @@ class Machine:
             return np.zeros((0, np.size(t)))
         return self.compiled.net_values(t, states)[self.watch.index]
 
-    def _check_finite(self, t: np.ndarray, states: np.ndarray) -> None:
-        values = self.compiled.net_values(t, states)
+    def _check_finite(self, t: np.ndarray, values: np.ndarray) -> None:
         bad = ~np.isfinite(values)
         if bad.any():
             col = int(np.nonzero(bad.any(axis=0))[0][0])

@@ -6,6 +6,7 @@ from .amplifiers import INTEGRATOR, INVERTER, SUMMER
 from .base import ElementRule, ParamSpec
 from .functions import FUNCTION_GENERATOR
 from .multipliers import MULTIPLIER
+from .nonlinear import COMPARATOR, LIMITER
 from .pots import POT
 from .sources import REFERENCE
 
@@ -15,6 +16,7 @@ __all__ = ["ELEMENTS", "ElementRule", "ParamSpec", "element_rule"]
 ELEMENTS: dict[str, ElementRule] = {
     rule.kind: rule
     for rule in (INTEGRATOR, SUMMER, INVERTER, POT, MULTIPLIER, FUNCTION_GENERATOR, REFERENCE)
+    + (LIMITER, COMPARATOR)  # switching elements (elements/nonlinear.py)
 }
 
 _BY_ALIAS = {alias: rule for rule in ELEMENTS.values() for alias in (rule.kind, *rule.aliases)}

@@ -42,6 +42,11 @@ class ElementRule:
     integrates: bool = False  # its output is a state of the machine
     watched: bool = True  # an amplifier stands behind its output: overload lamp and clipping
     emit: Emit | None = field(default=None, compare=False, repr=False)
+    # optional: findings on the settings, ``validate(el, resolver, profile) -> [(severity, message)]``
+    validate: Callable | None = field(default=None, compare=False, repr=False)
+    # optional: where the element switches, ``switching(el, resolver) -> [(((net, coef), ...), offset, what)]``;
+    # the run stops the solver where a ``Σ coef·net + offset`` changes sign (see analogsim.switching)
+    switching: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:
         if self.ports:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from ..errors import Location, ProfileError
+from .effects import REAC_NONIDEAL, NonIdeal
 
 __all__ = ["Profile", "PROFILES", "get_profile", "OVERLOAD_LEVEL"]
 
@@ -35,9 +36,16 @@ class Profile:
     clip: float | None = None
     fgen_max_segments: int | None = None
     overload: float = OVERLOAD_LEVEL
+    # the real machine's imperfections (analogsim.machine.effects); None: the
+    # machine's limits only (clip and pot_resolution as above), no other error
+    nonideal: NonIdeal | None = None
 
     def with_(self, **changes) -> "Profile":
         return replace(self, **changes)
+
+    def with_nonideal(self, **changes) -> "Profile":
+        """This profile with some imperfections changed (``finite_gain=None`` switches one off)."""
+        return replace(self, nonideal=replace(self.nonideal or NonIdeal(), **changes))
 
 
 IDEAL = Profile(
@@ -47,7 +55,7 @@ IDEAL = Profile(
 
 REAC = Profile(
     name="reac",
-    description="a REAC installation: gains 1 and 10, 4-digit pots, clipping at 110 V",
+    description="a REAC installation: gains 1 and 10, 4-digit pots, clipping at 110 V, and its imperfections",
     # assumption: the complement of a large REAC installation (several consoles
     # were combined for big problems); the literature gives no single figure
     counts={"amplifier": 60, "pot": 90, "multiplier": 12, "function": 8, "source": 2},
@@ -56,6 +64,7 @@ REAC = Profile(
     pot_resolution=1e-4,  # ten-turn dial read to 4 digits (sourced: 3-4 digits)
     clip=1.1,  # assumption: "a little beyond 100 V"
     fgen_max_segments=10,  # assumption: a ten-segment diode function generator
+    nonideal=REAC_NONIDEAL,  # the imperfections of the real machine (docs/machine-profiles.md)
 )
 
 PROFILES: dict[str, Profile] = {p.name: p for p in (IDEAL, REAC)}

@@ -196,6 +196,12 @@ class Board:
 
         return run_board(self, until=until, profile=profile, params=params, freeze=freeze, **solver)
 
+    def sweep(self, param: str, values, until=None, profile: str | None = None, params=None, **solver):
+        """Run once per value of ``param``, all members in one batched solve (see :mod:`analogsim.sweep`)."""
+        from ..sweep import sweep_board
+
+        return sweep_board(self, param, values, until=until, profile=profile, params=params, **solver)
+
     def write(self) -> str:
         from .writer import write_board
 

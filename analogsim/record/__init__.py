@@ -76,3 +76,4 @@ def reproduce(name: str, plot_dir=None, profile: str = "ideal", **options) -> Re
 register("wind-coefficients", "analogsim.record.wind_coefficients", "interim wind-model coefficients recovered from Table 1")
 register("table1", "analogsim.record.table1", "Table 1: frozen system functions on the frozen Figure 25/26 boards beside the report and formula (30)")
 register("fig30", "analogsim.record.fig30", "Figure 30: time-varying system function on the Figure 25/26 boards, frozen and zero starts, vs the exact solution")
+register("balloon", "analogsim.record.balloon", "balloon platform on the coupled and modal boards: Tables II-III, the Appendix II line, gust pendulation")

@@ -1,0 +1,260 @@
+"""analogsim's benchmarks: ratios measured in one process.
+
+    python benchmarks/run.py [--json] [--repeats N] [--quick]
+
+(a) the fig25 board against a hand-written numpy right-hand side of the same
+    equations (same solver, tolerances and samples);
+(b) the same diagram in bdsim and PathSim, and a Lorenz circuit in lucipy
+    (when the optional `bench` extra is installed; see benchmarks/peers.py);
+(c) a 50-frequency sweep batched into one solve against 50 sequential
+    hand-written runs;
+(d) a 2,000-member Monte Carlo ensemble of the wind filter over 0-20 km;
+(e) compile time of a generated 60-amplifier board;
+(f) peak memory of (c) and (d).
+
+Each figure is the median of repeated runs after a warm-up.  `--quick` runs
+everything at a tiny size (the smoke test uses it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(HERE))
+
+import analogsim  # noqa: E402
+from analogsim.analysis.wind import WindModel  # noqa: E402
+from analogsim.compile import compile_board  # noqa: E402
+from analogsim.sweep import sweep_board  # noqa: E402
+
+SOLVER = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
+SAMPLES = 2001
+
+
+def median_time(fn, repeats: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def peak_memory_mb(fn) -> float:
+    tracemalloc.start()
+    fn()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak / 1e6
+
+
+# -- the hand-written reference: the scaled equations typed in directly ------------------
+def _tables():
+    m = WindModel.interim()
+    hx = np.asarray(m.corners) / 20.0
+    return hx, [np.asarray(m.values(k)) / s for k, s in (("a0", 0.05), ("a1", 0.1), ("b0", 0.01), ("b1", 0.01))]
+
+
+def fig25_handwritten():
+    """Equations (36) in machine units, 1 km per second, from 2 km (the fig25 board's set-up)."""
+    hx, (A0, A1, B0, B1) = _tables()
+    interp = np.interp
+
+    def rhs(t, y):
+        h, hr, dhr, hi, dhi = y
+        a0, a1, b0, b1 = interp(h, hx, A0), interp(h, hx, A1), interp(h, hx, B0), interp(h, hx, B1)
+        ddhr = (-0.5 * dhr + 0.2 * hi) * a1 - (a0 - 0.2) * hr + dhi + b0
+        ddhi = -(0.5 * dhi + 0.2 * hr) * a1 - (a0 - 0.2) * hi - dhr + 0.1 * b1
+        return np.array([0.05, 0.25 * dhr, 0.2 * ddhr, 0.25 * dhi, 0.2 * ddhi])
+
+    y0 = [0.1, 0.0, 0.003912515100054776 / 0.05, 0.0, 0.0]
+    t_eval = np.linspace(0.0, 18.0, SAMPLES)
+    return lambda: solve_ivp(rhs, (0.0, 18.0), y0, t_eval=t_eval, **SOLVER)
+
+
+def sweep_handwritten(omega: float):
+    """The sweep board's equations for one omega (0 to 20 km, zero-state start)."""
+    hx, (A0, A1, B0, B1) = _tables()
+    interp = np.interp
+
+    def rhs(t, y):
+        h, hr, dhr, hi, dhi = y
+        a0, a1, b0, b1 = interp(h, hx, A0), interp(h, hx, A1), interp(h, hx, B0), interp(h, hx, B1)
+        ddhr = -0.05 * a1 * dhr + omega * dhi - 0.1 * a0 * hr + 2 * omega**2 * hr + 0.2 * omega * a1 * hi + 0.1 * b0
+        ddhi = -0.05 * a1 * dhi - omega * dhr - 0.1 * a0 * hi + 2 * omega**2 * hi - 0.2 * omega * a1 * hr + 0.1 * omega * b1
+        return np.array([0.05, 0.25 * dhr, 2.0 * ddhr, 0.25 * dhi, 2.0 * ddhi])
+
+    y0 = [0.0, 0.0, 0.003912515100054776 / 0.05, 0.0, 0.0]
+    t_eval = np.linspace(0.0, 20.0, SAMPLES)
+    return solve_ivp(rhs, (0.0, 20.0), y0, t_eval=t_eval, **SOLVER)
+
+
+# -- the measurements ------------------------------------------------------------------------
+def bench_a(repeats: int) -> dict:
+    board = analogsim.load(ROOT / "patchboards" / "fig25_system_function_w0p1.board")
+    compiled = compile_board(board)
+    hand = fig25_handwritten()
+
+    def emulated():
+        m = analogsim.run.Machine(compiled, samples=SAMPLES, **SOLVER)
+        m.op(18.0)
+        return m.result()
+
+    r, h = emulated(), hand()
+    diff = max(float(np.max(np.abs(np.interp(h.t, r.t, r.traces[c]) - h.y[i]))) for c, i in (("Hr", 1), ("Hi", 3)))
+    ts_board = median_time(emulated, repeats)
+    ts_full = median_time(lambda: board.run(samples=SAMPLES, **SOLVER), repeats)
+    ts_hand = median_time(hand, repeats)
+    return {
+        "handwritten_s": ts_hand,
+        "board_run_s": ts_board,
+        "board_run_with_compile_s": ts_full,
+        "ratio_vs_handwritten": ts_board / ts_hand,
+        "max_diff_machine_units": diff,
+    }
+
+
+def bench_c(repeats: int, members: int) -> dict:
+    board = analogsim.load(ROOT / "patchboards" / "sysfun_sweep.board")
+    omegas = np.logspace(-3, 0, members)
+    batched = lambda: sweep_board(board, "omega", omegas, samples=SAMPLES, **SOLVER)  # noqa: E731
+    sequential = lambda: [sweep_handwritten(w) for w in omegas]  # noqa: E731
+    rb, rs = batched(), sequential()
+    diff = max(float(np.max(np.abs(np.interp(rs[j].t, rb.t, rb.traces["Hr"][j]) - rs[j].y[1]))) for j in range(members))
+    tb = median_time(batched, repeats)
+    ts = median_time(sequential, max(1, repeats // 2))
+    return {
+        "members": members,
+        "batched_s": tb,
+        "sequential_handwritten_s": ts,
+        "sweep_speedup": ts / tb,
+        "max_diff_machine_units": diff,
+        "peak_memory_mb": peak_memory_mb(batched),
+    }
+
+
+def bench_d(repeats: int, members: int) -> dict | None:
+    try:
+        from analogsim.ensemble import ensemble_board  # added with the noise generator
+    except ImportError:
+        return None
+    board = analogsim.load(ROOT / "patchboards" / "wind_filter_forward.board")
+    run = lambda: ensemble_board(board, members=members, seed=1)  # noqa: E731
+    return {"members": members, "ensemble_s": median_time(run, repeats), "peak_memory_mb": peak_memory_mb(run)}
+
+
+def sixty_amplifier_board() -> str:
+    """A ring of 20 coupled oscillators: 40 integrators, 20 inverters, 60 pots."""
+    n = 20
+    lines = ["title Twenty coupled oscillators (compile benchmark)", "operate 10"]
+    for i in range(n):
+        j = (i + 1) % n
+        lines += [
+            f"A{3 * i + 1} int v{i} x{i} c{i} ic=0",
+            f"A{3 * i + 2} int -x{i} v{i} ic={-0.5 if i == 0 else 0}",
+            f"A{3 * i + 3} inv x{i} -x{i}",
+            f"P{3 * i + 1} pot c{i} -x{j} k=0.1",
+            f"P{3 * i + 2} pot w{i} x{i} k=0.5",
+            f"P{3 * i + 3} pot z{i} v{i} k=0.01",
+            f"channel x{i} x{i}",
+            f"channel w{i} w{i}",
+            f"channel z{i} z{i}",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def bench_e(repeats: int) -> dict:
+    board = analogsim.loads(sixty_amplifier_board())
+    amplifiers = sum(1 for el in board.elements if el.kind in ("int", "sum", "inv"))
+    return {"amplifiers": amplifiers, "elements": len(board.elements), "compile_ms": 1e3 * median_time(lambda: compile_board(board), repeats)}
+
+
+def bench_b(repeats: int) -> dict:
+    try:
+        import peers
+    except ImportError:
+        return {}
+    out = {}
+    for name in ("bdsim_fig25", "pathsim_fig25", "lucipy_lorenz"):
+        fn = getattr(peers, name, None)
+        if fn is None:
+            continue
+        result = fn(repeats=repeats)
+        if result:
+            out[name] = result
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test)")
+    args = parser.parse_args(argv)
+    repeats = 1 if args.quick else args.repeats
+    results = {
+        "machine": {"python": platform.python_version(), "numpy": np.__version__, "platform": platform.platform(), "cpus": _cpus()},
+        "a": bench_a(repeats),
+        "c": bench_c(repeats, 3 if args.quick else 50),
+        "d": bench_d(repeats if not args.quick else 1, 20 if args.quick else 2000),
+        "e": bench_e(repeats),
+    }
+    if not args.quick:
+        results["b"] = bench_b(min(repeats, 5))
+    summary = {
+        "ratio_vs_handwritten": results["a"]["ratio_vs_handwritten"],
+        "sweep_speedup": results["c"]["sweep_speedup"],
+        "compile_ms": results["e"]["compile_ms"],
+        "ensemble_s": (results["d"] or {}).get("ensemble_s"),
+    }
+    for key, name in (("speedup_vs_bdsim", "bdsim_fig25"), ("speedup_vs_pathsim", "pathsim_fig25"), ("speedup_vs_lucipy", "lucipy_lorenz")):
+        summary[key] = results.get("b", {}).get(name, {}).get(key)
+    results.update(summary)
+    if args.json:
+        print(json.dumps(results, indent=2))
+    else:
+        print(_table(results))
+    return 0
+
+
+def _cpus() -> int:
+    import os
+
+    return os.cpu_count() or 0
+
+
+def _table(r: dict) -> str:
+    def f(x, spec=".3g"):
+        return "n/a" if x is None else format(x, spec)
+
+    rows = [
+        ("(a) fig25 board vs hand-written RHS", f"{f(r['a']['board_run_s'] * 1e3)} ms vs {f(r['a']['handwritten_s'] * 1e3)} ms", f"ratio {f(r['ratio_vs_handwritten'])} (target ≤ 1.2)"),
+        ("(b) vs bdsim", "", f"speedup {f(r['speedup_vs_bdsim'])} (target ≥ 30)"),
+        ("(b) vs PathSim", "", f"speedup {f(r['speedup_vs_pathsim'])} (target ≥ 8)"),
+        ("(b) vs lucipy (Lorenz)", "", f"speedup {f(r['speedup_vs_lucipy'])} (target ≥ 4)"),
+        (f"(c) {r['c']['members']}-frequency sweep, batched vs sequential", f"{f(r['c']['batched_s'] * 1e3)} ms vs {f(r['c']['sequential_handwritten_s'] * 1e3)} ms", f"speedup {f(r['sweep_speedup'])} (target ≥ 10)"),
+        ("(d) Monte Carlo ensemble", f"{f(r['ensemble_s'])} s" if r["ensemble_s"] is not None else "n/a", "target ≤ 2 s"),
+        (f"(e) compile, {r['e']['amplifiers']} amplifiers", f"{f(r['compile_ms'])} ms", "target ≤ 50 ms"),
+        ("(f) peak memory of (c)", f"{f(r['c']['peak_memory_mb'])} MB", ""),
+        ("(f) peak memory of (d)", f"{f((r['d'] or {}).get('peak_memory_mb'))} MB", ""),
+    ]
+    width = max(len(a) for a, _, _ in rows)
+    return "\n".join(f"{a:<{width}}  {b:<24} {c}" for a, b, c in rows)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
