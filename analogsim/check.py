@@ -122,6 +122,8 @@ class _Checker:
 
     # -- passes -----------------------------------------------------------------------------
     def profile(self) -> Profile | None:
+        if isinstance(self.profile_name, Profile):  # a profile object, as compile_board takes
+            return self.profile_name
         try:
             return get_profile(self.profile_name, self.board.header_location("profile"))
         except AnalogsimError as err:
@@ -148,7 +150,7 @@ class _Checker:
                 continue
             drivers[el.output] = el
             rule = ELEMENTS[el.kind]
-            if not el.designator.upper().startswith(rule.prefix):
+            if not el.designator.rsplit(".", 1)[-1].upper().startswith(rule.prefix):  # X1.A1: a block's A1
                 self.warning(
                     f"{el.designator} is a {rule.kind}; the period's diagrams letter "
                     f"{rule.family}s {rule.prefix}…",
@@ -228,7 +230,7 @@ class _Checker:
                 )
             elif k < 0:
                 self.error(f"pot {el.designator} setting k={k:g} is below 0: expected 0 ≤ k ≤ 1 (use an inverter for a sign)", el.location)
-            elif profile is not None and profile.pot_resolution:
+            elif profile is not None and profile.pot_resolution and (profile.nonideal is None or profile.nonideal.dial):
                 steps = k / profile.pot_resolution
                 if abs(steps - round(steps)) > 1e-6:
                     self.warning(
@@ -266,13 +268,19 @@ class _Checker:
             if limit is not None and n > limit:
                 self.error(f"the board uses {n} {family} elements; profile {profile.name} has {limit}", self.board.header_location("profile"))
         for tb in self.board.tables:
-            if profile.fgen_max_segments and len(tb.x) - 1 > profile.fgen_max_segments:
+            if profile.fgen_max_segments and len(tb.x) - 1 > profile.fgen_max_segments and profile.nonideal is not None and profile.nonideal.fgen_segments:
+                self.warning(
+                    f"table {tb.name!r} has {len(tb.x) - 1} segments; {profile.name} function generators have "
+                    f"{profile.fgen_max_segments}: it will be re-fitted to {profile.fgen_max_segments} segments",
+                    tb.location,
+                )
+            elif profile.fgen_max_segments and len(tb.x) - 1 > profile.fgen_max_segments:
                 self.error(f"table {tb.name!r} has {len(tb.x) - 1} segments; {profile.name} function generators have {profile.fgen_max_segments}", tb.location)
             if any(abs(y) > 1 for y in tb.y):
                 self.warning(f"table {tb.name!r} has values beyond one machine unit", tb.location)
 
 
-def check_board(board: Board, profile: str | None = None, params: dict[str, float] | None = None) -> list[Diagnostic]:
+def check_board(board: Board, profile: str | Profile | None = None, params: dict[str, float] | None = None) -> list[Diagnostic]:
     """Every diagnostic of every pass, sorted by line."""
     return _Checker(board, profile, params).run()
 

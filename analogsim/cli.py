@@ -11,6 +11,7 @@ import argparse
 import sys
 
 from .errors import AnalogsimError, DiagnosticsError
+from .files import allow_outside
 
 __all__ = ["main", "build_parser"]
 
@@ -28,7 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with allow_outside(getattr(args, "allow_outside", False)):  # the user's --allow-outside (analogsim.files)
+            return args.func(args)
     except DiagnosticsError as err:
         for d in err.diagnostics:
             if d.severity == "error":

@@ -52,6 +52,16 @@ class CompiledBoard:
     nets_point: object = None  # like ``nets`` for one state, with the scalar helpers (fast)
     affine_nets: set[int] = field(default_factory=set)
     rates: np.ndarray | None = None  # dx/dt of integrators with constant inputs, else 0
+    # -- the real machine's modes (set by analogsim.machine.nonideal; the ideal machine has none)
+    hold_rhs: object = None  # f(t, x) in HOLD: integrator inputs disconnected (None: nothing moves)
+    reset_rhs: object = None  # f(t, x) in IC: integrators held at their ICs (None: nothing else moves)
+    solver_hint: dict = field(default_factory=dict)  # solver settings the set-up needs (e.g. stiff lags)
+    notes: list[str] = field(default_factory=list)  # said in every result of this board
+    # sources of solver segment boundaries besides the function generators:
+    # ``f(t0, t1) -> times in (t0, t1)`` (the sample instants of noise generators)
+    segment_sources: list = field(default_factory=list)
+    ensemble: int | None = None  # members of an ensemble compile (noise differs per member), else None
+    nets_ensemble: object = None  # an ensemble's ``nets``: t scalar, x (n, members), per-member noise
 
     @property
     def n_states(self) -> int:
@@ -71,6 +81,10 @@ class CompiledBoard:
                 x[i] = values[k]
         return x
 
+    def reset_state(self, x: np.ndarray) -> np.ndarray:
+        """The state just after the IC relays close from state ``x`` (repetitive operation)."""
+        return self.initial_state()
+
     def net_values(self, t, x) -> np.ndarray:
         """Every net's value: shape (n_nets,) for one state, (n_nets, m) for m states."""
         values = self.nets(t, x)
@@ -83,8 +97,10 @@ class CompiledBoard:
         """Times in (t0, t1) at which a function generator driven by a time base
         passes one of its breakpoints."""
         times: set[float] = set()
+        for source in self.segment_sources:
+            times.update(float(t) for t in source(t0, t1))
         if not self.fgen_inputs:
-            return []
+            return sorted(times)
         now = np.asarray(self.net_values(t0, x0))
         ahead = np.asarray(self.net_values(t0, x0 + self.rates))  # one second later, if affine
         for k, xs in self.fgen_inputs:
@@ -113,6 +129,9 @@ class _Context:
         self.scalar_constants: dict[str, object] = {}  # faster twins for one state at a time
         self.swept: dict[str, np.ndarray] = {}
         self.members = 1
+        self.segment_sources: list = []  # f(t0, t1) -> times: more solver segment boundaries
+        self.ensemble: int | None = None  # members of an ensemble: per-member noise in batch mode
+        self.ensemble_constants: dict[str, object] = {}  # their per-member twins (batch mode only)
 
     def net(self, name: str) -> str:
         return self.names[name]
@@ -206,20 +225,29 @@ def parse_assignments(items, what: str) -> dict[str, float]:
     return out
 
 
-def compile_board(board: Board, profile: str | Profile | None = None, params=None, freeze=None, sweep=None) -> CompiledBoard:
+def compile_board(
+    board: Board, profile: str | Profile | None = None, params=None, freeze=None, sweep=None, ensemble: int | None = None
+) -> CompiledBoard:
     """Check and compile ``board`` for a machine profile.
 
     ``params`` overrides board params (``{"h1": 7}``); ``freeze`` holds nets at
     fixed values (``{"h": 0.25}``), as the report froze the time input of its
     function generators.  ``sweep`` maps params to arrays of values, one per
     member of a batched run: settings that depend on them become arrays in the
-    batch right-hand side (see :mod:`analogsim.sweep`).  Raises
-    :class:`DiagnosticsError` if a check fails.
+    batch right-hand side (see :mod:`analogsim.sweep`).  ``ensemble=M``
+    compiles the batch right-hand side for M members that differ in the
+    realization of every noise generator (see :mod:`analogsim.ensemble`);
+    ``rhs``, ``nets_point`` and the single-state ``nets`` stay those of
+    member 0.  Raises :class:`DiagnosticsError` if a check fails.
     """
     prof = profile if isinstance(profile, Profile) else get_profile(profile or board.profile, board.header_location("profile"))
+    if prof.nonideal is not None:  # the real machine: its imperfections built into the board first
+        from .machine.nonideal import compile_real
+
+        return compile_real(board, prof, params, freeze, sweep=sweep, ensemble=ensemble)
     params = dict(params or {})
     freeze = dict(freeze or {})
-    diags = check_board(board, profile=prof.name, params=params)
+    diags = check_board(board, profile=prof, params=params)
     if errors_of(diags):
         raise DiagnosticsError(diags)
     values = resolve_params(board, params)
@@ -239,6 +267,8 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
     if sweep:
         ctx.swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
         ctx.members = len(next(iter(ctx.swept.values())))
+    if ensemble:
+        ctx.ensemble = int(ensemble)
 
     body: list[str] = []
     derivs: list[str] = []
@@ -263,9 +293,13 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
     ic_numbers, ic_nets = _initial_conditions(board, states, resolver, graph)
     source = _generate(body, derivs, net_names, names)
     namespace = _namespace({**ctx.constants, **ctx.scalar_constants}, clip, batch=False)
-    exec(compile(source, "<analogsim board>", "exec"), namespace)  # generated from validated IR only
-    batch_ns = _namespace({**ctx.constants, **ctx.batch_constants}, clip, batch=True)
-    exec(compile(source, "<analogsim board>", "exec"), batch_ns)
+    exec(_code(source, board), namespace)  # generated from validated IR only
+    batch_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants}, clip, batch=True)
+    exec(_code(source, board), batch_ns)
+    nets_ns = batch_ns
+    if ctx.ensemble_constants:  # an ensemble: trajectories and single states stay member 0's
+        nets_ns = _namespace({**ctx.constants, **ctx.batch_constants}, clip, batch=True)
+        exec(_code(source, board), nets_ns)
 
     watched = [(drivers[n].designator, k) for k, n in enumerate(net_names) if ELEMENTS[drivers[n].kind].watched]
     fgen_inputs = [
@@ -286,12 +320,28 @@ def compile_board(board: Board, profile: str | Profile | None = None, params=Non
         source=source,
         rhs=namespace["_rhs"],
         rhs_batch=batch_ns["_rhs_batch"],
-        nets=batch_ns["_nets"],
+        nets=nets_ns["_nets"],
         fgen_inputs=fgen_inputs,
         nets_point=namespace["_nets"],
+        segment_sources=list(ctx.segment_sources),
+        ensemble=ctx.ensemble,
+        nets_ensemble=batch_ns["_nets"] if ctx.ensemble_constants else None,
     )
     _classify_time(compiled, drivers)
     return compiled
+
+
+def _code(source: str, board: Board):
+    """The generated source compiled; a board too big for Python's compiler is a BoardError."""
+    try:
+        return compile(source, "<analogsim board>", "exec")
+    except (RecursionError, MemoryError):
+        widest = max(board.elements, key=lambda el: len(el.inputs))
+        raise BoardError(
+            f"the board is too large to compile ({len(board.elements)} elements; {widest.designator} has "
+            f"{len(widest.inputs)} inputs): split long sums over several summers",
+            widest.location,
+        ) from None
 
 
 def _initial_conditions(board, states, resolver, graph):
@@ -346,26 +396,52 @@ def _classify_time(compiled: CompiledBoard, drivers: dict[str, Element]) -> None
     CONST, AFFINE, OTHER = 0, 1, 2
     kind: dict[str, int] = {}
 
-    def classify(net: str) -> int:
-        if net in kind:
-            return kind[net]
-        kind[net] = OTHER  # provisional; breaks cycles through integrators
+    def rule(net: str):
+        # the classification of one net; it yields the nets it needs and receives their kinds
         el = drivers[net]
         if net in compiled.freeze or el.kind == "ref":
+            return CONST
+        if el.kind == "int":
+            for i in el.inputs:
+                if (yield i.net) != CONST:
+                    return OTHER
+            return AFFINE
+        if el.kind in ("sum", "inv", "pot"):
             result = CONST
-        elif el.kind == "int":
-            result = AFFINE if all(classify(i.net) == CONST for i in el.inputs) else OTHER
-        elif el.kind in ("sum", "inv", "pot"):
-            result = max((classify(i.net) for i in el.inputs), default=CONST)
-        elif el.kind == "mul":
-            a, b = (classify(i.net) for i in el.inputs)
-            result = max(a, b) if min(a, b) == CONST else OTHER
-        elif el.kind == "fgen":
-            result = CONST if classify(el.inputs[0].net) == CONST else OTHER
-        else:
-            result = OTHER
-        kind[net] = result
-        return result
+            for i in el.inputs:
+                result = max(result, (yield i.net))
+            return result
+        if el.kind == "mul":
+            a = yield el.inputs[0].net
+            b = yield el.inputs[1].net
+            return max(a, b) if min(a, b) == CONST else OTHER
+        if el.kind == "fgen":
+            return CONST if (yield el.inputs[0].net) == CONST else OTHER
+        return OTHER
+
+    def classify(root: str) -> int:
+        # depth first with an explicit stack: integrator chains may be thousands long
+        if root in kind:
+            return kind[root]
+        kind[root] = OTHER  # provisional; breaks cycles through integrators
+        stack = [(root, rule(root))]
+        answer = None
+        while stack:
+            net, steps = stack[-1]
+            try:
+                need = steps.send(answer)
+            except StopIteration as done:
+                kind[net] = done.value
+                answer = done.value
+                stack.pop()
+                continue
+            if need in kind:
+                answer = kind[need]
+            else:
+                kind[need] = OTHER
+                stack.append((need, rule(need)))
+                answer = None
+        return kind[root]
 
     for net in compiled.net_names:
         classify(net)

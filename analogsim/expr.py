@@ -135,6 +135,10 @@ def parse_expr(text: str, location: Location | None = None) -> Expr:
         raise ExpressionError(f"expression longer than {MAX_LENGTH} characters", loc)
     if "\x00" in text:
         raise ExpressionError("expression contains a NUL byte", loc)
+    if not text.isascii():  # Python would fold look-alike letters (NFKC) into other names
+        at = next(i for i, c in enumerate(text) if ord(c) > 127)
+        where = Location(loc.path, loc.line, (loc.col or 1) + at - (len(text) - len(text.lstrip())) if loc.col else None)
+        raise ExpressionError(f"character {text[at]!r} in an expression: expressions are ASCII", where)
     try:
         tree = ast.parse(text.strip(), mode="eval").body
     except (SyntaxError, ValueError, RecursionError, MemoryError) as err:
@@ -161,6 +165,9 @@ def _check(node: ast.AST, text: str, loc: Location, names: set[str], depth: int)
         segment = ast.get_source_segment(text.strip(), node) or ""
         if len(segment) > MAX_LITERAL:
             raise _refuse(node, f"a numeric literal longer than {MAX_LITERAL} characters", loc)
+        if not math.isfinite(node.value):
+            where = _refuse(node, "", loc).location
+            raise ExpressionError(f"the literal {segment or node.value!r} overflows to infinity; expected a finite number", where)
         return
     if isinstance(node, ast.Name):
         if node.id.startswith("__") or node.id.startswith("_"):

@@ -10,17 +10,23 @@ overload lamp lights at the root the solver finds, not at the nearest sample.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
+from .guard import RunGuard, check_samples
 from .netlist.ir import Board
 from .result import Overload, Result
 from .switching import Switches, solve_switched
 
 __all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER"]
+
+#: An output must pass one machine unit by more than this to light its lamp:
+#: a variable scaled to reach exactly full scale does not overload by rounding.
+OVERLOAD_TOLERANCE = 1e-9
 
 #: Defaults tight enough for 1e-6 machine units on the shipped boards.
 DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
@@ -93,12 +99,21 @@ class _OverloadWatch:
         if j not in self.first or t < self.first[j]:
             self.first[j] = float(t)
 
+    def merge(self, other: "_OverloadWatch") -> None:
+        """Fold another watch of the same board (one cycle of repetitive operation) into this one."""
+        other.flush()
+        better = np.abs(other.peak) > np.abs(self.peak)
+        self.peak = np.where(better, other.peak, self.peak)
+        self.peak_time = np.where(better, other.peak_time, self.peak_time)
+        for j, t in other.first.items():
+            self.crossed(j, t)
+
     def overloads(self) -> list[Overload]:
         self.flush()
         out = []
         for j, t in sorted(self.first.items(), key=lambda kv: kv[1]):
-            if abs(self.peak[j]) <= self.level:
-                continue  # the event fires on touching the level (0 -> 0); the lamp needs |v| > 1
+            if abs(self.peak[j]) <= self.level + OVERLOAD_TOLERANCE:
+                continue  # touching the level (an event fires on 0 -> 0), or rounding: no lamp
             k = self.index[j]
             out.append(
                 Overload(
@@ -123,7 +138,11 @@ class Machine:
 
     def __init__(self, compiled: CompiledBoard, samples_per_second: float | None = None, samples: int | None = None, **solver):
         self.compiled = compiled
-        self.solver = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
+        hint = getattr(compiled, "solver_hint", None) or {}  # e.g. an implicit method for stiff lags
+        self.solver = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
+        # step-count, wall-time and divergence guards (analogsim.guard): their options leave self.solver
+        self.guard = RunGuard.from_options(compiled, self.solver)
+        self.guard.overloads = lambda: self.watch.overloads()
         self.samples = samples
         self.samples_per_second = samples_per_second
         self.switches = Switches(compiled)  # comparators, limiters: the solver restarts at each switch
@@ -140,6 +159,8 @@ class Machine:
         self._x: list[np.ndarray] = [self.x[:, None].copy()]
         self._modes: list[str] = ["IC"]
         self.watch.observe(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
+        self.guard.reset()
+        self._check_finite(np.array([0.0]), self.compiled.net_values(np.array([0.0]), self.x[:, None]))
 
     def op(self, duration: float, samples: int | None = None) -> None:
         """OP mode for ``duration`` machine seconds from the present state."""
@@ -148,6 +169,7 @@ class Machine:
         self.mode = "OP"
         t0, t1 = self.t, self.t + duration
         n = samples or self.samples or (int(duration * self.samples_per_second) + 1 if self.samples_per_second else 1001)
+        check_samples(max(int(n), 2), duration)
         grid = np.linspace(t0, t1, max(int(n), 2))
         bounds = [t0, *self.compiled.segment_times(t0, self.x, t1), t1]
         x = self.x
@@ -191,10 +213,17 @@ class Machine:
             self.op(chunk, samples=101)
 
     def hold(self, duration: float) -> None:
-        """HOLD mode: the integrators keep their charge while time passes."""
+        """HOLD mode: the integrators keep their charge while time passes (on a
+        real machine's profile they drift and leak meanwhile: ``compiled.hold_rhs``)."""
         if not (duration >= 0 and math.isfinite(duration)):
             raise RunError(f"hold time {duration!r}: expected a non-negative number of machine seconds")
         self.mode = "HOLD"
+        if getattr(self.compiled, "hold_rhs", None) is not None and duration > 0:
+            n = int(duration * self.samples_per_second) + 1 if self.samples_per_second else 101
+            t_eval = np.linspace(self.t, self.t + duration, max(n, 2))[1:]
+            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=self.compiled.hold_rhs, mode="HOLD")
+            self.t += duration
+            return
         self.t += duration
         self._t.append(np.array([self.t]))
         self._x.append(self.x[:, None].copy())
@@ -205,24 +234,83 @@ class Machine:
         x = np.concatenate(self._x, axis=1)
         modes = np.array(self._modes)
         result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
-        result.notes.extend(self.switches.notes)
+        result.notes.extend(getattr(self.compiled, "notes", None) or [])
         return result
 
+    # -- repetitive operation ----------------------------------------------------------------
+    def repetitive(self, period: float, cycles: int = 10, reset: float = 0.0, samples: int | None = None) -> list[Result]:
+        """Repetitive operation: ``cycles`` times IC for ``reset`` seconds, then OP
+        for ``period - reset`` seconds, as for a display on an oscilloscope.
+
+        Returns one :class:`Result` per cycle (a sweep: OP only, its time from 0
+        at the start of that cycle's OP); the machine's own record
+        (:meth:`result`) keeps the whole sequence in machine time.  A machine
+        fresh in IC starts its first cycle at once.  On a real machine's
+        profile, lags and dielectric-absorption branches keep what the short
+        IC did not discharge, so successive sweeps can differ.
+        """
+        if not (period > 0 and math.isfinite(period)):
+            raise RunError(f"repetitive period {period!r}: expected a positive number of machine seconds")
+        if not (isinstance(cycles, int) and cycles >= 1):
+            raise RunError(f"repetitive cycles {cycles!r}: expected a whole number, at least 1")
+        if not (0 <= reset < period and math.isfinite(reset)):
+            raise RunError(f"repetitive reset {reset!r}: expected 0 <= reset < period ({period:g} s)")
+        master, sweeps = self.watch, []
+        for c in range(cycles):
+            self.watch = _OverloadWatch(self.compiled)
+            if not (c == 0 and self.mode == "IC"):
+                self._reset_phase(reset)
+            t0, x0, first = self.t, self.x.copy(), len(self._t)
+            self.op(period - reset, samples=samples)
+            t = np.concatenate([[t0], *self._t[first:]])
+            x = np.concatenate([x0[:, None], *self._x[first:]], axis=1)
+            shifted = [replace(o, time=o.time - t0, peak_time=o.peak_time - t0) for o in self.watch.overloads()]
+            sweep = Result.from_states(self.compiled, t - t0, x, np.array(["OP"] * t.size), shifted, dict(self.solver))
+            sweep.notes.append(f"repetitive operation: cycle {c + 1} of {cycles}, OP from machine time {t0:g} s")
+            sweeps.append(sweep)
+            master.merge(self.watch)
+        self.watch = master
+        return sweeps
+
+    def _reset_phase(self, duration: float) -> None:
+        """A short IC: integrators jump to their ICs; on a real machine the lags
+        and absorption branches move on meanwhile (``compiled.reset_rhs``)."""
+        self.mode = "IC"
+        self.x = self.compiled.reset_state(self.x)
+        self._t.append(np.array([self.t]))
+        self._x.append(self.x[:, None].copy())
+        self._modes.append("IC")
+        if duration <= 0:
+            return
+        rhs = getattr(self.compiled, "reset_rhs", None)
+        if rhs is not None:
+            t_eval = np.linspace(self.t, self.t + duration, 51)[1:]
+            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=rhs, mode="IC")
+        else:
+            self._t.append(np.array([self.t + duration]))
+            self._x.append(self.x[:, None].copy())
+            self._modes.append("IC")
+        self.t += duration
+
     # -- the solver -----------------------------------------------------------------------
-    def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
+    def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, rhs=None, mode: str = "OP") -> np.ndarray:
         compiled = self.compiled
         if compiled.n_states == 0:
             states = np.zeros((0, t_eval.size))
         else:
+            events = self.guard.events(self.watch.events)  # + the step guard (never fires)
             try:
-                if self.switches:
-                    sol = solve_switched(self.switches, ta, tb, x0, t_eval, self.watch.events, self.solver)
-                else:
-                    sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=self.watch.events, **self.solver)
+                with self.guard.solving(ta, tb, mode):
+                    if rhs is not None:  # HOLD or IC on a real machine: integrator inputs disconnected
+                        sol = solve_ivp(rhs, (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
+                    elif self.switches:
+                        sol = solve_switched(self.switches, ta, tb, x0, t_eval, events, self.solver)
+                    else:
+                        sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
             except (ValueError, TypeError) as err:
                 raise RunError(f"solver settings rejected: {err}") from None
             if sol.status < 0:
-                raise RunError(f"the solver stopped at t={sol.t[-1] if sol.t.size else ta:g} s of machine time: {sol.message}")
+                raise self.guard.failure(sol, ta, tb, mode)  # what it was integrating, and why it failed
             for j, times in enumerate(sol.t_events):
                 if len(times):
                     self.watch.crossed(j, float(times[0]))
@@ -233,7 +321,7 @@ class Machine:
         self.watch.observe(t_eval, values[self.watch.index])
         self._t.append(t_eval)
         self._x.append(states)
-        self._modes.extend(["OP"] * t_eval.size)
+        self._modes.extend([mode] * t_eval.size)
         return states[:, -1].copy() if states.size else x0
 
     def _watched(self, t, states) -> np.ndarray:

@@ -26,7 +26,7 @@ from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .netlist.ir import Board
 from .result import Overload
-from .run import DEFAULT_SOLVER
+from .run import DEFAULT_SOLVER, OVERLOAD_TOLERANCE
 
 __all__ = ["SweepResult", "sweep_board", "parse_sweep", "Progress"]
 
@@ -213,7 +213,7 @@ def _overloads(compiled: CompiledBoard, t, values_at, steps, n: int, m: int) -> 
             both_v = np.concatenate([values_at[k, j], at_steps[k, j]])
             order = np.argsort(both_t, kind="stable")
             tt, vv = both_t[order], both_v[order]
-            over = np.nonzero(np.abs(vv) > level)[0]
+            over = np.nonzero(np.abs(vv) > level + OVERLOAD_TOLERANCE)[0]
             if over.size == 0:
                 continue
             i = over[0]

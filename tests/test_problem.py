@@ -89,6 +89,7 @@ def test_every_rule_example_parses():
         "init": HEAD + "var x\neq x'' = -x\n",
         "function": HEAD + "var x\neq x' = u(t)\n",
         "eq": HEAD + "param zeta = 0.1\nparam w = 1\nfunction u(t) = 0\nvar x\n",
+        "output": HEAD + "var x\neq x'' = -x\n",
     }
     for keyword, rule in STATEMENTS.items():
         if keyword == "table":

@@ -11,7 +11,9 @@ import importlib
 __all__ = ["COMMANDS", "add_all"]
 
 #: In the order `analogsim --help` lists them.
-COMMANDS = ["run", "lint", "check", "scale", "tables", "reproduce"]
+COMMANDS = ["run", "lint", "check", "scale", "tables", "reproduce", "sysfun"]
+COMMANDS += ["import_", "export"]  # netlists of other machines (analogsim/interop); `import_` is the `import` command
+COMMANDS += ["adjoint"]  # adjoint boards of linear problems driven by white noise (analysis/adjoint.py)
 
 
 def add_all(sub) -> None:

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 def load_any(path: str):
-    """A board from a file."""
-    from ..netlist import load_board
+    """A board from a file: a ``.board``, a DDA program or a LUCIDAC configuration
+    (by extension, else by content; see analogsim.interop)."""
+    from ..interop import load_any as load
 
-    return load_board(path)
+    return load(path)

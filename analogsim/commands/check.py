@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import add_allow_outside
+
 
 
 from ._common import load_any as _load_any
@@ -29,4 +31,5 @@ def add_parser(sub) -> None:
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param (shared problem params follow)")
     p.add_argument("--tolerance", type=float, default=0.1, help="pass mark, percent of full scale (default 0.1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_allow_outside(p)
     p.set_defaults(func=run)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import add_allow_outside
+
 
 from ..errors import AnalogsimError, Diagnostic, DiagnosticsError
 
@@ -47,4 +49,5 @@ def add_parser(sub) -> None:
     p = sub.add_parser("lint", help="check boards; exit 0 clean, 1 warnings, 2 errors")
     p.add_argument("files", nargs="+")
     p.add_argument("--profile", help="check against this profile instead of the board's")
+    add_allow_outside(p)
     p.set_defaults(func=run)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..errors import AnalogsimError
+from ..files import add_allow_outside, write_output
 
 from ._common import load_any as _load_any
 
@@ -38,11 +39,14 @@ def run(args) -> int:
         method=args.method,
         rtol=args.rtol,
         atol=args.atol,
+        max_steps=args.max_steps,  # the run guards (analogsim.guard)
+        timeout=args.timeout,
+        diverge=args.diverge,
     )
-    if args.csv:
-        result.to_csv(args.csv)
+    if args.csv:  # outputs only where the user said, failures as one line (analogsim.files)
+        write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv), reading=[args.board])
     if args.plot:
-        result.plot(args.plot)
+        write_output(args.plot, "plot", lambda: result.plot(args.plot), reading=[args.board])
     if args.json:
         print(result.to_json())
     else:
@@ -95,4 +99,9 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    # the run guards (docs/reliability.md)
+    p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default 100000; 0: no limit)")
+    p.add_argument("--timeout", type=float, metavar="SECONDS", help="wall-time limit of the run (default: none)")
+    p.add_argument("--diverge", type=float, metavar="LEVEL", help="machine units at which an integrator has diverged (default 1e6; 0: never)")
+    add_allow_outside(p)
     p.set_defaults(func=run)

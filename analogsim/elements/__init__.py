@@ -6,6 +6,7 @@ from .amplifiers import INTEGRATOR, INVERTER, SUMMER
 from .base import ElementRule, ParamSpec
 from .functions import FUNCTION_GENERATOR
 from .multipliers import MULTIPLIER
+from .noise import NOISE
 from .nonlinear import COMPARATOR, LIMITER
 from .pots import POT
 from .sources import REFERENCE
@@ -17,6 +18,7 @@ ELEMENTS: dict[str, ElementRule] = {
     rule.kind: rule
     for rule in (INTEGRATOR, SUMMER, INVERTER, POT, MULTIPLIER, FUNCTION_GENERATOR, REFERENCE)
     + (LIMITER, COMPARATOR)  # switching elements (elements/nonlinear.py)
+    + (NOISE,)  # noise generator (elements/noise.py)
 }
 
 _BY_ALIAS = {alias: rule for rule in ELEMENTS.values() for alias in (rule.kind, *rule.aliases)}

@@ -5,7 +5,8 @@ straight-line: each element is one call of a helper that works on one
 state (Python comparisons, fast in the scalar right-hand side) and on a
 batch of states (``numpy.where`` / ``numpy.clip``, element-wise).  The run
 stops the solver at every switching instant (a solver event on the
-switching function), so no step straddles a relay change-over or a limiter
+element's switching function) and integrates between them with the switch
+positions locked, so no step straddles a relay change-over or a limiter
 corner (see :mod:`analogsim.switching`).
 """
 
@@ -15,28 +16,61 @@ import numpy as np
 
 from .base import ElementRule, ParamSpec
 
-__all__ = ["COMPARATOR", "LIMITER", "switch", "limit"]
+__all__ = ["COMPARATOR", "LIMITER", "ModeLock", "mode_lock"]
 
 
-def switch(x, a, b):
-    """The relay's change-over contact: ``a`` while ``x > 0``, else ``b``."""
-    if isinstance(x, float):
-        return a if x > 0 else b
-    return np.where(np.asarray(x) > 0, a, b)
+class ModeLock:
+    """The switch positions of a board's comparators and limiters.
+
+    Free (``modes is None``) each element decides from its input, as the
+    hardware does.  While the solver integrates between two switching
+    instants, :mod:`analogsim.switching` locks every position (``modes[k]``
+    for the element registered as ``k``: a comparator's sign of x, a
+    limiter's -2 held at lo, 0 linear, +2 held at hi), so that no stage of a
+    step evaluates the right-hand side of the other side of a switch.
+    Arrays (a batch of states, a recorded trajectory) are always free.
+    """
+
+    def __init__(self):
+        self.index: dict[str, int] = {}
+        self.modes = None
+
+    def register(self, designator: str) -> int:
+        return self.index.setdefault(designator, len(self.index))
+
+    def switch(self, x, a, b, k):
+        """The relay's change-over contact: ``a`` while ``x > 0``, else ``b``."""
+        if isinstance(x, float):
+            if self.modes is not None:
+                return a if self.modes[k] > 0 else b
+            return a if x > 0 else b
+        return np.where(np.asarray(x) > 0, a, b)
+
+    def limit(self, v, lo, hi, k):
+        """``v`` held between ``lo`` and ``hi`` (biased diodes in the feedback path)."""
+        if isinstance(v, float):
+            if self.modes is not None:
+                m = self.modes[k]
+                return lo if m < 0 else (hi if m > 0 else v)
+            return lo if v < lo else (hi if v > hi else v)
+        return np.clip(v, lo, hi)
 
 
-def limit(v, lo, hi):
-    """``v`` held between ``lo`` and ``hi`` (biased diodes in the feedback path)."""
-    if isinstance(v, float):
-        return lo if v < lo else (hi if v > hi else v)
-    return np.clip(v, lo, hi)
+def mode_lock(ctx) -> ModeLock:
+    """The board's lock, shared by the scalar and batch code (one per compile)."""
+    lock = ctx.constants.get("_lock")
+    if lock is None:
+        lock = ctx.constants["_lock"] = ModeLock()
+        ctx.constants["_switch"] = lock.switch
+        ctx.constants["_limit"] = lock.limit
+    return lock
 
 
 def _emit_comparator(el, ctx) -> str:
-    ctx.constants["_switch"] = switch
+    k = mode_lock(ctx).register(el.designator)
     x, a = (ctx.net(i.net) for i in el.inputs[:2])
     b = ctx.net(el.inputs[2].net) if len(el.inputs) > 2 else "0.0"
-    return f"_switch({x}, {a}, {b})"
+    return f"_switch({x}, {a}, {b}, {k})"
 
 
 def _limits(el, ctx) -> tuple[float, float]:
@@ -48,9 +82,9 @@ def _sum_code(el, ctx) -> str:
 
 
 def _emit_limiter(el, ctx) -> str:
-    ctx.constants["_limit"] = limit
+    k = mode_lock(ctx).register(el.designator)
     lo, hi = _limits(el, ctx)
-    return f"_limit({_sum_code(el, ctx)}, {lo!r}, {hi!r})"
+    return f"_limit({_sum_code(el, ctx)}, {lo!r}, {hi!r}, {k})"
 
 
 def _validate_limiter(el, resolver, profile):

@@ -1,7 +1,7 @@
 """Patchboard text: grammar table, parser, immutable representation, writer."""
 
 from .grammar import FILE_EXTENSION, STATEMENTS
-from .ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
+from .ir import Board, Channel, Comment, Element, Include, Input, Param, Table, TimeBase
 from .parser import load_board, parse_board
 from .writer import write_board
 
@@ -12,6 +12,7 @@ __all__ = [
     "Channel",
     "Comment",
     "Element",
+    "Include",
     "Input",
     "Param",
     "Table",

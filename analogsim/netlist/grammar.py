@@ -26,6 +26,9 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_STATEMENTS",
     "MAX_TABLE_POINTS",
+    "MAX_INCLUDE_DEPTH",
+    "MAX_INPUTS",
+    "MAX_CONNECTIONS",
 ]
 
 #: The one extension of patchboard files.
@@ -35,6 +38,11 @@ FILE_EXTENSION = ".board"
 MAX_FILE_BYTES = 1_000_000
 MAX_STATEMENTS = 5_000
 MAX_TABLE_POINTS = 10_000
+#: How deep `include`s may nest (a block including a block ...).
+MAX_INCLUDE_DEPTH = 8
+#: Inputs of one element, and input connections of a whole board (blocks included).
+MAX_INPUTS = 256
+MAX_CONNECTIONS = 20_000
 
 NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}\Z")
 # nets are labels, written as on a diagram: "x", "-x", "x'", "-h.bar"; no arithmetic
@@ -144,6 +152,23 @@ STATEMENTS: dict[str, StatementRule] = {
             "a function table in machine units; inline rows `X Y` follow until `end`",
             "table a0bar file=wind.csv x=altitude_km y=a0 xscale=0.05 yscale=20",
             block="X Y (two numbers a row), closed by a line `end`",
+        ),
+        StatementRule(  # parsed by _BoardParser.on_include (its bindings are free-form)
+            "include",
+            (
+                Field("prefix", "name", doc="instance name: the block's designators and nets become PREFIX.A1, PREFIX.x"),
+                Field("path", "path", doc="the block: a .board file beside the board (its headers and channels are not used)"),
+                Field(
+                    "bindings",
+                    "text",
+                    False,
+                    "NET=NET connects a block net to a net of this board (every net the block reads but does "
+                    "not drive must be connected); PARAM=FORMULA sets a block param (a formula of this board's params)",
+                ),
+            ),
+            "a block: another board's elements placed here, prefixed, its nets connected and params set "
+            "(params become PREFIX_NAME)",
+            "include X1 blocks/oscillator.board x=theta w=2*pi",
         ),
     )
 }

@@ -21,6 +21,7 @@ __all__ = [
     "Param",
     "TimeBase",
     "Comment",
+    "Include",
     "Board",
 ]
 
@@ -117,6 +118,19 @@ class Comment:
 
 
 @dataclass(frozen=True)
+class Include:
+    """An ``include`` statement, as written: a block (another board) placed on this
+    board under ``prefix``.  Its elements, params and tables are flattened into the
+    board when it is read; the statement itself is what the writer writes back."""
+
+    prefix: str
+    path: str
+    bindings: tuple[tuple[str, str], ...] = ()  # (block net or param, text as written), in order
+    comment: str = ""
+    location: Location = field(default=_NOWHERE, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
 class Board:
     """A whole patchboard, as read.  Methods run the pipeline on it."""
 
@@ -130,6 +144,7 @@ class Board:
     tables: tuple[Table, ...] = ()
     elements: tuple[Element, ...] = ()
     channels: tuple[Channel, ...] = ()
+    includes: tuple[Include, ...] = ()  # blocks placed with `include` (already flattened into the above)
     comments: tuple[Comment, ...] = field(default=(), compare=False)
     order: tuple[tuple[str, int], ...] = field(default=(), compare=False, repr=False)
     header_locations: tuple[tuple[str, Location], ...] = field(default=(), compare=False, repr=False)
@@ -201,6 +216,12 @@ class Board:
         from ..sweep import sweep_board
 
         return sweep_board(self, param, values, until=until, profile=profile, params=params, **solver)
+
+    def ensemble(self, members: int, until=None, t_eval=None, profile: str | None = None, params=None, **solver):
+        """``members`` runs with independent noise records, in one batched solve (see :mod:`analogsim.ensemble`)."""
+        from ..ensemble import run_ensemble
+
+        return run_ensemble(self, members, until=until, t_eval=t_eval, profile=profile, params=params, **solver)
 
     def write(self) -> str:
         from .writer import write_board

@@ -14,14 +14,16 @@ import csv
 import io
 import math
 import os
+import tokenize
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..elements import ELEMENTS, element_rule
 from ..errors import AnalogsimError, Location, ParseError
 from ..expr import parse_expr
+from ..files import outside_allowed
 from . import grammar as g
-from .ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
+from .ir import Board, Channel, Comment, Element, Include, Input, Param, Table, TimeBase
 
 __all__ = ["load_board", "parse_board", "read_text", "Word", "split_words", "resolve_beside"]
 
@@ -44,6 +46,8 @@ def read_text(path: str | os.PathLike, kind: str = "board", max_bytes: int = g.M
         raise ParseError(f"cannot read {kind} file: {err.strerror}", loc) from None
     if p.is_dir():
         raise ParseError(f"is a folder, expected a {kind} file", loc)
+    if not p.is_file():  # a FIFO or a device would block or never end
+        raise ParseError(f"is not a regular file, expected a {kind} file", loc)
     if size > max_bytes:
         raise ParseError(f"{kind} file is {size} bytes, more than the limit of {max_bytes}", loc)
     try:
@@ -98,16 +102,24 @@ def parse_board(text: str, path: str = "<board>") -> Board:
 
 def resolve_beside(path: str, relative: str, loc: Location, allow_outside: bool = False) -> Path:
     """A file named in a board, resolved beside it; it may not leave the board's folder."""
-    base = Path(path).resolve().parent if path and not path.startswith("<") else Path.cwd()
-    target = (base / relative).resolve()
-    if not allow_outside and base not in target.parents and target != base:
+    try:
+        base = Path(path).resolve().parent if path and not path.startswith("<") else Path.cwd()
+        target = (base / relative).resolve()
+    except (OSError, RuntimeError, ValueError) as err:  # a symlink loop, a name too long
+        raise ParseError(f"file {relative!r}: cannot resolve the path ({err})", loc) from None
+    if not (allow_outside or outside_allowed()) and base not in target.parents and target != base:
         raise ParseError(f"file {relative!r} lies outside the board's folder", loc)
     return target
 
 
 class _BoardParser:
-    def __init__(self, text: str, path: str):
+    def __init__(self, text: str, path: str, stack: tuple[Path, ...] | None = None, budget: list[int] | None = None):
         self.path = path
+        # the files being read, outermost first (include-cycle check), and the elements
+        # left to the whole flattened board (shared by every block it includes)
+        self.stack = stack if stack is not None else _own_stack(path)
+        self.budget = budget if budget is not None else [g.MAX_STATEMENTS]
+        self.includes: list[Include] = []
         self.lines = text.splitlines()
         self.header: dict[str, object] = {}
         self.header_locs: list[tuple[str, Location]] = []
@@ -145,7 +157,9 @@ class _BoardParser:
                 raise ParseError(f"more than {g.MAX_STATEMENTS} statements", self.loc(lineno))
             head = words[0].text
             rule = g.STATEMENTS.get(head)
-            if rule is not None:
+            if rule is not None and rule.keyword == "include":
+                self.on_include(words, comment, lineno)  # free-form bindings: not the generic binder
+            elif rule is not None:
                 bound = self.bind(rule, words, lineno)
                 if rule.keyword == "table" and "file" not in bound:
                     i = self.inline_table(bound, words, comment, lineno, i)
@@ -167,6 +181,11 @@ class _BoardParser:
 
     def build(self) -> Board:
         h = self.header
+        connections = 0
+        for el in self.elements:  # the whole board, blocks included
+            connections += len(el.inputs)
+            if connections > g.MAX_CONNECTIONS:
+                raise ParseError(f"more than {g.MAX_CONNECTIONS} input connections on the board", el.location)
         return Board(
             path=self.path,
             title=h.get("title", ""),
@@ -178,6 +197,7 @@ class _BoardParser:
             tables=tuple(self.tables),
             elements=tuple(self.elements),
             channels=tuple(self.channels),
+            includes=tuple(self.includes),
             comments=tuple(self.comments),
             order=tuple(self.order),
             header_locations=tuple(self.header_locs),
@@ -327,7 +347,10 @@ class _BoardParser:
         self.add_table(name, [x * xscale for x in xs], [y * yscale for y in ys], source, comment, lineno)
 
     def csv_columns(self, text: str, b, loc: Location, target: str):
-        rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].lstrip().startswith("#")]
+        try:  # any line ending; a malformed field (or one beyond the csv module's limit) is one error
+            rows = [r for r in csv.reader(io.StringIO(text, newline=None)) if r and not r[0].lstrip().startswith("#")]
+        except csv.Error as err:
+            raise ParseError(f"table CSV {target} cannot be read: {err}", loc) from None
         if not rows:
             raise ParseError(f"table CSV {target} is empty", loc)
         header = [c.strip() for c in rows[0]]
@@ -399,6 +422,8 @@ class _BoardParser:
                 f"element {des.text}: expected `{g.ELEMENT_FORM}`", self.loc(lineno, words[-1].col)
             )
         kind_word, out_word = words[1], words[2]
+        if len(words) - 3 > g.MAX_INPUTS + 8:  # inputs and settings: refused before they are read
+            raise ParseError(f"element {des.text} has {len(words) - 3} inputs and settings, more than the limit of {g.MAX_INPUTS} inputs", self.loc(lineno, words[3].col))
         rule = element_rule(kind_word.text)
         if rule is None:
             raise ParseError(
@@ -431,6 +456,8 @@ class _BoardParser:
             if params:
                 raise ParseError(f"element {des.text}: input {word.text!r} after settings; inputs come first", loc)
             inputs.append(self.input(des.text, rule, word, lineno))
+        if len(inputs) > g.MAX_INPUTS:
+            raise ParseError(f"element {des.text} has {len(inputs)} inputs, more than the limit of {g.MAX_INPUTS}", self.loc(lineno, des.col))
         for spec in rule.params:
             if spec.required and spec.name not in dict(params):
                 raise ParseError(f"element {des.text} ({rule.kind}) needs {spec.name}=: {spec.doc}", self.loc(lineno, des.col))
@@ -467,6 +494,132 @@ class _BoardParser:
         elif spec.kind == "table":
             if not g.NAME_RE.match(value):
                 raise ParseError(f"element {designator}: table name {value!r} is not a name", loc)
+
+    # -- include: a block placed on the board -----------------------------------------------
+    def on_include(self, words: list[Word], comment: str, lineno: int) -> None:
+        form = g.STATEMENTS["include"].form
+        if len(words) < 3:
+            raise ParseError(f"`include` needs a prefix and a block file: expected `{form}`", self.loc(lineno, words[-1].col))
+        pword, fword = words[1], words[2]
+        prefix = pword.text
+        if not g.NAME_RE.match(prefix) or "=" in prefix:
+            raise ParseError(f"include prefix {prefix!r} is not a name: expected a letter, then letters, digits or _", self.loc(lineno, pword.col))
+        first = next((inc for inc in self.includes if inc.prefix == prefix), None)
+        if first is not None:
+            raise ParseError(f"include prefix {prefix} used twice (first at line {first.location.line})", self.loc(lineno, pword.col))
+        bindings: list[tuple[str, str, Location]] = []
+        for word in words[3:]:
+            key, sep, value = word.text.partition("=")
+            if not sep or not key or not value:
+                raise ParseError(f"include {prefix}: expected NET=NET or PARAM=FORMULA, found {word.text!r}", self.loc(lineno, word.col))
+            if any(k == key for k, _, _ in bindings):
+                raise ParseError(f"include {prefix}: {key}= given twice", self.loc(lineno, word.col))
+            bindings.append((key, value, Location(self.path, lineno, word.col + len(key) + 1)))
+        floc = self.loc(lineno, fword.col)
+        target = resolve_beside(self.path, fword.text, floc)
+        chain = [*self.stack, target]
+        if target in self.stack:
+            names = " -> ".join(p.name for p in chain[chain.index(target):])
+            raise ParseError(f"include {prefix}: include cycle {names}", floc)
+        if len(self.stack) > g.MAX_INCLUDE_DEPTH:
+            raise ParseError(f"include {prefix}: blocks nested more than {g.MAX_INCLUDE_DEPTH} deep", floc)
+        try:
+            text = read_text(target, "block")
+        except AnalogsimError as err:
+            raise ParseError(f"include {prefix}: {err.message} ({fword.text})", floc) from None
+        block = _BoardParser(text, str(target), tuple(chain), self.budget).parse()
+        self.flatten(block, prefix, fword.text, bindings, lineno)
+        self.includes.append(Include(prefix, fword.text, tuple((k, v) for k, v, _ in bindings), comment, self.loc(lineno, 1)))
+        self.order.append(("include", len(self.includes) - 1))
+
+    def flatten(self, block: Board, prefix: str, rel: str, bindings, lineno: int) -> None:
+        """Add the block's params, tables and elements, renamed for this instance."""
+        here = self.loc(lineno, 1)
+        driven = {el.output for el in block.elements}
+        nets = set(block.nets()) | {v for el in block.elements for k, v in el.params if k == "ic" and v in driven}
+        params = {p.name for p in block.params}
+        net_map: dict[str, str] = {}
+        overrides: dict[str, object] = {}
+        for key, value, loc in bindings:
+            if key in params and key in nets:
+                raise ParseError(f"include {prefix}: {key!r} is both a param and a net of {rel}; rename one in the block", loc)
+            if key in params:
+                overrides[key] = parse_expr(value, loc)
+            elif key in nets:
+                net_map[key] = self.net_name(value, loc)
+            else:
+                raise ParseError(
+                    f"include {prefix}: block {rel} has no param or net {key!r} "
+                    f"(params: {', '.join(sorted(params)) or 'none'}; nets: {', '.join(sorted(nets))})",
+                    loc,
+                )
+        loose = sorted(n for n in nets - driven if n not in net_map)
+        if loose:
+            raise ParseError(
+                f"include {prefix}: block {rel} reads {', '.join(repr(n) for n in loose)}, which it does not drive; "
+                f"connect {'each' if len(loose) > 1 else 'it'} to a net of this board ({loose[0]}=NET)",
+                here,
+            )
+
+        def net(name: str) -> str:
+            return self.net_name(net_map[name] if name in net_map else f"{prefix}.{name}", here)
+
+        def name(kind: str, old: str) -> str:
+            new = f"{prefix}_{old}"
+            if not g.NAME_RE.match(new):
+                raise ParseError(f"include {prefix}: {kind} name {new!r} is too long (64 characters at most)", here)
+            return new
+
+        pmap = {p: name("param", p) for p in params}
+        tmap = {t.name: name("table", t.name) for t in block.tables}
+        for p in block.params:
+            new = pmap[p.name]
+            if any(q.name == new for q in self.params):
+                raise ParseError(f"include {prefix}: param {new!r} is already defined", here)
+            expr = overrides.get(p.name) or parse_expr(_rename_names(p.expr.text, pmap), p.location)
+            self.params.append(Param(new, expr, p.comment, p.location))
+        for tb in block.tables:
+            if any(t.name == tmap[tb.name] for t in self.tables):
+                raise ParseError(f"include {prefix}: table {tmap[tb.name]!r} is already defined", here)
+            self.tables.append(Table(tmap[tb.name], tb.x, tb.y, tb.source, tb.comment, tb.location))
+        self.budget[0] -= len(block.elements)
+        if self.budget[0] < 0:
+            raise ParseError(f"include {prefix}: the flattened board has more than {g.MAX_STATEMENTS} elements", here)
+        for el in block.elements:
+            designator = f"{prefix}.{el.designator}"
+            if any(e.designator == designator for e in self.elements):
+                raise ParseError(f"include {prefix}: designator {designator} is already used", here)
+            settings = []
+            for key, value in el.params:
+                spec = ELEMENTS[el.kind].param_spec(key)
+                if spec.kind == "net-or-expr" and value in nets:
+                    value = net(value)
+                elif spec.kind in ("expr", "net-or-expr"):
+                    value = _rename_names(value, pmap)
+                elif spec.kind == "table":
+                    value = tmap.get(value, value)
+                settings.append((key, value))
+            inputs = tuple(Input(net(i.net), i.gain, i.location) for i in el.inputs)
+            self.elements.append(Element(designator, el.kind, net(el.output), inputs, tuple(settings), el.comment, el.location))
+
+
+def _own_stack(path: str) -> tuple[Path, ...]:
+    return () if not path or path.startswith("<") else (Path(path).resolve(),)
+
+
+def _rename_names(text: str, mapping: dict[str, str]) -> str:
+    """``text`` (a one-line formula) with the names in ``mapping`` replaced, nothing else touched."""
+    if not mapping:
+        return text
+    out, last = [], 0
+    try:
+        for tok in tokenize.generate_tokens(io.StringIO(text).readline):
+            if tok.type == tokenize.NAME and tok.string in mapping and tok.start[0] == 1:
+                out += [text[last : tok.start[1]], mapping[tok.string]]
+                last = tok.end[1]
+    except (tokenize.TokenError, SyntaxError):  # pragma: no cover - the text parsed as a formula already
+        return text
+    return "".join(out) + text[last:]
 
 
 def _to_float(text: str) -> float | None:

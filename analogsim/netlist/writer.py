@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .ir import Board, Channel, Element, Table
+from .ir import Board, Channel, Element, Include, Table
 
 __all__ = ["write_board", "format_element", "format_number"]
 
@@ -39,6 +39,11 @@ def _format_table(tb: Table) -> list[str]:
         return [_with_comment(" ".join(["table", tb.name, *(f"{k}={v}" for k, v in tb.source)]), tb.comment)]
     rows = [f"  {format_number(x)} {format_number(y)}" for x, y in zip(tb.x, tb.y)]
     return [_with_comment(f"table {tb.name}", tb.comment), *rows, "end"]
+
+
+def _format_include(inc: Include) -> str:
+    words = ["include", inc.prefix, inc.path, *(f"{k}={v}" for k, v in inc.bindings)]
+    return _with_comment(" ".join(words), inc.comment)
 
 
 def _with_comment(line: str, comment: str) -> str:
@@ -85,6 +90,8 @@ def write_board(board: Board) -> str:
             lines.append(format_element(board.elements[index]))
         elif key == "channel":
             lines.append(_format_channel(board.channels[index]))
+        elif key == "include":  # written back as written; its flattened elements are not in `order`
+            lines.append(_format_include(board.includes[index]))
     # headers set on a board after it was read (e.g. by a generator) still get written
     missing = [h for k in _HEADERS if k not in written_headers for h in _header(board, k)
                if k != "profile" or board.profile != "ideal"]

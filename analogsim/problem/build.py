@@ -28,7 +28,7 @@ from ..errors import ExpressionError, Location, ProblemError
 from ..expr import CONSTANTS
 from .compiled import compile_expr
 from .formula import Formula
-from .model import Function, Independent, Problem, Variable, _System
+from .model import Function, Independent, Output, Problem, Variable, _System
 from .names import call_name, derivative_name, prime_name, split_name
 from .statements import (
     EqStatement,
@@ -36,6 +36,7 @@ from .statements import (
     IndependentStatement,
     InitStatement,
     MaxStatement,
+    OutputStatement,
     ParamStatement,
     Statement,
     TableStatement,
@@ -52,6 +53,7 @@ _KINDS = {
     VarStatement: "a variable",
     TableStatement: "a table",
     FunctionStatement: "a function",
+    OutputStatement: "an output",
 }
 
 
@@ -86,7 +88,8 @@ class _Builder:
         tables = self.tables()
         functions = self.functions()
         equations = self.equations(eqs, variables)
-        system = self.system(params, variables, tables, functions, equations)
+        outputs = self.outputs(params, variables)
+        system = self.system(params, variables, tables, functions, equations, outputs)
         return Problem(
             title=title,
             independent=independent,
@@ -99,6 +102,7 @@ class _Builder:
             statements=self.statements,
             path=self.path,
             overrides=self.overrides,
+            outputs=outputs,
             _system=system,
         )
 
@@ -356,46 +360,65 @@ class _Builder:
         for var in variables:  # declaration order, so the state layout follows it
             st = eqs[var]
             context = f"eq {prime_name(var, st.order)}"
-            for n in sorted(st.value.names):
-                kind, base, order = split_name(n)
-                decl = self.declared.get(base)
-                if n in CONSTANTS or n == ind or isinstance(decl, ParamStatement) and kind == "name":
-                    continue
-                if kind == "call" and isinstance(decl, (TableStatement, FunctionStatement)):
-                    continue
-                if kind == "name" and isinstance(decl, (TableStatement, FunctionStatement)):
-                    raise ExpressionError(
-                        f"{self.kind(base).split()[-1]} {base!r} used without its argument in {context}: write {base}({ind})",
-                        st.value.location_of(n),
-                    )
-                if kind == "call" and decl is not None:
-                    raise ExpressionError(
-                        f"{base}({ind}) in {context}: {base!r} is {self.kind(base)}, not a table or function",
-                        st.value.location_of(n),
-                    )
-                if kind != "call" and isinstance(decl, VarStatement):
-                    n_order = variables[base].order
-                    if order < n_order:
-                        continue
-                    allowed = ", ".join(prime_name(base, k) for k in range(n_order))
-                    raise ProblemError(
-                        f"{prime_name(base, order)} on the right of {context}: {base!r} is of order {n_order} "
-                        f"(its eq gives {prime_name(base, n_order)}), so a right side may use {allowed} only",
-                        st.value.location_of(n),
-                    )
-                if kind == "call":
-                    raise ExpressionError(
-                        f"unknown table or function {base!r} in {context}: expected a table, a function, "
-                        "or a built-in function (sin, cos, exp, ...)",
-                        st.value.location_of(n),
-                    )
-                self.unknown(st.value, n, context, expected)
-            self.check_calls(st.value, context)
+            self.check_right_side(st, context, variables, expected)
             out[var] = st.value
         return out
 
+    def check_right_side(self, st, context: str, variables: dict[str, Variable], expected: str) -> None:
+        """The names of a right side (of an eq or an output): known, and no derivative at or above its order."""
+        ind = self.ind.name
+        for n in sorted(st.value.names):
+            kind, base, order = split_name(n)
+            decl = self.declared.get(base)
+            if n in CONSTANTS or n == ind or isinstance(decl, ParamStatement) and kind == "name":
+                continue
+            if kind == "call" and isinstance(decl, (TableStatement, FunctionStatement)):
+                continue
+            if kind == "name" and isinstance(decl, (TableStatement, FunctionStatement)):
+                raise ExpressionError(
+                    f"{self.kind(base).split()[-1]} {base!r} used without its argument in {context}: write {base}({ind})",
+                    st.value.location_of(n),
+                )
+            if kind == "call" and decl is not None:
+                raise ExpressionError(
+                    f"{base}({ind}) in {context}: {base!r} is {self.kind(base)}, not a table or function",
+                    st.value.location_of(n),
+                )
+            if kind != "call" and isinstance(decl, VarStatement):
+                n_order = variables[base].order
+                if order < n_order:
+                    continue
+                allowed = ", ".join(prime_name(base, k) for k in range(n_order))
+                raise ProblemError(
+                    f"{prime_name(base, order)} on the right of {context}: {base!r} is of order {n_order} "
+                    f"(its eq gives {prime_name(base, n_order)}), so a right side may use {allowed} only",
+                    st.value.location_of(n),
+                )
+            if kind == "call":
+                raise ExpressionError(
+                    f"unknown table or function {base!r} in {context}: expected a table, a function, "
+                    "or a built-in function (sin, cos, exp, ...)",
+                    st.value.location_of(n),
+                )
+            self.unknown(st.value, n, context, expected)
+        self.check_calls(st.value, context)
+
+    # 7b (outputs) -----------------------------------------------------------
+    def outputs(self, params, variables: dict[str, Variable]) -> dict[str, Output]:
+        ind = self.ind.name
+        expected = (
+            f"params, {ind}, variables and their derivatives below their order, and calls of tables and functions "
+            "(not other outputs)"
+        )
+        out: dict[str, Output] = {}
+        for st in self.of(OutputStatement):
+            self.check_right_side(st, f"output {st.name}", variables, expected)
+            mx = self.positive(st.max, params, f"max= of output {st.name!r}") if st.max is not None else None
+            out[st.name] = Output(st.name, st.unit, st.value.expr, st.value, mx, st.location)
+        return out
+
     # 8 ---------------------------------------------------------------------
-    def system(self, params, variables, tables, functions, equations) -> _System:
+    def system(self, params, variables, tables, functions, equations, outputs=None) -> _System:
         ind = self.ind.name
         keys, chains, eq_rows = [], [], []
         for v in variables.values():
@@ -414,6 +437,7 @@ class _Builder:
             calls=tuple(calls),
             chains=tuple(chains),
             equations=tuple((i, compile_expr(expr, known)) for i, expr in eq_rows),
+            outputs=tuple((name, compile_expr(o.expr, known)) for name, o in (outputs or {}).items()),
         )
 
 

@@ -62,7 +62,8 @@ class ExactSolution:
         values of the independent variable (``t_eval``, or the solver's steps).
     traces : dict[str, ndarray]
         every derivative 0 .. order of every variable, by name (``"x"``,
-        ``"x'"``, ``"x''"``), each of the shape of ``t``.
+        ``"x'"``, ``"x''"``), each of the shape of ``t``, and every output
+        (``output NAME = EXPR``) by its name.
     units : dict[str, str]
         unit of each trace and of the independent variable.
     independent : str
@@ -350,4 +351,6 @@ def _traces(problem: Problem, t: np.ndarray, states: np.ndarray) -> dict[str, np
         for k, name in enumerate(v.derivative_names()):
             traces[name] = states[row + k] if k < v.order else d[row + v.order - 1]
         row += v.order
+    if problem.outputs:  # algebraic outputs (output NAME = EXPR), from the same states
+        traces.update(problem.output_values(t, states) if t.size else {n: np.zeros(0) for n in problem.outputs})
     return {name: np.array(value, dtype=float) for name, value in traces.items()}

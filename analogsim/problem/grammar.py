@@ -17,6 +17,7 @@ from .statements import (
     IndependentStatement,
     InitStatement,
     MaxStatement,
+    OutputStatement,
     ParamStatement,
     Statement,
     TableStatement,
@@ -193,6 +194,25 @@ STATEMENTS: dict[str, StatementRule] = {
                 "expr",
                 doc="params, the independent variable, variables and their derivatives below their order, "
                 "table and function calls",
+            ),
+        ),
+        # outputs (issue 13): algebraic combinations of the state, e.g. a bending moment
+        StatementRule(
+            "output",
+            OutputStatement,
+            "an algebraic output: a named expression of the state, not a state itself; the exact solver traces it "
+            "and a scaled board forms it with a summer",
+            "output BM = 2*x + x'",
+            head=(_NAME,),
+            value=Field(
+                "value",
+                "expr",
+                doc="as the right side of an eq: params, the independent variable, variables and their derivatives "
+                "below their order, table and function calls; it runs to the first option",
+            ),
+            options=(
+                Field("unit", "unit", False, "its unit (default: none)"),
+                Field("max", "expr", False, "estimated maximum magnitude (numbers and params)"),
             ),
         ),
     )

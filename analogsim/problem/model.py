@@ -25,7 +25,7 @@ from .names import call_name, derivative_name, prime_name
 from .statements import Statement
 from .tables import Table
 
-__all__ = ["Independent", "Variable", "Function", "Problem", "derivative_unit"]
+__all__ = ["Independent", "Variable", "Function", "Output", "Problem", "derivative_unit"]
 
 
 @dataclass(frozen=True)
@@ -87,6 +87,22 @@ class Function:
     location: Location = field(default=Location(), repr=False)
 
 
+@dataclass(frozen=True, eq=False)
+class Output:
+    """An algebraic output (``output NAME = EXPR``): a function of the state, not a state.
+
+    ``expr`` uses rewritten names (:mod:`.names`); ``formula`` keeps the text
+    as written; ``max`` is the estimated maximum magnitude (None if not given).
+    """
+
+    name: str
+    unit: str
+    expr: Expr
+    formula: Formula
+    max: float | None = None
+    location: Location = field(default=Location(), repr=False)
+
+
 def derivative_unit(unit: str, independent_unit: str, order: int) -> str:
     """Unit of derivative ``order`` of a quantity in ``unit``: ``m``, ``m/s``, ``m/s^2`` ..."""
     if order == 0 or not independent_unit:
@@ -112,6 +128,7 @@ class _System:
     calls: tuple[tuple[str, Callable], ...]  # (call name, env -> value), in dependency order
     chains: tuple[tuple[int, int], ...]  # (i, j): d state[i] = state[j]
     equations: tuple[tuple[int, Callable], ...]  # (i, env -> value): d state[i] = eq
+    outputs: tuple[tuple[str, Callable], ...] = ()  # (output name, env -> value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,6 +159,8 @@ class Problem:
         the file (or ``"<string>"``).
     overrides : Mapping[str, float]
         params replaced by :meth:`with_params`.
+    outputs : Mapping[str, Output]
+        algebraic outputs (``output NAME = EXPR``), in declaration order.
     """
 
     title: str
@@ -155,10 +174,11 @@ class Problem:
     statements: tuple[Statement, ...] = field(repr=False)
     path: str = "<string>"
     overrides: Mapping[str, float] = field(default_factory=dict)
+    outputs: Mapping[str, Output] = field(default_factory=dict)
     _system: _System | None = field(default=None, repr=False)
 
     def __post_init__(self):
-        for name in ("params", "variables", "equations", "formulas", "tables", "functions", "overrides"):
+        for name in ("params", "variables", "equations", "formulas", "tables", "functions", "overrides", "outputs"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
 
     @property
@@ -201,7 +221,22 @@ class Problem:
         for v in self.variables.values():
             for k, name in enumerate(v.derivative_names()):
                 out[name] = derivative_unit(v.unit, ind.unit, k)
+        for o in self.outputs.values():
+            out[o.name] = o.unit
         return out
+
+    def output_values(self, t, y) -> dict[str, np.ndarray]:
+        """Every output at ``t`` for the state ``y`` (shapes as :meth:`rhs`), by name."""
+        system = self._require_system()
+        if not system.outputs:
+            return {}
+        y = np.asarray(y, dtype=float)
+        with np.errstate(all="ignore"):
+            env = self._env(system, t)
+            for key, row in zip(system.state_keys, y):
+                env[key] = row
+            shape = np.broadcast_shapes(y.shape[1:], np.shape(t))
+            return {name: np.broadcast_to(np.asarray(fn(env), dtype=float), shape).copy() for name, fn in system.outputs}
 
     # -- coefficients --------------------------------------------------------
 

@@ -170,8 +170,17 @@ def _read_fields(rule: StatementRule, line: str, pos: int, loc: Location):
             raise ParseError(
                 f"expected an expression after '='; form: {rule.form}", Location(loc.path, loc.line, start + 1)
             )
-        values[rule.value.attribute] = parse_formula(line[expr_start:], Location(loc.path, loc.line, expr_start + 1))
+        # a rule with both "= EXPR" and options (output): the expression runs to the first " key="
+        first_option = _OPTION.search(line, expr_start) if rule.options else None
+        expr_end = first_option.start() if first_option else len(line)
+        if not line[expr_start:expr_end].strip():
+            raise ParseError(
+                f"expected an expression after '='; form: {rule.form}", Location(loc.path, loc.line, start + 1)
+            )
+        values[rule.value.attribute] = parse_formula(line[expr_start:expr_end], Location(loc.path, loc.line, expr_start + 1))
         cols[rule.value.attribute] = expr_start + 1
+        if rule.options:
+            _read_options(rule, line, expr_end, loc, values, cols)
     elif rule.options:
         _read_options(rule, line, pos, loc, values, cols)
     elif rest.strip():

@@ -25,6 +25,7 @@ __all__ = [
     "TableStatement",
     "FunctionStatement",
     "EqStatement",
+    "OutputStatement",
 ]
 
 
@@ -121,3 +122,13 @@ class EqStatement(Statement):
     name: str
     order: int
     value: Formula
+
+
+@dataclass(frozen=True, kw_only=True)
+class OutputStatement(Statement):
+    """``output NAME = EXPR [unit=U] [max=M]``: an algebraic output of the state."""
+
+    name: str
+    value: Formula
+    unit: str = ""
+    max: Formula | None = None

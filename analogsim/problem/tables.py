@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Location, ParseError
+from ..files import outside_allowed
 
 __all__ = ["Table", "read_csv_table", "read_inline_table", "check_points", "MAX_TABLE_BYTES", "MAX_TABLE_POINTS"]
 
@@ -119,14 +120,15 @@ def resolve_table_path(file: str, base_dir: Path, where: Location) -> Path:
     if not file or "\x00" in file:
         raise ParseError("empty or invalid file name in file=", where)
     candidate = Path(file)
-    if candidate.is_absolute():
+    allowed = outside_allowed()  # the user's --allow-outside (analogsim.files)
+    if candidate.is_absolute() and not allowed:
         raise ParseError(f"file={file}: absolute paths are not allowed; give a path relative to the problem file", where)
     try:
         root = base_dir.resolve()
         resolved = (root / candidate).resolve()
     except (OSError, RuntimeError, ValueError) as err:
         raise ParseError(f"file={file}: cannot resolve the path ({err})", where) from None
-    if not resolved.is_relative_to(root):
+    if not allowed and not resolved.is_relative_to(root):
         raise ParseError(f"file={file} lies outside the problem file's folder {str(root)!r}; tables must sit beside it", where)
     return resolved
 

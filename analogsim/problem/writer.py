@@ -16,6 +16,7 @@ from .statements import (
     IndependentStatement,
     InitStatement,
     MaxStatement,
+    OutputStatement,
     ParamStatement,
     Statement,
     TableStatement,
@@ -59,4 +60,8 @@ def format_statement(st: Statement) -> str:
         return "\n".join([f"table {st.name}{unit}", *rows, "end"])
     if isinstance(st, FunctionStatement):
         return f"function {st.name}({st.argument}) = {st.value.text}"
+    if isinstance(st, OutputStatement):
+        unit = f" unit={st.unit}" if st.unit else ""
+        mx = f" max={st.max.text}" if st.max is not None else ""
+        return f"output {st.name} = {st.value.text}{unit}{mx}"
     raise TypeError(f"not a problem statement: {st!r} (statements: {', '.join(STATEMENTS)})")

@@ -77,3 +77,8 @@ register("wind-coefficients", "analogsim.record.wind_coefficients", "interim win
 register("table1", "analogsim.record.table1", "Table 1: frozen system functions on the frozen Figure 25/26 boards beside the report and formula (30)")
 register("fig30", "analogsim.record.fig30", "Figure 30: time-varying system function on the Figure 25/26 boards, frozen and zero starts, vs the exact solution")
 register("balloon", "analogsim.record.balloon", "balloon platform on the coupled and modal boards: Tables II-III, the Appendix II line, gust pendulation")
+register("euler", "analogsim.record.euler", "Euler equation Y' + Y/(a+t) = X: emulated system function vs the closed form (24), and a start off it")
+register("wind-sysfun", "analogsim.record.wind_sysfun", "wind model system function from `sysfun` boards: |H| and phase vs altitude, time-varying beside frozen")
+# adjoint loops (issue 5): variance and covariance by adjoint runs, and the Zadeh cross-check
+register("wind-variance", "analogsim.record.wind_variance", "wind filter variance from adjoint runs (one per altitude) vs Lyapunov and a Monte Carlo ensemble; covariance from two runs")
+register("zadeh-check", "analogsim.record.zadeh_check", "transform (5) of the weighting function from adjoint runs vs the zero-state solution of (28)-(29)")

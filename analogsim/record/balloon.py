@@ -115,7 +115,13 @@ def channel_scale(board, name: str) -> float:
 
 def _profile_for(board, profile: str) -> str:
     """``profile``, or ``ideal`` where the profile's function generators cannot
-    hold a table of the board (the gust record: 2001 segments)."""
+    hold a table of the board (the gust record: 2001 segments).
+
+    On the REAC such a record came from a servo function table (a curve
+    follower) run by the machine's time drive; a 500 s time base from an
+    integrator would drift, and the record re-fitted to ten diode segments
+    would not be the record.  The gust boards are patched for the ideal machine.
+    """
     p = get_profile(profile)
     longest = max((len(tb.x) - 1 for tb in board.tables), default=0)
     if p.fgen_max_segments is not None and longest > p.fgen_max_segments:
@@ -382,10 +388,10 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
         "the report found about 1 deg at most (mostly 0.6 deg or less) for its measured records; the synthetic record "
         "puts its energy near the slow mode and gives 3.4-3.9 deg (docs/balloon.md)",
     ]
-    if {v["profile"] for v in gust.values()} != {profile}:
+    if any(v["profile"] != profile for v in gust.values()):
         notes.append(f"the gust record has 2001 segments, beyond the {profile} profile's diode function generators "
-                     f"({get_profile(profile).fgen_max_segments} segments): the gust boards ran on the ideal profile "
-                     "(the REAC would have played the record from a servo function table)")
+                     f"({get_profile(profile).fgen_max_segments} segments): the gust boards ran on the ideal profile (the "
+                     "REAC played such a record from a servo function table driven by its time drive)")
     notes += [f"overload: {o}" for o in overloads]
 
     extra = {

@@ -126,6 +126,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
 
     # -- 1. maxima --------------------------------------------------------------------
     needs_estimate = any(v.maxima.get(k) is None for v in variables for k in range(v.order))
+    needs_estimate = needs_estimate or any(o.max is None for o in problem.outputs.values())
     observed: dict[str, float] = {}
     try:
         grid = np.linspace(ind.start, ind.stop, 2001)
@@ -179,6 +180,13 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
         except ProblemError as err:
             raise ProblemError(err.message.split(": ", 1)[-1] if err.message.startswith(where) else err.message, loc) from None
     used_calls = {f for poly in terms.values() for key in poly for f in key if f not in _state_keys(variables)}
+    # outputs (output NAME = EXPR): their coefficient tables need function generators too (scaling/outputs.py)
+    out_terms: dict[str, dict] = {}
+    if problem.outputs:
+        from .outputs import output_terms
+
+        out_terms = output_terms(problem, set(factors))
+        used_calls |= {f for poly in out_terms.values() for key in poly for f in key if f not in _state_keys(variables)}
 
     # -- 2. time scale ------------------------------------------------------------------
     def coefficients(beta: float) -> list[float]:
@@ -228,7 +236,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
         b.pot_nets += 1
         out = f"p{b.pot_nets}"
         des = b.add("P", "pot", out, [Input(source)], [("k", _setting(k))], f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
-        if k < SMALL_POT:
+        if k < SMALL_POT * (1 - 1e-9):
             warnings.append(f"pot {des} setting {k:.4g} is below {SMALL_POT:g}: {what} loses precision (rescale)")
         return Input(out, gain)
 
@@ -278,6 +286,12 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
             b.add("A", "int", out, inputs, [("ic", _setting(ic))], f"{sign_text}{comment}")
             if abs(ic) > 1:
                 warnings.append(f"initial {prime_name(v.name, k)} is {abs(ic):.4g} machine units: beyond full scale")
+    output_channels: list[Channel] = []
+    if problem.outputs:  # one summer per output, before the inverters are placed (scaling/outputs.py)
+        from .outputs import patch_outputs
+
+        output_channels = patch_outputs(problem, out_terms, factors, plan, b, refs_needed, observed, margin, warnings,
+                                        coefficient_input, maxima)
     for (key, sign) in sorted(plan.inverters):
         b.add("A", "inv", net_of[(key, sign)], [Input(net_of[(key, -sign)])], (), "sign change")
     if refs_needed["+ref"]:
@@ -296,6 +310,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
                 sign = 1  # record the positive net where an inverter makes one anyway
             channels.append(Channel(name, net_of[(key, sign)], sign * maxima[prime_name(v.name, k)], unit.replace(" ", ""),
                                     "" if k == 0 else prime_name(v.name, k)))
+    channels += output_channels
     if used_calls:
         channels.append(Channel(ind.name, factors[ind.name].net, t_max, ind.unit))
     operate = (ind.stop - ind.start) / beta

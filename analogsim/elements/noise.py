@@ -1,0 +1,211 @@
+"""Noise generators: band-limited Gaussian white noise from a seed.
+
+A noise generator of the period (a gas-tube or diode noise source behind a
+filter and an output amplifier) gave a random voltage whose spectrum was
+flat far beyond the bandwidth of the problem it drove.  The emulated one is
+reproducible: its output is the straight-line interpolation of independent
+Gaussian samples ``z_k`` taken every ``dt`` machine seconds,
+
+    out(t) = σ·[z_k + (t - k·dt)/dt · (z_{k+1} - z_k)],   k = floor(t/dt),
+    σ = √(q/dt),
+
+so that its two-sided spectral density at low frequency is ``q``
+(machine units² · s).  For straight-line interpolation of independent
+samples of variance σ², the time-averaged autocorrelation integrates to
+``∫R(τ)dτ = σ²·dt``, and the spectral density is
+
+    S(ω) = q · sinc⁴(ω·dt/2),   sinc x = sin x / x,
+
+which is flat to 1% up to ω ≈ 0.245/dt and half its low-frequency value at
+ω ≈ 2.00/dt rad/s.  A generator driving a problem must therefore have
+``dt`` well below the problem's fastest time constant; the filter sees it
+as white noise of intensity ``q``: ``E[out(t) out(t')] ≈ q δ(t - t')``.
+
+A problem in problem units asks for white noise of intensity ``Q`` per
+unit of its independent variable (``E[x(h) x(h')] = Q δ(h - h')``).  With
+the board's time scale ``β`` (problem units per machine second) and one
+machine unit standing for ``xm`` problem units, the generator must be set to
+``q = Q / (β·xm²)``: the setting is per machine second, and the board says
+how it follows from the problem (see ``patchboards/wind_filter_forward.board``).
+
+The samples come from :func:`numpy.random.default_rng` seeded with
+``[seed, block]`` in blocks of :data:`BLOCK` samples, so any stretch of the
+record is the same whatever the length of the run.  In an ensemble
+(:mod:`analogsim.ensemble`) member ``m`` takes row ``m`` of each block:
+member 0 is the realization a single run of the board gives.
+
+The sample instants ``k·dt`` are solver segment boundaries (the
+interpolated record has a corner there), so a run is an exact solution of
+the board for its noise realization.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import ElementRule, ParamSpec
+
+__all__ = ["NOISE", "NoiseSource", "BLOCK", "MAX_SAMPLES", "RMS_WARNING"]
+
+#: Samples drawn per block of the record (one seeded generator per block).
+BLOCK = 1024
+#: A run with more noise samples than this is refused by the check: the solver restarts at every sample.
+MAX_SAMPLES = 1_000_000
+#: Sample rms (machine units) above which the check warns: peaks of 5 rms would overload the output amplifier.
+RMS_WARNING = 0.2
+
+
+class NoiseSource:
+    """One generator's record: ``q`` (machine units² · s), ``dt`` (s), ``seed``.
+
+    Calling it with machine time ``t`` (a float or an array) gives member 0's
+    output with the shape of ``t``; :meth:`for_members` gives the ensemble
+    variant, whose output carries the members on a last axis.
+    """
+
+    def __init__(self, q: float, dt: float, seed: int, members: int | None = None):
+        self.q, self.dt, self.seed = float(q), float(dt), int(seed)
+        self.members = members
+        self.rms = math.sqrt(self.q / self.dt)
+        self._rows = members or 1
+        self._blocks: dict[int, np.ndarray] = {}
+
+    def for_members(self, members: int) -> "NoiseSource":
+        """The same generator in an ensemble of ``members`` independent realizations."""
+        return NoiseSource(self.q, self.dt, self.seed, members=int(members))
+
+    # -- the record ------------------------------------------------------------------
+    def _block(self, b: int) -> np.ndarray:
+        block = self._blocks.get(b)
+        if block is None:
+            rng = np.random.default_rng([self.seed, b])
+            block = self.rms * rng.standard_normal((self._rows, BLOCK))
+            self._blocks[b] = block
+        return block
+
+    def samples(self, k) -> np.ndarray:
+        """The scaled samples ``σ·z_k`` for integer ``k >= 0``: shape ``(rows, *k.shape)``."""
+        k = np.asarray(k, dtype=np.int64)
+        flat = k.reshape(-1)
+        out = np.empty((self._rows, flat.size))
+        b, i = np.divmod(flat, BLOCK)
+        for block in np.unique(b):
+            mask = b == block
+            out[:, mask] = self._block(int(block))[:, i[mask]]
+        return out.reshape((self._rows,) + k.shape)
+
+    def value(self, t: float) -> float:
+        """Member 0 at one instant (the fast path of the one-state right-hand side)."""
+        u = t / self.dt
+        if u <= 0.0:
+            return float(self._block(0)[0, 0])
+        k = int(u)
+        f = u - k
+        b, i = divmod(k, BLOCK)
+        z0 = self._block(b)[0, i]
+        z1 = self._block(b)[0, i + 1] if i + 1 < BLOCK else self._block(b + 1)[0, 0]
+        return float(z0 + f * (z1 - z0))
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        u = np.maximum(t / self.dt, 0.0)
+        k = np.floor(u).astype(np.int64)
+        f = u - k
+        z0, z1 = self.samples(k), self.samples(k + 1)
+        values = z0 + f * (z1 - z0)  # (rows, *t.shape)
+        if self.members is None:
+            return values[0] if t.ndim else float(values[0])
+        # members on the last axis; a trailing axis of length 1 on t (samples × members) is theirs
+        values = np.moveaxis(values, 0, -1)
+        if t.ndim and t.shape[-1] == 1:
+            values = values.reshape(t.shape[:-1] + (self._rows,))
+        return values
+
+    def knots(self, t0: float, t1: float) -> list[float]:
+        """The sample instants strictly inside ``(t0, t1)``: solver segment boundaries."""
+        first = math.floor(t0 / self.dt) + 1
+        last = math.ceil(t1 / self.dt) - 1
+        eps = 1e-12 * max(1.0, abs(t1))
+        return [k * self.dt for k in range(max(first, 1), last + 1) if t0 + eps < k * self.dt < t1 - eps]
+
+
+def _settings(el, resolver) -> tuple[float, float, float]:
+    return float(resolver.number(el, "q")), float(resolver.number(el, "dt")), float(resolver.number(el, "seed"))
+
+
+def _emit_noise(el, ctx) -> str:
+    q, dt, seed = _settings(el, ctx.resolver)
+    source = NoiseSource(q, dt, int(seed))
+    name = f"_nz{len(ctx.constants)}"
+    ctx.constants[name] = source
+    ctx.scalar_constants[name] = source.value
+    if ctx.ensemble:
+        ctx.ensemble_constants[name] = source.for_members(ctx.ensemble)
+    ctx.segment_sources.append(source.knots)
+    return f"{name}(t)"
+
+
+def _validate_noise(el, resolver, profile):
+    """(severity, message) findings on a noise generator's settings."""
+    q, dt, seed = _settings(el, resolver)
+    out = []
+    if not q > 0:
+        out.append(("error", f"noise generator {el.designator}: q={q:g}; expected a positive intensity (machine units² · s)"))
+    if not dt > 0:
+        out.append(("error", f"noise generator {el.designator}: dt={dt:g}; expected a positive sample spacing (machine s)"))
+    if not (seed >= 0 and float(seed).is_integer() and seed < 2**63):
+        out.append(("error", f"noise generator {el.designator}: seed={seed:g}; expected a whole number 0 ≤ seed < 2^63"))
+    if out:
+        return out
+    rms = math.sqrt(q / dt)
+    if rms > RMS_WARNING:
+        out.append((
+            "warning",
+            f"noise generator {el.designator}: samples of {rms:.3g} machine units rms (q/dt = {q / dt:.3g}); "
+            f"above {RMS_WARNING:g} rms the output amplifier overloads on the peaks (lower q or raise dt)",
+        ))
+    board = resolver.board
+    if board.operate is not None:
+        try:
+            samples = board.operate.value(resolver.params) / dt
+        except Exception:  # the operate time's own check reports a bad formula
+            samples = 0.0
+        if samples > MAX_SAMPLES:
+            out.append((
+                "error",
+                f"noise generator {el.designator}: dt={dt:g} s gives {samples:.3g} samples over the operate time; "
+                f"at most {MAX_SAMPLES} (the solver restarts at every sample)",
+            ))
+    for other in board.elements:
+        if other.kind == "noise" and other.designator != el.designator and board.elements.index(other) < board.elements.index(el):
+            if float(resolver.number(other, "seed")) == seed:
+                out.append((
+                    "warning",
+                    f"noise generator {el.designator} has the same seed ({seed:g}) as {other.designator}: "
+                    "the two give the same record",
+                ))
+    return out
+
+
+NOISE = ElementRule(
+    kind="noise",
+    aliases=("noisegen",),
+    prefix="N",
+    family="noise",
+    min_inputs=0,
+    max_inputs=0,
+    gains=False,
+    params=(
+        ParamSpec("q", "expr", required=True, doc="two-sided spectral density at low frequency, machine units² · s"),
+        ParamSpec("dt", "expr", required=True, doc="sample spacing, machine seconds (far below the problem's time constants)"),
+        ParamSpec("seed", "expr", default="0", doc="a whole number; the same seed gives the same record"),
+    ),
+    equation="out(t) = √(q/dt)·(z_k + (t/dt - k)(z_{k+1} - z_k)), z_k iid N(0,1), k = ⌊t/dt⌋; "
+    "spectral density q·sinc⁴(ω·dt/2)",
+    doc="Gaussian noise generator: band-limited white noise of intensity q; sample instants are solver "
+    "segment boundaries",
+    emit=_emit_noise,
+    validate=_validate_noise,
+)
