@@ -181,9 +181,10 @@ def run_ensemble(
     if batch.nets_ensemble is None:
         notes.append("the board has no noise generator: every member runs the same record")
     nets = batch.nets_ensemble or batch.nets
-    options = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
     x0 = single.initial_state()
     n = single.n_states
+    options = {**DEFAULT_SOLVER, **_stiff_options(batch, n, members), **{k: v for k, v in solver.items() if v is not None}}
+    notes += list(getattr(single, "notes", ()) or ())
     watch = _EnsembleWatch(batch, nets, members)
     bounds = [0.0, *single.segment_times(0.0, x0, until), until]
     y = np.repeat(x0[:, None], members, axis=1).reshape(-1)
@@ -236,6 +237,17 @@ def run_ensemble(
         solver=options,
         notes=notes,
     )
+
+
+def _stiff_options(compiled: CompiledBoard, n: int, members: int) -> dict:
+    """A set-up that needs a stiff solver (the real machine's fast lags) gets BDF with a
+    block-diagonal Jacobian: the members do not couple, so its finite differences cost
+    about ``n`` evaluations of the batch right-hand side, whatever the ensemble's size."""
+    if not (getattr(compiled, "solver_hint", None) or {}).get("method"):
+        return {}
+    from scipy.sparse import csr_matrix, eye, kron
+
+    return {"method": "BDF", "jac_sparsity": csr_matrix(kron(np.ones((n, n)), eye(members)))}
 
 
 def _operate_time(board: Board, compiled: CompiledBoard, until) -> float:

@@ -15,6 +15,7 @@ the same expression drive a scalar right-hand side or a batched one.
 from __future__ import annotations
 
 import ast
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
@@ -127,8 +128,23 @@ class Expr:
 
 
 def parse_expr(text: str, location: Location | None = None) -> Expr:
-    """Parse ``text`` into an :class:`Expr`, refusing anything off the whitelist."""
+    """Parse ``text`` into an :class:`Expr`, refusing anything off the whitelist.
+
+    A board's settings are read again by every pass (check, compile, run);
+    the checked expressions are kept (an :class:`Expr` is immutable), the
+    refusals are not."""
     loc = location or Location()
+    if isinstance(text, str) and len(text) <= MAX_LENGTH:
+        return _parse_kept(text, loc)
+    return _parse(text, loc)
+
+
+@functools.lru_cache(maxsize=8192)
+def _parse_kept(text: str, loc: Location) -> Expr:
+    return _parse(text, loc)
+
+
+def _parse(text: str, loc: Location) -> Expr:
     if not isinstance(text, str) or not text.strip():
         raise ExpressionError("empty expression, expected a number or formula", loc)
     if len(text) > MAX_LENGTH:
@@ -206,7 +222,9 @@ def _evaluate(node: ast.AST, env: Mapping[str, object]):
         # numpy floats: overflow and division by zero give inf/nan, never an exception
         return np.float64(node.value)
     if isinstance(node, ast.Name):
-        return env[node.id] if node.id in env else CONSTANTS[node.id]
+        value = env[node.id] if node.id in env else CONSTANTS[node.id]
+        # numpy floats, as the literals: 1/0 is inf and (-8)**(1/3) NaN, never an exception or a complex
+        return np.float64(value) if isinstance(value, (int, float)) else value
     if isinstance(node, ast.BinOp):
         return _BINOPS[type(node.op)][1](_evaluate(node.left, env), _evaluate(node.right, env))
     if isinstance(node, ast.UnaryOp):

@@ -284,12 +284,12 @@ class RunGuard:
         explicit = str(getattr(self.method, "__name__", self.method)) in _EXPLICIT
         if ratio > 1e4 and fast.real < -0.1 * abs(fast):
             advice = (
-                "an explicit method must keep its steps that short; an implicit one (--method Radau, BDF or LSODA) need not"
-                if explicit else "raise --max-steps or shorten the run"
+                "; an explicit method must keep its steps that short, an implicit one (--method Radau, BDF or LSODA) need not"
+                if explicit else ""
             )
             return (
                 f"; the board is stiff: its fastest mode decays with a time constant of {tau:.3g} s, "
-                f"{ratio:.3g} times shorter than the run; {advice}".replace("inf times shorter", "far shorter")
+                f"{ratio:.3g} times shorter than the run{advice}".replace("inf times shorter", "far shorter")
             )
         if ratio > 1e4:
             times = f"{ratio:.3g} times" if math.isfinite(ratio) else "beyond measure"

@@ -65,6 +65,13 @@ class _OverloadWatch:
             self._t, self._x = t, x
         return self._values
 
+    def forget_after(self, t: float) -> None:
+        """Drop what the events looked at beyond ``t``: past a switching instant the
+        solver was still integrating the switches' old positions (analogsim.switching)."""
+        keep = [i for i, seen in enumerate(self._seen_t) if seen <= t]
+        self._seen_t = [self._seen_t[i] for i in keep]
+        self._seen_v = [self._seen_v[i] for i in keep]
+
     def flush(self) -> None:
         """Fold the points the events looked at (solver steps, roots) into the peaks."""
         if self._seen_t:
@@ -304,7 +311,7 @@ class Machine:
                     if rhs is not None:  # HOLD or IC on a real machine: integrator inputs disconnected
                         sol = solve_ivp(rhs, (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
                     elif self.switches:
-                        sol = solve_switched(self.switches, ta, tb, x0, t_eval, events, self.solver)
+                        sol = solve_switched(self.switches, ta, tb, x0, t_eval, events, self.solver, forget=self.watch.forget_after)
                     else:
                         sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
             except (ValueError, TypeError) as err:

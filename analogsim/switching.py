@@ -144,11 +144,13 @@ class Switches:
         return crossing
 
 
-def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, events, solver: dict):
+def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, events, solver: dict, forget=None):
     """``solve_ivp`` from ``ta`` to ``tb``, restarted at every switching instant.
 
     Returns what ``solve_ivp`` does (``t``, ``y``, ``status``, ``message``, and
-    ``t_events`` of the given ``events``), the pieces joined."""
+    ``t_events`` of the given ``events``), the pieces joined.  ``forget(te)`` is
+    called at every switching instant: what the other events saw beyond it
+    (the step that overshot it, with the old switch positions) is not the run's."""
     rhs = switches.compiled.rhs
     n_watch = len(events)
     t_events: list[list[float]] = [[] for _ in range(n_watch)]
@@ -176,6 +178,8 @@ def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_e
             first = min(roots, key=roots.get)
             xe = np.asarray(sol.y_events[n_watch + first][0], dtype=float)
             fired = [j for j, r in roots.items() if r - te <= 1e-12 * max(1.0, abs(te))]
+            if forget is not None:
+                forget(te)
             stalled = stalled + 1 if te - t <= STALL * (tb - ta) else 0
             if stalled > MAX_STALLED:
                 _chatter(switches, fired, te)

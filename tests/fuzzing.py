@@ -462,7 +462,7 @@ class FuzzRun:
         except Hang:
             raise
         except BaseException:  # noqa: BLE001
-            self.failures.append(Failure("exception", seed, ops, traceback.format_exc(limit=-6), data))
+            self.failures.append(Failure("exception", seed, ops, traceback.format_exc(limit=-12), data))
             return False
         self.outcomes["valid"] += 1
         return True

@@ -98,6 +98,7 @@ def test_free_oscillation_period_and_shape(kind, mode):
     assert run.ratio == pytest.approx(SHAPES[mode], rel=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", balloon.KINDS)
 def test_free_oscillation_on_the_reac_profile(kind):
     for mode in (0, 1):
@@ -116,7 +117,7 @@ def test_released_in_the_shape_computed_here_the_angles_stay_in_proportion(kind)
     np.testing.assert_allclose(q["theta2"], SHAPES[1] * np.cos(OMEGA[1] * r.t), atol=1e-6)
 
 
-@pytest.mark.parametrize("profile", ("ideal", "reac"))
+@pytest.mark.parametrize("profile", ("ideal", pytest.param("reac", marks=pytest.mark.slow)))
 @pytest.mark.parametrize("kind", balloon.KINDS)
 def test_appendix2_line_against_the_closed_form(kind, profile):
     c0, c1, seconds = -0.04, 0.0002, 200.0

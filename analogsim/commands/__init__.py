@@ -14,6 +14,8 @@ __all__ = ["COMMANDS", "add_all"]
 COMMANDS = ["run", "lint", "check", "scale", "tables", "reproduce", "sysfun"]
 COMMANDS += ["import_", "export"]  # netlists of other machines (analogsim/interop); `import_` is the `import` command
 COMMANDS += ["adjoint"]  # adjoint boards of linear problems driven by white noise (analysis/adjoint.py)
+COMMANDS += ["potset"]  # POT-SET mode of the real machine (analogsim/machine/potset.py)
+COMMANDS += ["draw", "demo"]  # computer diagrams (analogsim/diagram), the demo gallery (analogsim/demos)
 
 
 def add_all(sub) -> None:

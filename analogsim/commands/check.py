@@ -7,6 +7,7 @@ from ..files import add_allow_outside
 
 
 from ._common import load_any as _load_any
+from ._machine import add_nonideal, profile_of
 
 
 def run(args) -> int:
@@ -14,7 +15,13 @@ def run(args) -> int:
     from ..compile import parse_assignments
 
     board = _load_any(args.board)
-    report = check_board(board, profile=args.profile, params=parse_assignments(args.set, "set"), tolerance_pct=args.tolerance)
+    profile = profile_of(args, board)  # with --nonideal: the real machine changed
+    if _real_machine(board, profile):  # the error budget: each imperfection alone (analogsim.machine.budget)
+        from ..machine.budget import error_budget
+
+        report = error_budget(board, profile=profile, params=parse_assignments(args.set, "set"), tolerance_pct=args.tolerance)
+    else:
+        report = check_board(board, profile=profile, params=parse_assignments(args.set, "set"), tolerance_pct=args.tolerance)
     if args.json:
         import json
 
@@ -24,6 +31,12 @@ def run(args) -> int:
     return 0 if report.passed else 1
 
 
+def _real_machine(board, profile) -> bool:
+    from ..machine.budget import resolve_profile
+
+    return resolve_profile(board, profile).nonideal is not None
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="compare a board with the exact solution of its problem (exit 1 if it fails)")
     p.add_argument("board")
@@ -31,5 +44,6 @@ def add_parser(sub) -> None:
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param (shared problem params follow)")
     p.add_argument("--tolerance", type=float, default=0.1, help="pass mark, percent of full scale (default 0.1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_nonideal(p)
     add_allow_outside(p)
     p.set_defaults(func=run)

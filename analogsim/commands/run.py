@@ -8,6 +8,7 @@ from ..errors import AnalogsimError
 from ..files import add_allow_outside, write_output
 
 from ._common import load_any as _load_any
+from ._machine import add_nonideal, profile_of, run_repetitive
 
 
 def _parse_holds(items) -> list[tuple[float, float]]:
@@ -27,6 +28,9 @@ def run(args) -> int:
     from ..compile import parse_assignments
 
     board = _load_any(args.board)
+    args.profile = profile_of(args, board)  # with --nonideal: the real machine changed (commands/_machine.py)
+    if args.rep:  # repetitive operation
+        return run_repetitive(args, board, args.profile, parse_assignments(args.set, "set"), parse_assignments(args.freeze, "freeze"))
     if args.sweep:
         return _sweep(args, board, parse_assignments(args.set, "set"))
     result = board.run(
@@ -56,6 +60,8 @@ def run(args) -> int:
             print(over)
         if not result.overloads:
             print("no overloads")
+        for note in result.notes:
+            print(f"note: {note}")
     for over in result.overloads if args.json else ():
         print(over, file=sys.stderr)
     return 0
@@ -103,5 +109,8 @@ def add_parser(sub) -> None:
     p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default 100000; 0: no limit)")
     p.add_argument("--timeout", type=float, metavar="SECONDS", help="wall-time limit of the run (default: none)")
     p.add_argument("--diverge", type=float, metavar="LEVEL", help="machine units at which an integrator has diverged (default 1e6; 0: never)")
+    # the real machine (docs/machine-profiles.md)
+    add_nonideal(p)
+    p.add_argument("--rep", metavar="PERIOD[:CYCLES[:RESET]]", help="repetitive operation: CYCLES (default 10) of IC for RESET s (default 0), then OP to PERIOD s")
     add_allow_outside(p)
     p.set_defaults(func=run)

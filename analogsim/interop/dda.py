@@ -196,9 +196,13 @@ def _parse(text: str, path: str) -> _Program:
 def _number(value, loc: Location) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParseError(f"{value!r} is not a number", loc)
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer literal beyond floating point
+        v = math.inf
     if not math.isfinite(v):
-        raise ParseError(f"{value!r} is not a finite number", loc)
+        shown = repr(value) if len(repr(value)) <= 40 else f"{repr(value)[:24]}... ({len(repr(value))} digits)"
+        raise ParseError(f"{shown} is not a finite number", loc)
     return v
 
 

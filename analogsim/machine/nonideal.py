@@ -41,6 +41,7 @@ from dataclasses import dataclass, field, fields, replace
 
 import networkx as nx
 import numpy as np
+from scipy.integrate import BDF, LSODA, OdeSolver
 
 from ..check import SettingResolver, algebraic_graph, check_board, errors_of, resolve_params
 from ..compile import CompiledBoard, compile_board
@@ -61,10 +62,15 @@ __all__ = [
     "dial_under_load",
     "refit_table",
     "STIFF_TAU",
+    "StiffLags",
+    "stiff_method",
 ]
 
 #: A lag faster than this (seconds) makes the set-up stiff: an implicit solver is used.
 STIFF_TAU = 1e-3
+
+#: The step budget of a run with stiff lags (analogsim.guard's default is 100,000).
+STIFF_MAX_STEPS = 1_000_000
 
 #: Modes the realization can be made for.
 MODES = ("op", "hold", "ic")
@@ -93,17 +99,29 @@ def refit_table(xs, ys, segments: int) -> tuple[tuple[float, ...], tuple[float, 
     with breakpoints chosen among its points (ends kept) to make the largest
     deviation at its points smallest; returns the new table and that deviation.
 
-    Up to 160 points the choice is exact (dynamic programming over the
-    breakpoints); beyond, segments are split where the deviation is worst.
+    Up to 160 points the choice is exact (dynamic programming over all the
+    points); beyond, the same search runs over 160 candidates: evenly spaced
+    points, and the points where splitting the worst segment again and again
+    would put them -- so the fit is never worse than either.
     """
     x, y = np.asarray(xs, float), np.asarray(ys, float)
     n = len(x)
     if n - 1 <= segments:
         return tuple(x), tuple(y), 0.0
-    chosen = _minimax_breakpoints(x, y, segments) if n <= 160 else _split_breakpoints(x, y, segments)
+    if n <= _EXACT_POINTS:
+        chosen = _minimax_breakpoints(x, y, segments, np.arange(n))
+    else:
+        even = np.round(np.linspace(0, n - 1, segments + 1)).astype(int)
+        spread = np.round(np.linspace(0, n - 1, _EXACT_POINTS - 2 * segments)).astype(int)
+        candidates = np.unique(np.concatenate([even, spread, _split_breakpoints(x, y, segments)]))
+        chosen = _minimax_breakpoints(x, y, segments, candidates)
     nx_, ny_ = x[chosen], y[chosen]
     dev = float(np.max(np.abs(np.interp(x, nx_, ny_) - y)))
     return tuple(float(v) for v in nx_), tuple(float(v) for v in ny_), dev
+
+
+#: Tables up to this many points are re-fitted by an exhaustive search.
+_EXACT_POINTS = 160
 
 
 def _chord_error(x, y, i, j) -> float:
@@ -114,27 +132,30 @@ def _chord_error(x, y, i, j) -> float:
     return float(np.max(np.abs(ys - chord)))
 
 
-def _minimax_breakpoints(x, y, segments: int) -> list[int]:
-    n = len(x)
-    cost = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 2, n):
-            cost[i, j] = _chord_error(x, y, i, j)
-    best = np.full((segments + 1, n), np.inf)
-    back = np.zeros((segments + 1, n), dtype=int)
+def _minimax_breakpoints(x, y, segments: int, candidates) -> list[int]:
+    """Breakpoints among ``candidates`` (indices, first and last included) for at most
+    ``segments`` chords, minimizing the largest deviation at every point of the table."""
+    c = [int(i) for i in candidates]
+    m = len(c)
+    cost = np.zeros((m, m))
+    for a in range(m):
+        for b in range(a + 1, m):
+            cost[a, b] = _chord_error(x, y, c[a], c[b])
+    best = np.full((segments + 1, m), np.inf)
+    back = np.zeros((segments + 1, m), dtype=int)
     best[0, 0] = 0.0
     for s in range(1, segments + 1):
-        for j in range(1, n):
-            cand = np.maximum(best[s - 1, :j], cost[:j, j])
-            i = int(np.argmin(cand))
-            best[s, j], back[s, j] = cand[i], i
-    s = int(np.argmin(best[:, n - 1]))
-    path, j = [n - 1], n - 1
+        for b in range(1, m):
+            cand = np.maximum(best[s - 1, :b], cost[:b, b])
+            a = int(np.argmin(cand))
+            best[s, b], back[s, b] = cand[a], a
+    s = int(np.argmin(best[:, m - 1]))
+    path, b = [m - 1], m - 1
     while s > 0:
-        j = int(back[s, j])
-        path.append(j)
+        b = int(back[s, b])
+        path.append(b)
         s -= 1
-    return sorted(set(path))
+    return sorted({c[k] for k in path})
 
 
 def _split_breakpoints(x, y, segments: int) -> list[int]:
@@ -413,6 +434,90 @@ def _multiplier(el, ni: NonIdeal, const, namer, origin, settle, lags) -> list[El
     return [extra, replace(el, inputs=(replace(x, net=servo), y))]
 
 
+# -- a solver for stiff lags ------------------------------------------------------------------
+
+
+class StiffLags(OdeSolver):
+    """LSODA (Adams, switching to BDF where the set-up is stiff), falling back
+    to BDF for the rest of a solve if LSODA's steps stay at the size of the
+    fastest lag -- it is then stuck in its non-stiff mode, which happens now
+    and then near a steady state.
+
+    Use :func:`stiff_method` to make one for a given fastest lag.
+    """
+
+    fast_tau = STIFF_TAU  # the fastest lag of the board, seconds
+    window = 5000  # steps over which the pace is judged (LSODA leaves its start in far fewer)
+
+    def __init__(self, fun, t0, y0, t_bound, vectorized=False, **options):
+        super().__init__(fun, t0, y0, t_bound, vectorized)
+        self._options = options
+        self._inner = LSODA(fun, t0, y0, t_bound, vectorized=vectorized, **options)
+        self._times = [t0]
+        self._counts = (0, 0, 0)
+        self.switched = False
+
+    def _step_impl(self):
+        inner = self._inner
+        inner.step()
+        self.t, self.y = inner.t, inner.y
+        if inner.status == "failed":
+            return False, "LSODA failed"
+        if not self.switched:
+            self._times.append(inner.t)
+            if len(self._times) > self.window:
+                span = self._times[-1] - self._times[-1 - self.window]
+                if span < self.window * 20.0 * self.fast_tau:  # stuck at the stability limit
+                    self._switch()
+                del self._times[: -self.window - 1]
+        return True, None
+
+    def _switch(self):
+        inner = self._inner
+        self._counts = tuple(a + b for a, b in zip(self._counts, (inner.nfev, inner.njev, inner.nlu)))
+        options = {k: v for k, v in self._options.items() if k in ("rtol", "atol", "max_step", "jac", "jac_sparsity")}
+        self._inner = BDF(self._fun, inner.t, inner.y, self.t_bound, **options)
+        self._inner.step()
+        self.t, self.y = self._inner.t, self._inner.y
+        self.switched = True
+
+    def _dense_output_impl(self):
+        return self._inner._dense_output_impl()
+
+    @property
+    def step_size(self):
+        return self._inner.step_size
+
+    @property
+    def nfev(self):
+        return self._counts[0] + self._inner.nfev
+
+    @nfev.setter
+    def nfev(self, value):  # OdeSolver.__init__ sets it
+        pass
+
+    @property
+    def njev(self):
+        return self._counts[1] + self._inner.njev
+
+    @njev.setter
+    def njev(self, value):
+        pass
+
+    @property
+    def nlu(self):
+        return self._counts[2] + self._inner.nlu
+
+    @nlu.setter
+    def nlu(self, value):
+        pass
+
+
+def stiff_method(fast_tau: float) -> type:
+    """A :class:`StiffLags` solver for a board whose fastest lag is ``fast_tau`` seconds."""
+    return type("StiffLags", (StiffLags,), {"fast_tau": float(fast_tau)})
+
+
 # -- compiling the real machine ----------------------------------------------------------------
 
 
@@ -514,7 +619,9 @@ def compile_real(board: Board, profile: Profile, params=None, freeze=None, sweep
     compiled.settle = [(state_of[d], tau) for d, tau in real.settle]
     compiled.synthetic_states = synthetic
     if real.fastest_lag is not None and real.fastest_lag < STIFF_TAU:
-        compiled.solver_hint = {"method": "LSODA"}
+        # the lags make the set-up stiff: LSODA with a BDF fallback; its many short steps
+        # at the start of every solve are not a run that will not finish (analogsim.guard)
+        compiled.solver_hint = {"method": stiff_method(real.fastest_lag), "max_steps": STIFF_MAX_STEPS}
     # overloads under the real element's name; the internal nets of a model have no lamp
     real_drivers = {el.output: el for el in board.elements if ELEMENTS[el.kind].watched}
     compiled.watched = [(real_drivers[op.net_names[k]].designator, k) for _, k in op.watched if op.net_names[k] in real_drivers]

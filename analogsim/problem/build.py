@@ -432,7 +432,7 @@ class _Builder:
         return _System(
             n=len(keys),
             independent=ind,
-            params=dict(params),
+            params={k: np.float64(v) for k, v in params.items()},  # numpy semantics: 1/0 is inf, not an exception
             state_keys=tuple(keys),
             calls=tuple(calls),
             chains=tuple(chains),

@@ -286,7 +286,7 @@ class Problem:
 
     def _env(self, system: _System, t) -> dict:
         env = dict(system.params)
-        env[system.independent] = t
+        env[system.independent] = t if isinstance(t, np.ndarray) else np.float64(t)  # numpy semantics, as the params
         with np.errstate(all="ignore"):
             for key, fn in system.calls:
                 env[key] = fn(env)

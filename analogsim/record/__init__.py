@@ -82,3 +82,5 @@ register("wind-sysfun", "analogsim.record.wind_sysfun", "wind model system funct
 # adjoint loops (issue 5): variance and covariance by adjoint runs, and the Zadeh cross-check
 register("wind-variance", "analogsim.record.wind_variance", "wind filter variance from adjoint runs (one per altitude) vs Lyapunov and a Monte Carlo ensemble; covariance from two runs")
 register("zadeh-check", "analogsim.record.zadeh_check", "transform (5) of the weighting function from adjoint runs vs the zero-state solution of (28)-(29)")
+# the launch vehicle of section V (issue 13): Figure 32 and the adjoint bending-moment envelope (a reconstruction)
+register("launch-vehicle", "analogsim.record.launch_vehicle", "launch vehicle (reconstruction): design-wind bending moment (Figure 32) and 3-sigma envelope from adjoint runs vs Lyapunov")

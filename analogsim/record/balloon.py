@@ -272,7 +272,10 @@ def gust_run(kind: str, segment: int, profile: str = "ideal", samples: int = GUS
     for i, ch in enumerate(("theta1", "theta2")):
         fs = abs(channel_scale(board, ch))
         errors[ch] = float(np.max(np.abs(theta[i] - exact[i])) / fs * 100.0)
-    peak = lambda q: [float(v) for v in np.max(np.abs(q), axis=1)]  # noqa: E731
+
+    def peak(q):
+        return [float(v) for v in np.max(np.abs(q), axis=1)]
+
     return {
         "t": t,
         "theta": theta,

@@ -138,6 +138,15 @@ def reproduce(plot_dir=None, profile: str = "ideal", max_time: float = MAX_TIME)
             "passed": settled and worst is not None and worst <= TOLERANCE_PCT_HM,
             "report_computer_max_error_pct_hm": max(computer) if computer else None,
         }
+        # the realistic machine (--profile reac) beside the REAC's historical column
+        vs_calculated = [r["error_vs_calculated_pct_hm"] for r in usable if r["error_vs_calculated_pct_hm"] is not None]
+        summary[str(omega)]["max_error_vs_calculated_pct_hm"] = max(vs_calculated) if vs_calculated else None
+        if getattr(profile, "name", profile) != "ideal" and vs_calculated and computer:
+            notes.append(
+                f"omega = {omega:g} on the {getattr(profile, 'name', profile)} machine: the frozen values lie within "
+                f"{max(vs_calculated):.3g}% of Hm of Table 1's calculated column at the usable altitudes, beside the "
+                f"report's REAC within {max(computer):.3g}%"
+            )
         notes.append(
             f"omega = {omega:g}: emulator vs (30) at the usable altitudes, worst {worst:.3g}% of Hm "
             f"(acceptance {TOLERANCE_PCT_HM:g}%: {'passed' if summary[str(omega)]['passed'] else 'FAILED'}); "

@@ -1,0 +1,310 @@
+"""The adjoint for an algebraic output: ``y = C(t)·s`` instead of a state.
+
+:mod:`analogsim.analysis.adjoint` derives the adjoint of ``s' = A(t) s + B(t) x``
+for an output that is one state, ``λ(t1) = e_k``.  A load such as a bending
+moment is an *output* of the state (``output BM = a61(t)*p + ...`` in a
+problem file), and its adjoint starts from the output's coefficients at the
+output instant:
+
+    dλ/dT = A(t1 - T)ᵀ λ,   λ(0) = C(t1)ᵀ,   g(t1, τ) = λ·B(τ),   σ² = Q ∫ g² dτ.
+
+Everything else is the state adjoint's: the reversed variable ``T``, the
+count-down ``tau``, the coefficient tables as sums of hinges of ``T``, the
+estimate runs for the maxima, and the board of
+:func:`analogsim.scaling.adjoint_board.adjoint_board`.  What changes:
+
+* **the start.**  ``C(t1)`` depends on the output instant, which is a param
+  (``t1``), and a problem's ``init`` takes numbers and params only.  Each
+  coefficient table ``c(t)`` of the output becomes a param of ``t1`` -- the
+  same hinge sum, ``c0 + Σ dₖ·|t1 - tₖ|`` (split over several params when it
+  is long) -- and ``init lam_s = ...`` uses it.  So ``--set t1=60`` moves the
+  start with the output instant, on the board and in the problem alike.
+* **the board.**  The λ integrators' ICs are those params over each λ's
+  maximum (``ic=lam0_p/2e8``, negated on an integrator that holds ``-λ``): the
+  operator's IC pots, set from the output coefficients at ``t1`` for each run.
+
+An output term must be a coefficient times one state; its coefficient may be
+numbers, params, tables and the independent variable (a function would have
+no value at ``t1`` a param can express).
+"""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..expr import parse_expr
+from ..netlist.ir import Comment, Param
+from ..netlist.writer import format_number
+from ..problem import Problem, parse_problem
+from ..problem.names import call_name, split_name
+from ..scaling.terms import expand_terms
+from .adjoint import (
+    ESTIMATE_RUNS,
+    HINGES_PER_FUNCTION,
+    AdjointProblem,
+    LinearTerm,
+    _g_text,
+    _names,
+    _reversed_functions,
+    _signed_sum,
+    _term_text,
+    hinge_terms,
+    linear_system,
+)
+
+__all__ = ["OutputAdjoint", "output_adjoint_problem", "output_adjoint_board", "maxima_of"]
+
+
+@dataclass(frozen=True)
+class OutputAdjoint(AdjointProblem):
+    """An :class:`AdjointProblem` whose output is ``output`` (a problem output):
+    ``start`` lists, per state index, the output terms ``c·Πf`` that set λ(0);
+    ``start_params`` the param holding λ(0) of each such state; ``setup`` the
+    param lines (text) that define them."""
+
+    output: str = ""
+    start: dict = field(default_factory=dict)
+    start_params: dict = field(default_factory=dict)
+    setup: tuple = ()
+
+
+def _output_terms(problem: Problem, output: str) -> dict[int, list[LinearTerm]]:
+    """``{state index: [LinearTerm]}``: the output's terms, each a coefficient times one state."""
+    if output not in problem.outputs:
+        known = ", ".join(problem.outputs) or "none"
+        raise ProblemError(f"--output {output}: not an output of the problem (outputs: {known})", problem.location)
+    o = problem.outputs[output]
+    keys = problem.state_keys()
+    ind = problem.independent.name
+    tables = {call_name(n) for n in problem.tables}
+    factors = set(keys) | tables | {call_name(n) for n in problem.functions} | {ind}
+    poly = expand_terms(o.expr.tree, dict(problem.params), factors, f"output {output}")
+    out: dict[int, list[LinearTerm]] = {}
+    for key, c in poly.items():
+        states = [f for f in key if f in keys]
+        rest = tuple(f for f in key if f not in keys)
+        bad = [f for f in rest if f != ind and f not in tables]
+        if len(states) != 1 or bad:
+            why = ("a function" if bad else "not linear in the state")
+            raise ProblemError(
+                f"output {output}: the term {c:.6g} {' '.join(key) or '1'} is {why}; the adjoint of an output needs "
+                "C(t)·s with coefficients of numbers, params, tables and the independent variable",
+                o.location,
+            )
+        out.setdefault(keys.index(states[0]), []).append(LinearTerm(float(c), rest, keys.index(states[0])))
+    if not out:
+        raise ProblemError(f"output {output} holds no state", o.location)
+    return out
+
+
+def _num(x: float) -> str:
+    return format_number(float(x))
+
+
+def _start_params(problem: Problem, names, start: dict[int, list[LinearTerm]], keys, taken: set[str]):
+    """The param lines holding each table of the output at ``t1`` and λ(0) of each state."""
+    t1 = names.t1
+    ind = problem.independent.name
+
+    def fresh(base: str) -> str:
+        name, i = base, 2
+        while name in taken:
+            name, i = f"{base}_{i}", i + 1
+        taken.add(name)
+        return name
+
+    lines: list[str] = []
+    at_t1: dict[str, str] = {}
+    tables = sorted({f for terms in start.values() for t in terms for f in t.factors if f != ind})
+    for f in tables:
+        base = split_name(f)[1]
+        c, hinges = hinge_terms(*problem.tables[base])
+        chunks = [hinges[i: i + HINGES_PER_FUNCTION] for i in range(0, len(hinges), HINGES_PER_FUNCTION)] or [[]]
+        target = fresh(f"{base}_{t1}")
+        parts = []
+        for n, chunk in enumerate(chunks):
+            terms = [(d, f"abs({t1} - {_num(x)})" if x >= 0 else f"abs({t1} + {_num(-x)})") for d, x in chunk]
+            if n == 0:
+                terms.insert(0, (c, ""))
+            if len(chunks) == 1:
+                lines.append(f"param {target} = {_signed_sum(terms)}")
+            else:
+                part = fresh(f"{target}_{n + 1}")
+                lines.append(f"param {part} = {_signed_sum(terms)}")
+                parts.append(part)
+        if len(chunks) > 1:
+            lines.append(f"param {target} = {' + '.join(parts)}")
+        at_t1[f] = target
+    params: dict[int, str] = {}
+    for j, terms in sorted(start.items()):
+        name = fresh(f"lam0_{keys[j].replace('__d', '_d')}")
+        words = [(t.coefficient, "*".join(at_t1[f] if f != ind else t1 for f in t.factors)) for t in terms]
+        lines.append(f"param {name} = {_signed_sum(words)}")
+        params[j] = name
+    return lines, params
+
+
+def _text(system, names, intensity: float, output: str, start_lines, start_params, maxima=None) -> str:
+    p = system.problem
+    ind = p.independent
+    maxima = maxima or {}
+    unit = f" unit={ind.unit}" if ind.unit else ""
+
+    def var(name: str, extra: str = "") -> str:
+        m = maxima.get(name)
+        return f"var {name}{extra}" + (f" max={_num(m)}" if m else "")
+
+    starts = ", ".join(f"{names.lam[j]}(0) = {start_params[j]}" for j in sorted(start_params))
+    lines = [
+        f"# The adjoint of {p.path.rsplit('/', 1)[-1]} for white noise {system.input}({ind.name}) of intensity {names.q}, "
+        f"output {output} = {p.outputs[output].formula.text};",
+        "# written by analogsim.analysis.output_adjoint: edit the forward problem, not this file.",
+        f"# {names.T} = {names.t1} - tau runs from 0 at the output instant {names.t1} down to {names.t0}; the forward",
+        f"# coefficients appear as functions of {names.T} (a table as a sum of hinges: the same straight segments,",
+        "# constant beyond the ends).",
+        f"#   {names.lam[0]}... : the adjoint state, d lam/d{names.T} = A({names.t1} - {names.T})^T lam, lam(0) = C({names.t1}):",
+        f"#   {starts} (the output's coefficients at {names.t1}, params of {names.t1});",
+        f"#   {names.sigma2}' = {names.q}*g^2, g = lam . B: the weighting function g({names.t1}, tau);",
+        f"#   {names.sigma2}({names.t1} - {names.t0}) is the variance of {output}({names.t1}).",
+        f"title Adjoint of {p.title or output}: weighting function and variance of {output} at {names.t1}",
+        "",
+        f"independent {names.T}{unit} from=0 to={names.t1} - {names.t0}",
+        "",
+        f"param {names.t1} = {_num(ind.stop)}              # the output instant ({ind.unit or 'units'})",
+        f"param {names.t0} = {_num(ind.start)}              # the noise is switched on here, the state at rest",
+        f"param {names.q} = {_num(intensity)}               # white-noise intensity: E[x(t) x(t')] = q delta(t - t')",
+    ]
+    lines += [f"param {k} = {_num(v)}" for k, v in p.params.items()]
+    lines += ["", f"# the output's coefficients at {names.t1}, and lam(0) = C({names.t1})", *start_lines]
+    lines += ["", *_reversed_functions(system, names), ""]
+    lines += [var(names.tau, unit), f"init {names.tau} = {names.t1}", f"eq {names.tau}' = -1", ""]
+    for j, lam in enumerate(names.lam):
+        lines.append(var(lam))
+        if j in start_params:
+            lines.append(f"init {lam} = {start_params[j]}")
+        lines.append(f"eq {lam}' = {_signed_sum([_term_text(t, system, names) for t in system.adjoint_terms(j)])}")
+    lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({_g_text(system, names)})**2"]
+    return "\n".join(lines) + "\n"
+
+
+def output_adjoint_problem(problem: Problem, input: str, output: str, intensity: float = 1.0,
+                           path: str = "<adjoint>", margin: float | None = None,
+                           maxima: dict | None = None) -> OutputAdjoint:
+    """The adjoint problem for the variance of ``output`` (a problem output), maxima estimated.
+
+    As :func:`analogsim.analysis.adjoint.adjoint_problem`, with ``λ(0) = C(t1)``.
+    ``maxima`` (by adjoint variable name, and ``"g"``) skips the estimate runs:
+    the maxima of an adjoint written before, read back with
+    :func:`maxima_of` (the estimate runs solve the adjoint exactly
+    :data:`~analogsim.analysis.adjoint.ESTIMATE_RUNS` times, which takes a
+    while when the coefficient tables are long).
+
+    Raises
+    ------
+    ProblemError
+        as ``adjoint_problem``; for an output that is not a problem output, or a
+        term of it that is not a coefficient (numbers, params, tables, the
+        independent variable) times one state.
+    """
+    from ..scaling.scaler import MARGIN, nice_ceiling
+
+    if not (isinstance(intensity, (int, float)) and math.isfinite(intensity) and intensity > 0):
+        raise ProblemError(f"--intensity {intensity!r}: expected a positive number")
+    margin = MARGIN if margin is None else float(margin)
+    start = _output_terms(problem, output)
+    system = linear_system(problem, input, problem.state_names()[min(start)])
+    names = _names(system)
+    taken = {problem.independent.name, *problem.params, *problem.variables, *problem.tables, *problem.functions,
+             *problem.outputs, names.T, names.t1, names.t0, names.q, names.tau, names.sigma2, *names.lam,
+             *names.reversed.values()}
+    start_lines, start_params = _start_params(problem, names, start, problem.state_keys(), taken)
+    ind = problem.independent
+
+    def build(text: str, maxima=None, peaks=None) -> OutputAdjoint:
+        return OutputAdjoint(system, names, float(intensity), text, parse_problem(text, path), float(ind.start),
+                             float(ind.stop), maxima or {}, peaks or {}, output, start, start_params,
+                             tuple(start_lines))
+
+    if maxima is not None:
+        wanted = {*names.lam, names.sigma2, names.tau, "g"}
+        if set(maxima) != wanted:
+            raise ProblemError(f"maxima for {', '.join(sorted(set(maxima) ^ wanted))}: expected exactly "
+                               f"{', '.join(sorted(wanted))}")
+        maxima = {k: float(v) for k, v in maxima.items()}
+        return build(_text(system, names, intensity, output, start_lines, start_params, maxima), maxima, {})
+    draft = build(_text(system, names, intensity, output, start_lines, start_params))
+    peaks: dict[str, float] = {}
+    for t1 in np.linspace(ind.start, ind.stop, ESTIMATE_RUNS + 1)[1:]:
+        traces = draft.solve(float(t1), 401).traces
+        for name in (*names.lam, names.sigma2):
+            peaks[name] = max(peaks.get(name, 0.0), float(np.max(np.abs(traces[name]))))
+        peaks["g"] = max(peaks.get("g", 0.0), float(np.max(np.abs(draft.g_from(traces)))))
+    maxima = {name: nice_ceiling(margin * v) if v > 0 else 1.0 for name, v in peaks.items()}
+    maxima[names.tau] = nice_ceiling(max(abs(ind.start), abs(ind.stop)))
+    text = _text(system, names, intensity, output, start_lines, start_params, maxima)
+    return build(text, maxima, peaks)
+
+
+def maxima_of(adjoint_problem: Problem, g_max: float) -> dict[str, float]:
+    """The stated maxima of a written adjoint problem (every variable's ``max=``), and ``g``."""
+    out = {name: v.max for name, v in adjoint_problem.variables.items() if v.max is not None}
+    out["g"] = float(g_max)
+    return out
+
+
+def output_adjoint_board(adjoint: OutputAdjoint, *, time_scale: float | None = None, problem_ref: str = ""):
+    """The board of an :class:`OutputAdjoint`: the state adjoint's board
+    (:func:`analogsim.scaling.adjoint_board.adjoint_board`) with λ(0) = C(t1)
+    as IC formulas of the start params (which become board params, formulas
+    of ``t1``), and its title and header naming the output."""
+    from ..scaling.adjoint_board import AdjointBoard, adjoint_board
+
+    made = adjoint_board(adjoint, time_scale=time_scale, problem_ref=problem_ref)
+    board = made.board
+    names = adjoint.names
+    lam_m = {j: adjoint.maxima[names.lam[j]] for j in range(len(names.lam))}
+    elements = []
+    for el in board.elements:
+        base = el.output.lstrip("-")
+        if el.kind == "int" and base in names.lam:
+            j = names.lam.index(base)
+            sign = "-" if el.output.startswith("-") else ""
+            ic = f"{sign}{adjoint.start_params[j]}/{_num(lam_m[j])}" if j in adjoint.start_params else "0"
+            el = replace(el, params=tuple((k, ic if k == "ic" else v) for k, v in el.params))
+        elements.append(el)
+    start_params = []
+    for line in adjoint.setup:
+        name, expr = line[len("param "):].split(" = ", 1)
+        start_params.append(Param(name, parse_expr(expr), ""))
+    params = board.params + tuple(start_params)
+    out = adjoint.output
+    p = adjoint.system.problem
+    formula = p.outputs[out].formula.text
+    header = textwrap.wrap(
+        f"The adjoint of {p.title or p.path} for the output {out} = {formula}, written by "
+        f"analogsim.analysis.output_adjoint (edit the forward problem, not this board).  One run gives the weighting "
+        f"function and the variance of {out} at one output instant {names.t1}: the count-down time base starts at "
+        f"{names.t1} and runs down to {names.t0} while machine time runs forward; the adjoint integrators start from "
+        f"the output's coefficients at {names.t1}, lam(0) = C({names.t1}) (board params of {names.t1}: "
+        + ", ".join(f"{names.lam[j]}(0) = {adjoint.start_params[j]}" for j in sorted(adjoint.start_params))
+        + f"); at the end of the run the integrator of {names.sigma2} holds the variance of {out}({names.t1}) for "
+        f"white noise {adjoint.system.input} of intensity {adjoint.intensity:g} switched on at {names.t0} with the "
+        "state at rest.  Maxima (problem units per machine unit): "
+        + ", ".join(f"{k} {v:g}" for k, v in made.maxima.items()) + ".",
+        width=94,
+    )
+    comments = tuple(Comment(f" {line}") for line in header)
+    order = [("comment", i) for i in range(len(comments))]
+    order += [(k, 0) for k in ("title", "profile", "operate", "time", "problem")]
+    order += [("blank", 0)] + [("param", i) for i in range(len(params))]
+    order += [("blank", 0)] + [("table", i) for i in range(len(board.tables))]
+    order += [("blank", 0)] + [("element", i) for i in range(len(elements))]
+    order += [("blank", 0)] + [("channel", i) for i in range(len(board.channels))]
+    title = f"Adjoint of {p.title or out}: weighting function and variance of {out} at {names.t1}"
+    board = replace(board, title=title, elements=tuple(elements), params=params, comments=comments, order=tuple(order))
+    return AdjointBoard(board, made.time_scale, made.maxima, made.warnings)

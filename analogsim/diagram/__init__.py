@@ -1,0 +1,152 @@
+"""Computer diagrams of boards, drawn with the period's symbols (``analogsim draw``).
+
+The layout comes from the board's graph (:mod:`.layout`), the symbols from
+:mod:`.symbols`; :func:`draw_board` puts them on a matplotlib figure and
+saves it as SVG, PNG or PDF.  In the SVG every symbol is a group
+``symbol-DESIGNATOR`` and every text is text (not outlines), so the
+designators, settings and net names of a diagram can be searched and read
+back.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Circle, Rectangle  # noqa: E402
+
+from ..check import SettingResolver, resolve_params  # noqa: E402
+from ..errors import AnalogsimError  # noqa: E402
+from ..netlist.ir import Board  # noqa: E402
+from .hints import Hint, placement_hints  # noqa: E402
+from .layout import BIG_PT, EM, MARGIN, SMALL_PT, TITLE_PT, UNIT_INCHES, Layout, layout_board  # noqa: E402
+from .symbols import draw_symbol  # noqa: E402
+
+__all__ = ["draw_board", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "UNIT_INCHES"]
+
+#: What ``analogsim draw -o`` writes, by suffix.
+FORMATS = (".svg", ".png", ".pdf")
+_BIG, _SMALL, _TITLE, _EM = BIG_PT, SMALL_PT, TITLE_PT, EM
+
+
+def _fmt(value: float) -> str:
+    """A setting as a programmer reads it off a four-digit dial."""
+    text = f"{float(value) + 0.0:.4g}"  # (+ 0.0: no "-0")
+    return text.replace("-", "−")
+
+
+def element_settings(board: Board) -> dict[str, dict]:
+    """What each symbol shows: pot settings, ICs, limits, tables, reference signs
+    (numbers where the board's params give them, else the formula as written)."""
+    try:
+        params = resolve_params(board)
+    except AnalogsimError:
+        params = None
+    drivers = board.drivers()
+    resolver = SettingResolver(board, params or {}, set(drivers))
+    out: dict[str, dict] = {}
+
+    def number(el, key):
+        try:
+            return _fmt(resolver.number(el, key)) if params is not None else el.param(key)
+        except (AnalogsimError, KeyError, ZeroDivisionError, ValueError, OverflowError):
+            return el.param(key) or ""
+
+    for el in board.elements:
+        s: dict = {}
+        if el.kind == "pot":
+            s["k"] = number(el, "k")
+        elif el.kind == "int":
+            ic = el.param("ic", "0")
+            s["ic_is_net"] = ic in drivers
+            s["ic"] = ic if ic in drivers else number(el, "ic")
+        elif el.kind == "lim":
+            s["lo"], s["hi"] = number(el, "lo"), number(el, "hi")
+        elif el.kind == "fgen":
+            s["table"] = el.param("table", "")
+        elif el.kind == "ref":
+            v = number(el, "value")
+            s["value"] = v if v.startswith("−") else "+" + v.lstrip("+")
+        out[el.designator] = s
+    return out
+
+
+def _fit(text: str, room: float, size: float, smallest: float = 3.5) -> float:
+    """A font size at which ``text`` fits in ``room`` diagram units."""
+    need = len(text) * _EM * size / 72.0 / UNIT_INCHES
+    return size if need <= room else max(smallest, size * room / need)
+
+
+def draw_board(board: Board, path: str | Path | None = None, *, title: str | None = None):
+    """Draw ``board``'s computer diagram; save it to ``path`` (.svg, .png, .pdf) if given.
+
+    Returns the :class:`~analogsim.diagram.layout.Layout` (positions of every
+    symbol and wire, in diagram units) and leaves no figure open."""
+    if path is not None and Path(path).suffix.lower() not in FORMATS:
+        raise AnalogsimError(f"-o {path}: a diagram is written as {', '.join(FORMATS)}")
+    layout = layout_board(board)
+    settings = element_settings(board)
+    rc = {"svg.fonttype": "none", "svg.hashsalt": "analogsim", "font.family": "DejaVu Sans"}
+    with matplotlib.rc_context(rc):
+        fig = plt.figure(figsize=(layout.width * UNIT_INCHES, layout.height * UNIT_INCHES))
+        try:
+            ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+            ax.set_xlim(0.0, layout.width)
+            ax.set_ylim(-layout.height, 0.0)
+            ax.set_axis_off()
+            _draw(ax, layout, settings, title if title is not None else board.title)
+            if path is not None:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+                fig.savefig(path, metadata=_metadata(Path(path).suffix.lower()))
+        finally:
+            plt.close(fig)
+    return layout
+
+
+def _metadata(suffix: str) -> dict:
+    # no dates in the files: a diagram drawn twice is the same file
+    if suffix == ".svg":
+        return {"Date": None}
+    if suffix == ".pdf":
+        return {"CreationDate": None, "ModDate": None}
+    return {}
+
+
+def _draw(ax, layout: Layout, settings: dict, title: str) -> None:
+    for seg in layout.segments:
+        ax.add_line(Line2D([seg.x0, seg.x1], [seg.y0, seg.y1], color="black", lw=0.7, solid_capstyle="projecting"))
+    for x, y in layout.dots:
+        ax.add_patch(Circle((x, y), 0.045, facecolor="black", edgecolor="none"))
+    for p in layout.placed.values():
+        draw_symbol(ax, p.element, p.x, p.y, settings[p.designator], (_BIG, _SMALL))
+        _net_label(ax, p, layout)
+    for name, (x, y) in layout.pens.items():
+        _pen(ax, name, x, y)
+    if title:
+        room = layout.width - 2 * MARGIN
+        per_line = max(20, int(room / (_EM * _TITLE / 72.0 / UNIT_INCHES)))
+        lines = textwrap.wrap(title, per_line)[:2]
+        size = _TITLE if len(lines) < 2 or len(textwrap.wrap(title, per_line)) <= 2 else _TITLE * 0.8
+        ax.text(MARGIN, -MARGIN * 0.6, "\n".join(lines), fontsize=size, ha="left", va="top")
+
+
+def _net_label(ax, p, layout: Layout) -> None:
+    net = p.element.output
+    ox, oy = p.out()
+    size = _fit(net, p.right - ox - 0.1, _SMALL)
+    ax.text(ox + 0.06, oy + 0.05, net, fontsize=size, ha="left", va="bottom", style="italic")
+
+
+def _pen(ax, name: str, x: float, y: float) -> None:
+    """A recorder pen: a small chart box hung from the wire it records."""
+    w, h = 0.85, 0.3
+    box = Rectangle((x - 0.1, y - h), w, h, facecolor="white", edgecolor="black", lw=0.7)
+    box.set_gid(f"channel-{name}")
+    ax.add_patch(box)
+    ax.add_line(Line2D([x - 0.04, x + 0.02, x + 0.08, x + 0.14], [y - 0.2, y - 0.1, y - 0.22, y - 0.12], color="black", lw=0.5))
+    ax.text(x + 0.2, y - h / 2, name, fontsize=_fit(name, w - 0.35, _SMALL * 0.9), ha="left", va="center")
