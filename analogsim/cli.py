@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 from .errors import AnalogsimError, DiagnosticsError
 from .files import allow_outside
 
@@ -29,7 +31,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        with allow_outside(getattr(args, "allow_outside", False)):  # the user's --allow-outside (analogsim.files)
+        # the user's --allow-outside (analogsim.files); numpy's overflow warnings silenced:
+        # every non-finite value that matters is reported by the checks and run guards
+        with allow_outside(getattr(args, "allow_outside", False)), np.errstate(all="ignore"):
             return args.func(args)
     except DiagnosticsError as err:
         for d in err.diagnostics:

@@ -183,7 +183,14 @@ def run_ensemble(
     nets = batch.nets_ensemble or batch.nets
     x0 = single.initial_state()
     n = single.n_states
-    options = {**DEFAULT_SOLVER, **_stiff_options(batch, n, members), **{k: v for k, v in solver.items() if v is not None}}
+    hint = getattr(batch, "solver_hint", None) or {}
+    if hint.get("method") and not solver.get("method"):
+        raise RunError(
+            f"the {batch.profile.name} profile's fast amplifier lags make this set-up stiff: an ensemble of "
+            f"{members} members would take hours; run the ensemble on a profile without them (e.g. ideal), "
+            "or give a solver method= to try anyway"
+        )
+    options = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
     notes += list(getattr(single, "notes", ()) or ())
     watch = _EnsembleWatch(batch, nets, members)
     bounds = [0.0, *single.segment_times(0.0, x0, until), until]
@@ -237,17 +244,6 @@ def run_ensemble(
         solver=options,
         notes=notes,
     )
-
-
-def _stiff_options(compiled: CompiledBoard, n: int, members: int) -> dict:
-    """A set-up that needs a stiff solver (the real machine's fast lags) gets BDF with a
-    block-diagonal Jacobian: the members do not couple, so its finite differences cost
-    about ``n`` evaluations of the batch right-hand side, whatever the ensemble's size."""
-    if not (getattr(compiled, "solver_hint", None) or {}).get("method"):
-        return {}
-    from scipy.sparse import csr_matrix, eye, kron
-
-    return {"method": "BDF", "jac_sparsity": csr_matrix(kron(np.ones((n, n)), eye(members)))}
 
 
 def _operate_time(board: Board, compiled: CompiledBoard, until) -> float:

@@ -162,7 +162,7 @@ def _parse(text: str, loc: Location) -> Expr:
         where = Location(loc.path, loc.line, (loc.col or 1) + (col - 1) if col else loc.col)
         raise ExpressionError(f"cannot read expression {text.strip()!r}: expected a formula of numbers, names, + - * / ** and functions", where) from None
     names: set[str] = set()
-    _check(tree, text, loc, names, 0)
+    _check(tree, text.strip(), loc, names, 0)
     return Expr(text.strip(), tree, frozenset(names), loc)
 
 
@@ -178,7 +178,10 @@ def _check(node: ast.AST, text: str, loc: Location, names: set[str], depth: int)
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
             raise _refuse(node, f"literal {node.value!r} (only numbers)", loc)
-        segment = ast.get_source_segment(text.strip(), node) or ""
+        if node.lineno == node.end_lineno == 1:  # ASCII on one line: offsets are columns (no re-splitting per literal)
+            segment = text[node.col_offset : node.end_col_offset]
+        else:
+            segment = ast.get_source_segment(text, node) or ""
         if len(segment) > MAX_LITERAL:
             raise _refuse(node, f"a numeric literal longer than {MAX_LITERAL} characters", loc)
         if not math.isfinite(node.value):

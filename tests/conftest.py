@@ -32,3 +32,17 @@ def cli():
 
 def board_text(*lines: str) -> str:
     return "\n".join(lines) + "\n"
+
+
+def pytest_terminal_summary(terminalreporter):
+    """The size of the fuzz run (tests/test_fuzz.py), whatever the output capture."""
+    import sys
+
+    fuzzing = sys.modules.get("tests.fuzzing")
+    counts = getattr(fuzzing, "COUNTS", None)
+    if counts:
+        kinds = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()) if k != "runs")
+        total = sum(v for k, v in counts.items() if k != "runs")
+        terminalreporter.write_line(
+            f"fuzzed {total} inputs ({kinds}); `analogsim run` on {counts.get('runs', 0)} of them"
+        )

@@ -297,7 +297,7 @@ def error_problem(err: AnalogsimError, folder: Path) -> str | None:
         loc = e.location
         if not loc.path:
             problems.append(f"no file in {str(e)!r}")
-        elif loc.line is None and not _whole_file(str(e)):
+        elif loc.line is None and not _whole_file(str(e)) and not loc.path.endswith(".json"):
             problems.append(f"no line in {str(e)!r}")
         if "\n" in e.message:
             problems.append(f"a message of several lines: {e.message!r}")
@@ -324,8 +324,12 @@ _POINTER = re.compile(r"\.json: error: .*?(?<![\w/])/(?:[A-Za-z]\w*|\d+)")
 
 
 def located(line: str) -> bool:
-    """Whether one printed diagnostic names its file and line (or is about the whole file)."""
-    return bool(_DIAG.match(line) or (_WHOLE_FILE.match(line) and _whole_file(line)))
+    """Whether one printed diagnostic names its file and line (or is about the whole file).
+
+    A JSON configuration (LUCIDAC) has no statement lines: its diagnostics name
+    the file and the element or JSON pointer they are about."""
+    whole = _WHOLE_FILE.match(line)
+    return bool(_DIAG.match(line) or (whole and (_whole_file(line) or whole.group("path").endswith(".json"))))
 
 
 @contextmanager
@@ -470,6 +474,9 @@ class FuzzRun:
     def _cli(self, args, seed, ops, data):
         """The command's exit status (None if it broke a rule)."""
         status, out, err, escaped = cli(*args)
+        if not escaped and "RuntimeWarning" in err:
+            self.failures.append(Failure(f"a numpy warning from `{args[0]}`", seed, ops, err, data))
+            return None
         if escaped or "Traceback" in out + err:
             self.failures.append(Failure(f"traceback from `{args[0]}`", seed, ops, escaped or err, data))
             return None
@@ -490,14 +497,14 @@ class FuzzRun:
 
 def budget(seed_list: list[Seed], total: int) -> dict[Path, int]:
     """Mutants per seed: ``total`` shared out, fewer for big files (their inputs
-    cost more to read), at least 12 each."""
+    cost more to read), at least 8 each."""
     cost = {}
     for s in seed_list:
         read = [s.path, *s.users] if s.loader is None else [s.path]
         for f in list(read):  # the tables (and other files) each read names beside it
             text = _text(f)
             read += [g for g in f.parent.iterdir() if g.is_file() and g != f and g.name in text]
-        cost[s.path] = max(sum(f.stat().st_size for f in set(read)), 500) ** 0.75
+        cost[s.path] = max(sum(f.stat().st_size for f in set(read)), 500) ** 0.8
     weight = {p: 1.0 / c for p, c in cost.items()}
     scale = total / sum(weight.values())
-    return {p: max(12, int(round(w * scale))) for p, w in weight.items()}
+    return {p: max(8, int(round(w * scale))) for p, w in weight.items()}

@@ -140,8 +140,8 @@ def test_summing_points_start_rows_and_their_pots_stand_before_them():
         assert len({placed[d].row for d in chain}) == 1, chain
         cols = [placed[d].col for d in chain]
         assert cols == sorted(cols) and len(set(cols)) == len(cols)
-    for pot in ("P4", "P9", "P10"):  # pots into the summing amplifiers A2, A6
-        assert placed[pot].col == placed["A2"].col - 1
+    for pot, amplifier in (("P4", "A2"), ("P9", "A6"), ("P10", "A6"), ("P5", "A3"), ("P11", "A7")):
+        assert placed[pot].col == placed[amplifier].col - 1, pot  # a pot stands just before what it feeds
 
 
 def test_draw_writes_png_and_pdf_and_refuses_other_suffixes(cli, tmp_path):

@@ -101,3 +101,8 @@ def test_ensemble_records_match_the_noise_source():
     z = NoiseSource(1e-4, 0.02, 2, members=6).samples(np.arange(101))
     expected = -0.02 * (z.sum(axis=1) - 0.5 * (z[:, 0] + z[:, -1])) * 10.0
     assert ens.problem_traces()["y"][:, -1] == pytest.approx(expected, abs=1e-9)
+
+
+def test_a_stiff_real_machine_set_up_is_refused_not_left_to_run_for_hours():
+    with pytest.raises(RunError, match="the reac profile's fast amplifier lags make this set-up stiff"):
+        run_ensemble(analogsim.loads(RANDOM_WALK + "A2 inv -y y\nchannel my -y\n"), 100, profile="reac")

@@ -109,6 +109,10 @@ def test_ascent_mass_thrust_and_pitch_program(data, ascent):
         rate = (ascent.at("gamma", t + dt) - ascent.at("gamma", t - dt)) / (2 * dt)
         assert rate == pytest.approx(-G0 * math.cos(ascent.at("gamma", t)) / ascent.at("v", t), rel=1e-6)
     assert any(abs(ascent.state(a)[0] - TROPOPAUSE_M) < 1e-6 for a, _, _ in ascent.segments)
+    for t in (50.0, 80.0):  # the altitude rate the wind filter is converted with, and its derivative
+        rate, accel = ascent.climb(t)
+        assert rate == pytest.approx((ascent.at("h", t + dt) - ascent.at("h", t - dt)) / (2 * dt), rel=1e-8)
+        assert accel == pytest.approx((ascent.climb(t + dt)[0] - ascent.climb(t - dt)[0]) / (2 * dt), rel=1e-6)
 
 
 def test_ascent_reaches_the_sourced_max_q(ascent):
@@ -233,10 +237,10 @@ def test_chain_rule_against_a_solve_in_altitude(data, ascent, model):
         piece = model.piece(0.5 * (ha + hb))
 
         def ft(t, s, piece=piece):
-            h, v, _ = ascent.state(t)
-            dv = ascent.dvdt(t)
-            A0, A1, B1, B2 = wind_in_time(piece, h / 1000.0, v / 1000.0, dv / 1000.0)
-            w = math.sqrt(v / 1000.0) * xin(h / 1000.0)
+            h = ascent.state(t)[0]
+            rate, accel = ascent.climb(t)  # dh/dt and its derivative, m/s and m/s^2
+            A0, A1, B1, B2 = wind_in_time(piece, h / 1000.0, rate / 1000.0, accel / 1000.0)
+            w = math.sqrt(rate / 1000.0) * xin(h / 1000.0)
             return [s[1] + B1 * w, -A0 * s[0] - A1 * s[1] + B2 * w]
 
         sol = solve_ivp(ft, (ta, tb), s, method="DOP853", rtol=1e-12, atol=1e-16, dense_output=True)
@@ -293,8 +297,8 @@ def test_coefficient_file_holds_the_jumps(data, ascent, model):
     t5 = ascent.time_at_altitude(5000.0)
     i = int(np.argmin(np.abs(t - t5)))
     assert t[i] == pytest.approx(t5, abs=1e-12) and t[i] - t[i - 1] == pytest.approx(files.JUMP, rel=1e-6)
-    # wb2 jumps with db1/dh at the corner: v^{3/2} times the change of slope
-    v = ascent.state(t5)[1] / 1000.0
+    # wb2 jumps with db1/dh at the corner: (dh/dt)^{3/2} times the change of slope
+    v = ascent.climb(t5)[0] / 1000.0
     slopes = np.diff(model.values("b1")) / np.diff(model.corners)
     k = list(model.corners).index(5.0)
     jump = -(v**1.5) * (slopes[k] - slopes[k - 1])

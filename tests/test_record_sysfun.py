@@ -96,6 +96,11 @@ def test_boards_lint_clean(omega, profile, cli):
 @pytest.mark.parametrize("profile", ["ideal", "reac"])
 @pytest.mark.parametrize("omega", OMEGAS)
 def test_boards_solve_their_problems(omega, profile):
+    if profile == "reac":  # the REAC's limits (clip, dial), its imperfections off: they have their own budget
+        from analogsim.machine.effects import NonIdeal
+        from analogsim.machine.profiles import REAC
+
+        profile = REAC.with_(nonideal=NonIdeal(clipping=True, dial=True))
     report = check_board(analogsim.load(BOARD[omega]), profile=profile)
     assert report.passed and report.worst_pct_fs < 1e-6
     assert set(report.variables) == {"Hr", "Hi", "Hr'", "Hi'", "h"}

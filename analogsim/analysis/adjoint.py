@@ -58,6 +58,8 @@ __all__ = [
     "AdjointNames",
     "AdjointProblem",
     "adjoint_problem",
+    "adjoint_text",
+    "coefficient_values",
     "hinge_terms",
     "HINGES_PER_FUNCTION",
     "ESTIMATE_RUNS",

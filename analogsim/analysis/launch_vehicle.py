@@ -13,8 +13,8 @@ docs/launch-vehicle.md for each value, sourced or assumed, and why.
 * :class:`PitchPlane` -- ``x' = A x + b v_w`` and ``BM = c·x + d v_w`` for
   ``x = [p, φ, r]`` from (39)-(43), with the accelerometer loop.
 * :func:`wind_in_time` -- the wind filter with flight time as its
-  independent variable (chain rule through ``h = ∫ v dt``) and unit white
-  noise in altitude written as ``w/√v``.
+  independent variable (chain rule through ``h = ∫ v dt``, ``v`` the altitude
+  rate ``v sin γ``) and unit white noise in altitude written as ``w/√v``.
 * :func:`combined_system` -- the 5-state system (48): ``[p, φ, r, s1, s2]``,
   the wind ``v_w = s1``.
 * :func:`mean_response` -- the response to the design wind (exact digital).
@@ -273,6 +273,11 @@ def _flight(k: _Consts, t: float, h: float, v: float, gamma: float) -> _Flight:
     return _Flight(v * math.sin(gamma), dv, dgamma, m, thrust, drag, q)
 
 
+def _climb(f: _Flight, v: float, gamma: float) -> tuple[float, float]:
+    """The altitude rate dh/dt = v sin(gamma) and its derivative (m/s, m/s²)."""
+    return f.dh, f.dv * math.sin(gamma) + v * math.cos(gamma) * f.dgamma
+
+
 @dataclass
 class Ascent:
     """A reconstructed ascent: samples for plots and tables, and the stitched
@@ -320,6 +325,11 @@ class Ascent:
 
     def dvdt(self, t):
         return self.at("dv", t)
+
+    def climb(self, t: float) -> tuple[float, float]:
+        """``(dh/dt, d²h/dt²)`` at time ``t``: the altitude rate the wind filter is converted with."""
+        h, v, g = (float(x) for x in self.state(float(t)))
+        return _climb(_flight(self.consts, float(t), h, v, g), v, g)
 
     @cached_property
     def max_q(self) -> tuple[float, float, float]:
@@ -497,6 +507,8 @@ def _piece(model, h_mid_km: float):
 def wind_in_time(piece, h_km: float, v_kms: float, dv_kms2: float, scale: float = 1.0) -> tuple[float, float, float, float]:
     """The wind filter with flight time as independent variable (equations.md §6).
 
+    Here ``v`` is the **altitude rate** ``dh/dt`` (``h = ∫ v dt``), which on an
+    inclined path is ``v sin γ``, not the vehicle's speed along it.
     ``y_hh + a1 y_h + a0 y = b1 x_h + b0 x`` with ``d/dh = (1/v) d/dt`` is
     ``ÿ + A1 ẏ + A0 y = v b1 ẋ + v² b0 x``, ``A1 = v a1 - v̇/v``, ``A0 = v² a0``;
     unit white noise in altitude is ``x = w/√v`` (``w`` unit white noise in
@@ -507,7 +519,7 @@ def wind_in_time(piece, h_km: float, v_kms: float, dv_kms2: float, scale: float 
 
     ``piece`` gives ``coefficients(h)`` and ``b1_slope(h)`` (a
     :class:`~analogsim.analysis.wind.LinearPiece` or a ``FunctionModel``);
-    ``v_kms`` in km/s, ``dv_kms2`` in km/s²; ``scale`` multiplies the output
+    ``v_kms`` (dh/dt) in km/s, ``dv_kms2`` (d²h/dt²) in km/s²; ``scale`` multiplies the output
     (m/s per unit of the model).  Returns ``(A0, A1, B1, B2)``, B scaled.
     """
     a0, a1, b0, b1 = piece.coefficients(h_km)
@@ -545,7 +557,8 @@ def combined_system(data: VehicleData, ascent: Ascent, model=None, t: float = 60
     h, v, g = (float(x) for x in ascent.state(float(t)))
     f = _flight(k, float(t), h, v, g)
     piece = piece or _piece(model, h / 1000.0)
-    w = wind_in_time(piece, h / 1000.0, v / 1000.0, f.dv / 1000.0, data["wind_model_scale"])
+    rate, accel = _climb(f, v, g)
+    w = wind_in_time(piece, h / 1000.0, rate / 1000.0, accel / 1000.0, data["wind_model_scale"])
     return _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, v), w)
 
 
@@ -668,7 +681,8 @@ def bending_moment_variance(data: VehicleData, ascent: Ascent | None = None, mod
     def rhs_for(piece):
         def rhs(t, y):
             f = _flight(k, t, y[0], y[1], y[2])
-            w = wind_in_time(piece, y[0] / 1000.0, y[1] / 1000.0, f.dv / 1000.0, scale)
+            rate, accel = _climb(f, y[1], y[2])
+            w = wind_in_time(piece, y[0] / 1000.0, rate / 1000.0, accel / 1000.0, scale)
             A, B, _ = _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, y[1]), w)
             P = np.empty((5, 5))
             P[_IU] = y[3:]
@@ -723,7 +737,8 @@ def weighting_function(data: VehicleData, ascent: Ascent, t1: float, model=None,
     def system(t, piece):
         h, v, g = (float(x) for x in ascent.state(t))
         f = _flight(k, t, h, v, g)
-        w = wind_in_time(piece, h / 1000.0, v / 1000.0, f.dv / 1000.0, scale)
+        rate, accel = _climb(f, v, g)
+        w = wind_in_time(piece, h / 1000.0, rate / 1000.0, accel / 1000.0, scale)
         return _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, v), w)
 
     lam = system(float(t1), last)[2]

@@ -10,7 +10,8 @@ def run(args) -> int:
 
     board = _load_any(args.board)
     layout = draw_board(board, args.output, title=args.title)
-    print(f"wrote {args.output} ({len(layout.placed)} elements in {layout.columns} columns and {layout.rows} rows)")
+    n, c, r = len(layout.placed), layout.columns, layout.rows
+    print(f"wrote {args.output} ({n} element{'s' * (n != 1)} in {c} column{'s' * (c != 1)} and {r} row{'s' * (r != 1)})")
     return 0
 
 

@@ -15,7 +15,7 @@ import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import AnalogsimError
+from ..errors import AnalogsimError, Location
 
 __all__ = ["Demo", "DemoOutcome", "DEMOS", "run_demo", "demo_board"]
 
@@ -72,8 +72,8 @@ DEMOS: dict[str, Demo] = {
             "a ball on a spring-and-dashpot floor: a limiter and a relay comparator",
             picture="xy", channels=("xh", "y"),
             about="The ball's path on the X-Y plotter (height against the sideways distance): each bounce "
-            "rises to 0.64 of the one before (restitution 0.8). The floor is a limiter (the spring) and a "
-            "relay comparator (the dashpot, switched in only while the ball is in the floor).",
+            "rises to about 0.63 of the one before (restitution 0.8). The floor is a limiter (the spring) and "
+            "a relay comparator (the dashpot, switched in only while the ball is in the floor).",
         ),
         Demo(
             "decay-chain", "decay_chain.board",
@@ -117,7 +117,7 @@ def _demo(name: str) -> Demo:
         return DEMOS[name]
     near = difflib.get_close_matches(name, DEMOS, n=1)
     hint = f" (did you mean {near[0]!r}?)" if near else ""
-    raise AnalogsimError(f"no demo {name!r}{hint}; the demos: {', '.join(DEMOS)} (`analogsim demo list`)")
+    raise AnalogsimError(f"no demo {name!r}{hint}; the demos: {', '.join(DEMOS)}", Location("analogsim demo"))
 
 
 @dataclass

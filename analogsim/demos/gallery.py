@@ -2,7 +2,7 @@
 
 Draws every demo's computer diagram and picture into ``DOCS/figures/``
 (default: the checkout's ``docs/``) and writes ``DOCS/gallery.md`` around
-them.  The text of the document depends only on :data:`analogsim.demos.DEMOS`,
+them; replays ``DOCS/tutorial.md`` and keeps the pictures its commands draw.  The text of the document depends only on :data:`analogsim.demos.DEMOS`,
 so a test can check that it is in step without drawing anything.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from . import DEMOS, demo_board, draw_demo
 
-__all__ = ["gallery_markdown", "write_gallery", "FIGURES"]
+__all__ = ["gallery_markdown", "write_gallery", "FIGURES", "TUTORIAL_PICTURES"]
 
 #: The folder of the pictures, beside the document.
 FIGURES = "figures"
@@ -62,15 +62,33 @@ def gallery_markdown() -> str:
     return "\n".join(out) + "\n"
 
 
+#: The tutorial's pictures: what its commands write -> where the tutorial shows them.
+TUTORIAL_PICTURES = {"spring.png": "tutorial-spring.png", "spring.svg": "tutorial-spring-diagram.svg"}
+
+
 def write_gallery(docs: Path) -> list[Path]:
-    """Draw every demo into ``docs/figures`` and write ``docs/gallery.md``; the files written."""
+    """Draw every demo into ``docs/figures`` and write ``docs/gallery.md``; replay
+    ``docs/tutorial.md`` and keep its pictures there too.  The files written."""
+    import shutil
+    import tempfile
+
+    from .tutorial import replay
+
     folder = docs / FIGURES
     written: list[Path] = []
     for d in DEMOS.values():
         written += draw_demo(d, demo_board(d.name), folder)
     page = docs / "gallery.md"
     page.write_text(gallery_markdown())
-    return [*written, page]
+    written.append(page)
+    tutorial = docs / "tutorial.md"
+    if tutorial.is_file():
+        with tempfile.TemporaryDirectory() as work:
+            replay(tutorial, Path(work))
+            for made, shown in TUTORIAL_PICTURES.items():
+                shutil.copyfile(Path(work) / made, folder / shown)
+                written.append(folder / shown)
+    return written
 
 
 def main(argv: list[str] | None = None) -> int:

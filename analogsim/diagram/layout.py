@@ -2,24 +2,27 @@
 
 1. **Graph.** One node per element, an edge from the element that drives a
    net to every element that reads it (inputs and IC terminals).
-2. **Feedback.** The loops of an analog set-up close through integrators;
-   to draw the signal flowing left to right, a few edges are taken as
-   feedback: the greedy ordering of Eades, Lin and Smyth (sources first,
-   sinks last, otherwise the element with the most outputs over inputs),
-   ties going to the order of the board's lines, so that a programmer's
-   order of writing (the chain x'' -> x' -> x) is the order drawn.
-3. **Levels.** Columns are the longest-path levels of what remains, the
-   schedule of the signal; pots and references then move right to sit just
-   before the element they feed, as the period drew them.
-4. **Rows.** Within a column, elements are sorted by the mean row of their
-   neighbours (a few sweeps), then given rows as close to that as they can
-   take (pool-adjacent-violators), so chains come out straight.
-5. **Wires.** Orthogonal: every output leaves to the channel on the right of
-   its column, every input comes in from the channel on the left of its
+2. **Loops.** The loops of an analog set-up close at summing points (an
+   amplifier adding two or more inputs, where the terms of an equation
+   meet); the period's diagrams start a row there and bring the terms back
+   to it.  So the edges into a summing point that lie on a loop are taken as
+   feedback; what is left is ordered by the greedy method of Eades, Lin and
+   Smyth (sources first, sinks last, otherwise the element with the most
+   inputs, an amplifier before a pot, then the order of the board's lines).
+3. **Columns** are the longest-path levels of that order, the flow of the
+   signal; pots and references then move to the column just before the
+   element they feed, as the period drew them.
+4. **Rows.** Left to right an element takes the row of what feeds it from
+   the column before, right to left a pot takes the row of the amplifier it
+   feeds; where two want one row, the one that continues a chain from the
+   column before, then the one that starts the longer chain, wins it.  So
+   integrator chains come out straight.
+5. **Wires** are orthogonal: every output leaves to the channel on the right
+   of its column, every input comes in from the channel on the left of its
    column; a wire that has further to go (feedback included) runs along the
    gap between two rows.  Each net has its own vertical lane in a channel
    and its own horizontal lane in a gap, so different nets cross but never
-   run together, and symbols never lie under a wire.
+   run together, and no wire passes under a symbol.
 
 ``# @place col=N row=M`` on an element line pins it (:mod:`.hints`).
 """
@@ -54,6 +57,8 @@ MARGIN = 0.5
 TITLE = 0.8
 #: Kinds drawn just before the element they feed (they have no input, or one).
 _PULLED = {"pot", "ref", "noise"}
+#: Where a loop is opened, if it must be opened somewhere other than a summing point.
+_AMPLIFIERS = {"int", "sum", "inv", "lim"}
 #: A net shown by a recorder channel gets its pen below the output wire, this far right
 #: of the output, hung this far down; pens of one net stand this far apart.
 PEN_DX = 0.3
@@ -125,7 +130,7 @@ def _connections(board: Board) -> list[tuple[str, str, str, object]]:
     return out
 
 
-def _eades(graph: nx.DiGraph, rank: dict[str, int]) -> list[str]:
+def _eades(graph: nx.DiGraph, rank: dict[str, int], kinds: dict[str, str]) -> list[str]:
     """A vertex order with few edges pointing backward (Eades, Lin, Smyth 1993)."""
     g = graph.copy()
     g.remove_edges_from(list(nx.selfloop_edges(g)))
@@ -144,7 +149,7 @@ def _eades(graph: nx.DiGraph, rank: dict[str, int]) -> list[str]:
                 g.remove_node(n)
                 moved = True
         if g:
-            n = max(g, key=lambda v: (g.in_degree(v), -rank[v]))
+            n = max(g, key=lambda v: (g.in_degree(v), kinds.get(v) in _AMPLIFIERS, -rank[v]))
             left.append(n)
             g.remove_node(n)
     return left + right
@@ -180,21 +185,6 @@ def _levels(board: Board, graph: nx.DiGraph, flow: nx.DiGraph, order: list[str],
     return level
 
 
-def _pava(values: list[float]) -> list[float]:
-    """The non-decreasing sequence nearest ``values`` in least squares."""
-    blocks: list[list[float]] = []  # [mean, weight]
-    for v in values:
-        blocks.append([v, 1.0])
-        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
-            m2, w2 = blocks.pop()
-            m1, w1 = blocks.pop()
-            blocks.append([(m1 * w1 + m2 * w2) / (w1 + w2), w1 + w2])
-    out: list[float] = []
-    for m, w in blocks:
-        out += [m] * int(w)
-    return out
-
-
 def _rows(graph: nx.DiGraph, flow: nx.DiGraph, level: dict[str, int], order: list[str], hints: dict[str, Hint]) -> dict[str, int]:
     """Rows within the columns, chains kept straight.
 
@@ -215,12 +205,22 @@ def _rows(graph: nx.DiGraph, flow: nx.DiGraph, level: dict[str, int], order: lis
         values = list(values)
         return sum(values) / len(values) if values else None
 
+    # the longest chain an element starts wins the row it wants
+    forward = nx.DiGraph([(u, v) for u, v in flow.edges if level[u] < level[v]])
+    forward.add_nodes_from(order)
+    depth: dict[str, int] = {}
+    for n in reversed(list(nx.topological_sort(forward))):
+        depth[n] = max((depth[s] + 1 for s in forward.successors(n)), default=0)
+
     def place(c, desired):
         nodes = columns[c]
-        free = sorted((n for n in nodes if n not in fixed), key=lambda n: (desired[n], order.index(n)))
         taken = {fixed[n] for n in nodes if n in fixed}
-        for n, r in zip(free, _assign([desired[n] for n in free], taken)):
-            row[n] = r
+        def chained(n):  # fed from the column before: it continues a chain
+            return any(level[u] == c - 1 for u in flow.predecessors(n))
+
+        for n in sorted((n for n in nodes if n not in fixed), key=lambda n: (not chained(n), -depth[n], desired[n], order.index(n))):
+            row[n] = _nearest_free(desired[n], taken)
+            taken.add(row[n])
         for n in nodes:
             if n in fixed:
                 row[n] = fixed[n]
@@ -234,7 +234,7 @@ def _rows(graph: nx.DiGraph, flow: nx.DiGraph, level: dict[str, int], order: lis
                     d = row.get(n)
                 if d is None:
                     d = mean(row[u] for u in undirected.neighbors(n) if u in row and level[u] != c)
-                desired[n] = d if d is not None else 1e6 + i
+                desired[n] = d if d is not None else float(i)
             place(c, desired)
         for c in reversed(keys):  # right to left: starts of chains go to what they feed
             desired = {}
@@ -249,17 +249,14 @@ def _rows(graph: nx.DiGraph, flow: nx.DiGraph, level: dict[str, int], order: lis
     return {n: int(r) for n, r in row.items()}
 
 
-def _assign(desired: list[float], taken: set[int]) -> list[int]:
-    """Distinct increasing whole rows near ``desired`` (sorted), avoiding ``taken``."""
-    s = _pava([d - i for i, d in enumerate(desired)])
-    rows, last = [], -1
-    for i, v in enumerate(s):
-        r = max(int(round(v)) + i, last + 1, 0)
-        while r in taken:
-            r += 1
-        rows.append(r)
-        last = r
-    return rows
+def _nearest_free(want: float, taken: set[int]) -> int:
+    """The whole row nearest ``want`` that is not taken (below first on a tie)."""
+    base = max(0, int(round(want)))
+    for step in range(len(taken) + 2):
+        for r in (base + step, base - step):
+            if r >= 0 and r not in taken:
+                return r
+    raise AssertionError("unreachable")
 
 
 # -- wires ----------------------------------------------------------------------------------------
@@ -325,10 +322,12 @@ def layout_board(board: Board) -> Layout:
     graph = nx.DiGraph()
     graph.add_nodes_from(rank)
     graph.add_edges_from((s, t) for _, s, t, _ in conns)
+    # the loops are cut where they close: at the inputs of summing points that lie on a loop
     flow = graph.copy()
     heads = _summing_points(board)
-    flow.remove_edges_from([(u, v) for u, v in graph.edges if v in heads])
-    order = _eades(flow, rank)
+    loop = {n: i for i, scc in enumerate(nx.strongly_connected_components(graph)) for n in scc}
+    flow.remove_edges_from([(u, v) for u, v in graph.edges if v in heads and loop[u] == loop[v]])
+    order = _eades(flow, rank, {el.designator: el.kind for el in board.elements})
     level = _levels(board, graph, flow, order, hints)
     row = _rows(graph, flow, level, order, hints)
     placed = {el.designator: Placed(el, level[el.designator], row[el.designator], shape_of(el)) for el in board.elements}

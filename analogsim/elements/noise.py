@@ -45,6 +45,7 @@ import math
 
 import numpy as np
 
+from ..errors import AnalogsimError
 from .base import ElementRule, ParamSpec
 
 __all__ = ["NOISE", "NoiseSource", "BLOCK", "MAX_SAMPLES", "RMS_WARNING"]
@@ -170,7 +171,7 @@ def _validate_noise(el, resolver, profile):
     if board.operate is not None:
         try:
             samples = board.operate.value(resolver.params) / dt
-        except Exception:  # the operate time's own check reports a bad formula
+        except AnalogsimError:  # a bad operate formula is reported where the operate time is used
             samples = 0.0
         if samples > MAX_SAMPLES:
             out.append((

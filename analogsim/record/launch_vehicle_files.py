@@ -37,6 +37,7 @@ import numpy as np
 from ..analysis.launch_vehicle import (
     TROPOPAUSE_M,
     VehicleData,
+    _climb,
     _Consts,
     _flight,
     _rows,
@@ -131,7 +132,8 @@ def coefficient_rows(data: VehicleData | None = None, ascent=None, model=None) -
         r = _rows(k, f.m, f.thrust, f.drag, f.q, v)
         hk = h / 1000.0
         piece = model.piece(hk + 1e-7 * side)  # at a corner: the segment above; just below it: the one below
-        w = wind_in_time(piece, hk, v / 1000.0, f.dv / 1000.0, scale)
+        rate, accel = _climb(f, v, g)
+        w = wind_in_time(piece, hk, rate / 1000.0, accel / 1000.0, scale)
         rows.append({
             "t_s": t, "h_km": hk, "v_mps": v, "q_pa": f.q,
             "a11": r.a11, "a12": r.a12, "a13": r.a13, "c1": r.c1, "a31": r.a31, "a32": r.a32, "a33": r.a33,

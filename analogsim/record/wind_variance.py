@@ -32,6 +32,7 @@ import numpy as np
 
 from ..analysis.variance import adjoint_covariance, adjoint_variance, lyapunov_covariance, lyapunov_variance
 from ..analysis.wind import WindModel
+from ..compile import compile_board
 from ..ensemble import run_ensemble
 from ..netlist import load_board
 from ..resources import patchboards_dir
@@ -83,12 +84,19 @@ def covariance_run(board, recorded, h2: float, profile: str = "ideal"):
 
 
 def monte_carlo(forward, h1_values, members: int, profile: str = "ideal"):
-    """Ensemble of the forward board sampled at the output altitudes; (variance, lower, upper, result)."""
+    """Ensemble of the forward board sampled at the output altitudes; (variance, lower, upper, result, profile).
+
+    A profile whose amplifier lags make the set-up stiff (``reac``) is out of
+    reach for an ensemble (see :func:`analogsim.ensemble.run_ensemble`): the
+    ensemble then runs on the ideal profile, and the profile used is returned.
+    """
     tb = forward.time
     t_eval = (np.asarray(h1_values, dtype=float) - tb.start) / tb.per_second
+    if (getattr(compile_board(forward, profile=profile), "solver_hint", None) or {}).get("method"):
+        profile = "ideal"
     ens = run_ensemble(forward, members, t_eval=t_eval, profile=profile)
     var, lower, upper = ens.variance_band("y", CONFIDENCE)
-    return var, lower, upper, ens
+    return var, lower, upper, ens, profile
 
 
 def reproduce(plot_dir=None, profile: str = "ideal", h1=GRID, members: int = MEMBERS) -> Reproduction:
@@ -102,7 +110,7 @@ def reproduce(plot_dir=None, profile: str = "ideal", h1=GRID, members: int = MEM
                         profile)
     lyapunov = lyapunov_variance(model, H0, h1_values).variance
     digital = np.atleast_1d(adjoint_variance(model, h1_values, H0))
-    mc, lower, upper, ens = monte_carlo(forward, h1_values, members, profile)
+    mc, lower, upper, ens, mc_profile = monte_carlo(forward, h1_values, members, profile)
     rows = []
     for i, h in enumerate(h1_values):
         s2 = variance_of(runs[h])
@@ -142,6 +150,7 @@ def reproduce(plot_dir=None, profile: str = "ideal", h1=GRID, members: int = MEM
         "montecarlo_inside_share": inside / len(rows),
         "max_abs_covariance_error_pct": worst_cov,
         "members": members,
+        "montecarlo_profile": mc_profile,
         "passed": bool(worst <= VARIANCE_TOLERANCE_PCT and inside / len(rows) >= INSIDE_SHARE
                        and worst_cov <= COVARIANCE_TOLERANCE_PCT and not overloads and not ens.overloads),
     }
@@ -153,7 +162,9 @@ def reproduce(plot_dir=None, profile: str = "ideal", h1=GRID, members: int = MEM
         f"Lyapunov: P' = AP + PA^T + BB^T from P(2 km) = 0 (exact digital solver); weighting: the digital adjoint, "
         "sigma^2 = integral of g^2 (analysis.variance); the coefficients are the interim model's, b1' its "
         "piecewise-constant slope",
-        f"Monte Carlo: {members} members of {FORWARD_BOARD} in one vectorized solve, noise generator seed {SEED} "
+        f"Monte Carlo: {members} members of {FORWARD_BOARD} in one vectorized solve on the {mc_profile} profile"
+        + ("" if mc_profile == profile else f" (an ensemble of the {profile} profile's stiff amplifier lags is out of reach)")
+        + f", noise generator seed {SEED} "
         f"(member 0 is the board's own record), q = {q:g} machine units^2 s, dt = {DT:g} s (0.01 km); band: two-sided "
         f"{CONFIDENCE:.0%} chi-square interval of the sample variance; {inside} of {len(rows)} points hold the "
         "Lyapunov value inside it",

@@ -40,7 +40,7 @@ from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
 from ..problem.names import split_name
-from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, _Builder, _setting, nice_ceiling, nice_floor
+from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, _setting, nice_ceiling, nice_floor
 
 __all__ = ["AdjointBoard", "adjoint_board"]
 
@@ -96,6 +96,52 @@ def _plan(needs_of, n: int) -> tuple[tuple[int, ...], int, dict, set]:
         if best is None or len(inverters) < len(best[3]):
             best = (signs, g_sign, choice, inverters)
     return best
+
+
+class _Extension:
+    """New elements for an existing board, with designators after the board's own."""
+
+    def __init__(self, board: Board, tag: str, warnings: list[str] | None = None):
+        self.board, self.tag = board, tag
+        self.warnings = warnings if warnings is not None else []
+        self.next: dict[str, int] = {}
+        for el in board.elements:
+            letters = "".join(ch for ch in el.designator if ch.isalpha())
+            digits = "".join(ch for ch in el.designator if ch.isdigit())
+            if digits:
+                self.next[letters] = max(self.next.get(letters, 1), int(digits) + 1)
+        self.elements: list[Element] = []
+        self.pots = 0
+
+    def add(self, letter: str, kind: str, output: str, inputs=(), params=(), comment: str = "") -> str:
+        n = self.next.get(letter, 1)
+        self.next[letter] = n + 1
+        self.elements.append(Element(f"{letter}{n}", kind, output, tuple(inputs), tuple(params), comment))
+        return output
+
+    def coefficient(self, source: str, g: float, what: str) -> Input:
+        """An input worth ``g`` times ``source``: direct, or through a pot (on a gain-10 input above 1)."""
+        for gain in (1.0, 10.0):
+            if math.isclose(g, gain, rel_tol=1e-12):
+                return Input(source, gain)
+        if not 0 < g <= MAX_COEFFICIENT * (1 + 1e-12):
+            raise ProblemError(f"{what}: coefficient {g:.4g} is outside what a pot on a gain-1 or gain-10 input makes")
+        gain = 1.0 if g <= 1 else 10.0
+        self.pots += 1
+        k = g / gain
+        out = self.add("P", "pot", f"p{self.tag}{self.pots}", [Input(source)], [("k", _setting(k))],
+                       f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
+        if k < SMALL_POT:
+            self.warnings.append(f"pot {self.elements[-1].designator} setting {k:.4g} is below {SMALL_POT:g}: "
+                                 f"{what} loses precision (rescale)")
+        return Input(out, gain)
+
+    def board_with(self, tables=(), channels=()) -> Board:
+        from dataclasses import replace
+
+        return replace(self.board, elements=self.board.elements + tuple(self.elements),
+                       tables=self.board.tables + tuple(tables), channels=self.board.channels + tuple(channels),
+                       order=())
 
 
 def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str = "") -> AdjointBoard:
@@ -177,7 +223,8 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
     signs, g_sign, choice, inverters = _plan(needs_of, n)
 
     # -- elements ----------------------------------------------------------------------------------
-    b = _Builder()
+    b = _Extension(Board(), "", warnings)
+    coefficient_input = b.coefficient
 
     def lam_net(i: int, sign: int) -> str:
         return names.lam[i] if sign > 0 else f"-{names.lam[i]}"
@@ -185,20 +232,6 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
     def factor_net(f: str, sign: int = 1) -> str:
         net = "tau" if f == ind.name else f"{split_name(f)[1]}bar"
         return net if sign > 0 else f"-{net}"
-
-    def coefficient_input(source: str, g: float, what: str) -> Input:
-        for gain in (1.0, 10.0):
-            if math.isclose(g, gain, rel_tol=1e-12):
-                return Input(source, gain)
-        gain = 1.0 if g <= 1 else 10.0
-        b.pot_nets += 1
-        out = f"p{b.pot_nets}"
-        k = g / gain
-        des = b.add("P", "pot", out, [Input(source)], [("k", _setting(k))],
-                    f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
-        if k < SMALL_POT:
-            warnings.append(f"pot {des} setting {k:.4g} is below {SMALL_POT:g}: {what} loses precision (rescale)")
-        return Input(out, gain)
 
     products: dict[tuple, str] = {}
 
@@ -330,47 +363,6 @@ def _shown(factor: str, ind: str) -> str:
 # ---------------------------------------------------------------------------
 # Circuits added to a generated adjoint board
 # ---------------------------------------------------------------------------
-
-
-class _Extension:
-    """New elements for an existing board, with designators after the board's own."""
-
-    def __init__(self, board: Board, tag: str):
-        self.board, self.tag = board, tag
-        self.next: dict[str, int] = {}
-        for el in board.elements:
-            letters = "".join(ch for ch in el.designator if ch.isalpha())
-            digits = "".join(ch for ch in el.designator if ch.isdigit())
-            if digits:
-                self.next[letters] = max(self.next.get(letters, 1), int(digits) + 1)
-        self.elements: list[Element] = []
-        self.pots = 0
-
-    def add(self, letter: str, kind: str, output: str, inputs=(), params=(), comment: str = "") -> str:
-        n = self.next.get(letter, 1)
-        self.next[letter] = n + 1
-        self.elements.append(Element(f"{letter}{n}", kind, output, tuple(inputs), tuple(params), comment))
-        return output
-
-    def coefficient(self, source: str, g: float, what: str) -> Input:
-        """An input worth ``g`` times ``source``: direct, or through a pot (on a gain-10 input above 1)."""
-        for gain in (1.0, 10.0):
-            if math.isclose(g, gain, rel_tol=1e-12):
-                return Input(source, gain)
-        if not 0 < g <= MAX_COEFFICIENT * (1 + 1e-12):
-            raise ProblemError(f"{what}: coefficient {g:.4g} is outside what a pot on a gain-1 or gain-10 input makes")
-        gain = 1.0 if g <= 1 else 10.0
-        self.pots += 1
-        out = self.add("P", "pot", f"p{self.tag}{self.pots}", [Input(source)], [("k", _setting(g / gain))],
-                       f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
-        return Input(out, gain)
-
-    def board_with(self, tables=(), channels=()) -> Board:
-        from dataclasses import replace
-
-        return replace(self.board, elements=self.board.elements + tuple(self.elements),
-                       tables=self.board.tables + tuple(tables), channels=self.board.channels + tuple(channels),
-                       order=())
 
 
 def _channel(board: Board, name: str) -> Channel:
