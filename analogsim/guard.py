@@ -140,6 +140,7 @@ class RunGuard:
         self.last_x = None
         self.phase = ("OP", 0.0, 0.0)
         self._segment_start = (0.0, 0)
+        self.first_nonfinite = None  # (t, x) of the first non-finite derivative of a solver call
 
     @contextmanager
     def solving(self, ta: float, tb: float, mode: str = "OP"):
@@ -147,8 +148,24 @@ class RunGuard:
         overflow warnings silenced (the guards report what they mean)."""
         self.phase = (mode, float(ta), float(tb))
         self._segment_start = (float(ta), self.steps)
+        self.first_nonfinite = None
         with np.errstate(all="ignore"):
             yield
+
+    def checked(self, rhs):
+        """``rhs`` with one check per evaluation: the first non-finite derivative
+        (even in a trial step the solver goes on to reject) is kept for the
+        diagnosis should the solver fail."""
+        reduce = np.add.reduce
+
+        def f(t, x):
+            d = rhs(t, x)
+            if self.first_nonfinite is None and not math.isfinite(reduce(d, axis=None)):
+                if not np.isfinite(d).all():  # (not a sum that overflowed)
+                    self.first_nonfinite = (t, np.array(x, dtype=float))
+            return d
+
+        return f
 
     def events(self, events) -> list:
         """The solver's event functions with the step guard added (it never fires)."""
@@ -312,24 +329,46 @@ class RunGuard:
         )
 
     def failure(self, sol, ta: float, tb: float, mode: str = "OP") -> SolverFailure:
-        """The error for a solver that gave up (``sol.status < 0``)."""
+        """The error for a solver that gave up (``sol.status < 0``): where, what
+        it was integrating, and what the board was doing there."""
         t = self.last_t if self.last_t is not None else ta
         x = self.last_x
         text = f"the solver stopped at t={t:.6g} s of machine time, integrating {mode} from {ta:g} to {tb:g} s: {sol.message}"
-        why = ""
-        location = None
-        if x is not None:
+        why, location = "", None
+        if self.first_nonfinite is not None:  # a value beyond floating point, in a step it tried
+            tn, xn = self.first_nonfinite
+            culprit = self._source_of_nonfinite(tn, xn)
+            if culprit:
+                why = f"; {culprit} at t={tn:.6g} s, beyond floating point"
+                location = self._location_of(culprit)
+        if not why and x is not None:
             culprit = self._source_of_nonfinite(t, x)
             if culprit:
                 why = f"; {culprit} (a value beyond floating point)"
-            else:
-                mag = np.abs(np.asarray(x, dtype=float))
-                i = int(np.argmax(mag)) if mag.size else 0
-                if mag.size:
-                    el = self.compiled.state_elements[i]
-                    location = el.location
-                    why = f"; the largest state there is {el.designator} (net {el.output!r}) at {x[i]:+.3g} machine units"
-                    if mag[i] > 1e3:
-                        why += " and climbing: a finite-time blow-up (the step size collapsed as it grew)"
-                why += self._stiffness_hint(t, x)
+                location = self._location_of(culprit)
+        if not why and x is not None and np.size(x):
+            x = np.asarray(x, dtype=float)
+            states = self.compiled.state_elements
+            i = int(np.argmax(np.abs(x)))
+            location = states[i].location
+            why = f"; the largest state there is {states[i].designator} (net {states[i].output!r}) at {x[i]:+.3g} machine units"
+            if abs(x[i]) > 1e3:
+                why += " and climbing: a finite-time blow-up (the step size collapsed as it grew)"
+            try:
+                with np.errstate(all="ignore"):
+                    rate = np.abs(np.asarray(self.compiled.rhs(t, x), dtype=float))
+            except Exception:  # a diagnosis must never hide the fault it explains
+                rate = None
+            if rate is not None and rate.size and np.max(rate) > 1e6:
+                k = int(np.argmax(rate))
+                why += f"; {states[k].designator} integrates at {rate[k]:.3g} machine units per second"
+                location = states[k].location
+            why += self._stiffness_hint(t, x)
         return SolverFailure(text.rstrip(".") + why, location or self._board_location())
+
+    def _location_of(self, culprit: str):
+        designator = culprit.split(" ", 1)[0].split("'", 1)[0]
+        for el in self.compiled.board.elements:
+            if el.designator == designator:
+                return el.location
+        return None

@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
-from .guard import RunGuard, check_samples
+from .guard import NonFiniteError, RunGuard, check_samples
 from .netlist.ir import Board
 from .result import Overload, Result
 from .switching import Switches, solve_switched
@@ -309,11 +309,11 @@ class Machine:
             try:
                 with self.guard.solving(ta, tb, mode):
                     if rhs is not None:  # HOLD or IC on a real machine: integrator inputs disconnected
-                        sol = solve_ivp(rhs, (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
+                        sol = solve_ivp(self.guard.checked(rhs), (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
                     elif self.switches:
                         sol = solve_switched(self.switches, ta, tb, x0, t_eval, events, self.solver, forget=self.watch.forget_after)
                     else:
-                        sol = solve_ivp(compiled.rhs, (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
+                        sol = solve_ivp(self.guard.checked(compiled.rhs), (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
             except (ValueError, TypeError) as err:
                 raise RunError(f"solver settings rejected: {err}") from None
             if sol.status < 0:
@@ -342,7 +342,7 @@ class Machine:
             col = int(np.nonzero(bad.any(axis=0))[0][0])
             k = int(np.nonzero(bad[:, col])[0][0])
             driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
-            raise RunError(
+            raise NonFiniteError(
                 f"{driver.designator} (net {self.compiled.net_names[k]!r}) became {values[k, col]} at "
                 f"t={t[col]:g} s of machine time",
                 driver.location,

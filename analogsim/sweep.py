@@ -156,7 +156,8 @@ def sweep_board(
         until = board.operate.value(compiled.params)
     m, n = len(values), compiled.n_states
     x0 = _member_initial_state(compiled, board, base, param, values)
-    options = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
+    hint = {k: v for k, v in compiled.solver_hint.items() if k == "method"}  # the real machine's stiff lags
+    options = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
     bounds = [0.0, *_segments(board, profile, base, param, values, until), until]
     grid = np.linspace(0.0, until, max(int(samples), 2))
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)

@@ -24,6 +24,10 @@ point would switch without end at one instant (an ideal relay has neither
 delay nor hysteresis to set a chatter frequency): after :data:`MAX_STALLED`
 switchings in a row without time moving on, the run stops with a
 :class:`~analogsim.errors.RunError` naming the element.
+
+Batched runs (sweeps, ensembles: many states in one right-hand side) have no
+single switching instant; there the switches stay free and the adaptive steps
+find their way through them.
 """
 
 from __future__ import annotations

@@ -147,14 +147,19 @@ def bench_c(repeats: int, members: int) -> dict:
     }
 
 
-def bench_d(repeats: int, members: int) -> dict | None:
-    try:
-        from analogsim.ensemble import ensemble_board  # added with the noise generator
-    except ImportError:
-        return None
+def bench_d(repeats: int, members: int) -> dict:
+    """The wind filter's forward board driven by its noise generator, every member in one solve."""
+    from analogsim.ensemble import run_ensemble
+
     board = analogsim.load(ROOT / "patchboards" / "wind_filter_forward.board")
-    run = lambda: ensemble_board(board, members=members, seed=1)  # noqa: E731
-    return {"members": members, "ensemble_s": median_time(run, repeats), "peak_memory_mb": peak_memory_mb(run)}
+    run = lambda: run_ensemble(board, members, samples=201, **SOLVER)  # noqa: E731
+    result = run()
+    return {
+        "members": members,
+        "machine_seconds": float(result.t[-1]),
+        "ensemble_s": median_time(run, repeats),
+        "peak_memory_mb": peak_memory_mb(run),
+    }
 
 
 def sixty_amplifier_board() -> str:

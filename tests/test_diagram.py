@@ -11,7 +11,7 @@ from collections import defaultdict
 import pytest
 
 from analogsim import loads
-from analogsim.diagram import draw_board, layout_board, placement_hints
+from analogsim.diagram import draw_board, layout_board, placement_hints, render
 from analogsim.diagram.layout import _connections
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
@@ -125,6 +125,34 @@ def test_wires_of_different_nets_never_run_together_nor_through_symbols(name):
             sy0, sy1 = sorted((s.y0, s.y1))
             inside = sx0 < x1 - eps and sx1 > x0 + eps and sy0 < y1 - eps and sy1 > y0 + eps
             assert not inside, f"a wire of {s.net} crosses {p.designator}"
+
+
+@pytest.mark.parametrize("name", ["launch_vehicle_forward", "fig26_system_function_w0p01", "bouncing_ball"])
+def test_no_label_overlaps_another_nor_lies_on_another_symbol(name):
+    import matplotlib.pyplot as plt
+
+    fig, layout = render(load_board(BOARDS / f"{name}.board"))
+    try:
+        ax = fig.axes[0]
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        to_data = ax.transData.inverted()
+        boxes = [(t.get_text(), t.get_window_extent(renderer).transformed(to_data)) for t in ax.texts if t.get_text()]
+    finally:
+        plt.close(fig)
+    assert len(boxes) > 2 * len(layout.placed)
+    for (a, ba), (b, bb) in itertools.combinations(boxes, 2):
+        w = min(ba.x1, bb.x1) - max(ba.x0, bb.x0)
+        h = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
+        assert w <= 0.01 or h <= 0.01, f"labels {a!r} and {b!r} overlap"
+    for text, box in boxes:
+        cx, cy = (box.x0 + box.x1) / 2, (box.y0 + box.y1) / 2
+        for p in layout.placed.values():
+            x0, y0, x1, y1 = p.box()
+            if x0 <= cx <= x1 and y0 <= cy <= y1:
+                continue  # a label of this symbol, written inside it
+            w, h = min(box.x1, x1) - max(box.x0, x0), min(box.y1, y1) - max(box.y0, y0)
+            assert w <= 0.02 or h <= 0.02, f"label {text!r} lies on {p.designator}"
 
 
 def test_a_chain_of_integrators_is_drawn_left_to_right_on_one_row():

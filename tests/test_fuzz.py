@@ -22,8 +22,8 @@ from . import fuzzing as fz
 
 LONG = os.environ.get("ANALOGSIM_FUZZ", "") == "long"
 #: Mutants of the shipped files in the CI-sized run (the hypothesis inputs come on top).
-MUTANTS = int(os.environ.get("ANALOGSIM_FUZZ_INPUTS", 200_000 if LONG else 8_000))
-EXAMPLES = 12_000 if LONG else 1_200  # per hypothesis test
+MUTANTS = int(os.environ.get("ANALOGSIM_FUZZ_INPUTS", 200_000 if LONG else 6_500))
+EXAMPLES = 20_000 if LONG else 2_000  # per hypothesis test
 RUN_EVERY = 1 if LONG else 8  # `analogsim run` on every n-th loadable board
 
 HYPOTHESIS = settings(
@@ -38,6 +38,12 @@ HYPOTHESIS = settings(
 @pytest.fixture(scope="module")
 def workspace(tmp_path_factory):
     return fz.Workspace(tmp_path_factory.mktemp("fuzz"))
+
+
+@pytest.fixture(scope="module")
+def checker(workspace):
+    """One run for the hypothesis inputs (building its splice lines once)."""
+    return fz.FuzzRun(workspace, run_every=4)
 
 
 @pytest.fixture(scope="module")
@@ -99,28 +105,28 @@ def _lines(words):
     return st.lists(line, min_size=0, max_size=12).map("\n".join)
 
 
-def _check_text(workspace, data: bytes, suffix: str, kind: str) -> None:
-    run = fz.FuzzRun(workspace, run_every=4)
-    path = workspace.root / "patchboards" / f"_hypo{random.getrandbits(32)}{suffix}"
+def _check_text(run: fz.FuzzRun, data: bytes, suffix: str, kind: str) -> None:
+    path = run.ws.root / "patchboards" / f"_hypo{random.getrandbits(32)}{suffix}"
     path.write_bytes(data)
     try:
         run.check(loader_for(path), path, kind, ["hypothesis"], data)
     finally:
         path.unlink()
-    assert not run.failures, run.report()
+    failures, run.failures = run.failures, []
+    assert not failures, f"{kind}: {data!r}\n" + "\n".join(str(f) for f in failures)
 
 
 @HYPOTHESIS
 @given(data=st.binary(max_size=600), suffix=st.sampled_from(sorted({s for ld in LOADERS for s in ld.suffixes})))
-def test_fuzz_random_bytes(workspace, parser_once, data, suffix):
-    _check_text(workspace, data, suffix, "random bytes")
+def test_fuzz_random_bytes(checker, parser_once, data, suffix):
+    _check_text(checker, data, suffix, "random bytes")
 
 
 @HYPOTHESIS
 @given(text=st.one_of(_lines(_BOARD_WORDS).map(lambda t: (t, ".board")), _lines(_PROBLEM_WORDS).map(lambda t: (t, ".problem"))))
-def test_fuzz_lines_of_grammar_words(workspace, parser_once, text):
+def test_fuzz_lines_of_grammar_words(checker, parser_once, text):
     body, suffix = text
-    _check_text(workspace, body.encode(), suffix, "grammar words")
+    _check_text(checker, body.encode(), suffix, "grammar words")
 
 
 def test_fuzz_count_reaches_ten_thousand():

@@ -15,7 +15,13 @@ from analogsim.compare import check_board
 from analogsim.errors import AnalogsimError, BoardError, ProfileError
 from analogsim.machine.budget import error_budget
 from analogsim.machine.effects import EFFECTS, REAC_NONIDEAL, NonIdeal, parse_nonideal
-from analogsim.machine.nonideal import dial_under_load, loaded_pot, realize, refit_table, stiff_method
+from analogsim.machine.nonideal import (
+    dial_under_load,
+    loaded_pot,
+    realize,
+    refit_table,
+    stiff_method,
+)
 from analogsim.machine.potset import potset
 from analogsim.machine.profiles import IDEAL, REAC
 from analogsim.netlist.grammar import DESIGNATOR_RE
@@ -325,6 +331,16 @@ def test_swept_loaded_pots_are_refused():
         compile_board(board, profile=machine_with(pot_loading=0.03), sweep={"k": np.array([0.2, 0.3])})
 
 
+def test_every_imperfection_is_documented():
+    from analogsim.machine.effects import effect_fields
+
+    from .conftest import ROOT
+
+    text = (ROOT / "docs" / "machine-profiles.md").read_text()
+    for name in effect_fields():
+        assert f"`{name}`" in text, name
+
+
 # -- the error budget ---------------------------------------------------------------------------------
 
 
@@ -374,6 +390,8 @@ def test_repetitive_operation_from_the_cli(cli, tmp_path):
         assert cycle["final"]["x"] == pytest.approx(-0.5, abs=1e-8)
     rows = csv_path.read_text().splitlines()
     assert rows[0] == "cycle,t,x,xdot" and rows[-1].startswith("3,")
+    png = tmp_path / "scope.png"
+    assert cli("run", HO, "--rep", "1:4", "--plot", png)[0] == 0 and png.stat().st_size > 1000
     status, out, _ = cli("run", HO, "--rep", "1:2:0.25", "--profile", "reac")
     assert status == 0 and "cycle   2:" in out and "IC 0.25 s, OP 0.75 s" in out
 
@@ -390,7 +408,7 @@ def test_repetitive_operation_from_the_cli(cli, tmp_path):
     ],
 )
 def test_cli_errors_of_the_real_machine(cli, args, message):
-    status, out, err = cli("run", HO, *args)
+    status, _, err = cli("run", HO, *args)
     assert status == 2 and message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 

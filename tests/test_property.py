@@ -13,6 +13,7 @@ at their dial's four digits), and ``check_board`` compares the two.
 
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import sys
@@ -34,6 +35,7 @@ def _fmt(v: float) -> str:
     return repr(float(v))
 
 
+@functools.lru_cache(maxsize=None)
 def random_board(seed: int) -> tuple[str, str]:
     """(board text, problem text) of a random stable linear system x' = A x + b."""
     rng = np.random.default_rng(seed)
@@ -48,9 +50,12 @@ def random_board(seed: int) -> tuple[str, str]:
     beta = float(rng.choice([0.5, 1.0, 2.0]))  # problem seconds per machine second
 
     # scales: one machine unit stands for s_i, a little above the largest |x_i| (closed form)
-    ts = np.linspace(0.0, t_end, 401)
     big = np.block([[a, b[:, None]], [np.zeros((1, n + 1))]])
-    xs = np.array([(expm(big * t) @ np.append(x0, 1.0))[:n] for t in ts])
+    step, z, xs = expm(big * t_end / 400), np.append(x0, 1.0), []
+    for _ in range(401):
+        xs.append(z[:n])
+        z = step @ z
+    xs = np.array(xs)
     scale = np.array([2.0 ** np.ceil(np.log2(1.05 * max(np.max(np.abs(xs[:, i])), 0.05))) for i in range(n)])
     sigma = rng.choice([-1.0, 1.0], n)  # sign of each integrator's output: sigma_i X_i
     while profile == "reac" and np.max(np.abs(beta * a * scale[None, :] / scale[:, None])) > 9.9:
@@ -155,6 +160,17 @@ def _write(folder, seed):
     return path
 
 
+def _limits_only(name: str):
+    from dataclasses import fields, replace
+
+    from analogsim.machine.profiles import get_profile
+
+    profile = get_profile(name)
+    if "nonideal" in {f.name for f in fields(profile)}:
+        profile = replace(profile, nonideal=None)
+    return profile
+
+
 def test_random_stable_linear_boards_agree_with_the_exact_solver(tmp_path):
     worst, failed, profiles = 0.0, [], set()
     for seed in range(BOARDS):
@@ -162,7 +178,11 @@ def test_random_stable_linear_boards_agree_with_the_exact_solver(tmp_path):
         folder.mkdir()
         board = load_board(_write(folder, seed))
         assert not [d for d in board.lint() if d.severity == "error"], board.write()
-        report = check_board(board, tolerance_pct=TOLERANCE_PCT, samples=401)
+        # the REAC's limits (gains 1 and 10, four-digit dials, clipping) with ideal elements:
+        # its imperfections are not in the equations (docs/machine-profiles.md)
+        profile = _limits_only(board.profile)
+        # rtol 1e-8: the solver's share of the error stays below 1e-6 of full scale
+        report = check_board(board, profile=profile, tolerance_pct=TOLERANCE_PCT, samples=401, rtol=1e-8)
         profiles.add(report.profile)
         worst = max(worst, report.worst_pct_fs)
         if not report.passed or report.overloads:

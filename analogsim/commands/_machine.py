@@ -8,7 +8,7 @@ import math
 
 from ..errors import AnalogsimError
 
-__all__ = ["add_nonideal", "profile_of", "parse_rep", "run_repetitive"]
+__all__ = ["add_nonideal", "parse_rep", "profile_of", "run_repetitive"]
 
 
 def add_nonideal(p) -> None:
@@ -60,6 +60,8 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
 
     if args.until is not None or args.hold:
         raise AnalogsimError("--rep sets the operate time itself (PERIOD - RESET per cycle): drop --until and --hold")
+    if getattr(args, "sweep", None):
+        raise AnalogsimError("--rep and --sweep cannot be combined: sweep the param, or repeat one set-up")
     period, cycles, reset = parse_rep(args.rep)
     solver = {"method": args.method, "rtol": args.rtol, "atol": args.atol}
     for key in ("max_steps", "timeout", "diverge"):

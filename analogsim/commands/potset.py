@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from ..files import add_allow_outside
-
 from ._common import load_any as _load_any
 from ._machine import add_nonideal, profile_of
 

@@ -27,11 +27,13 @@ from .hints import Hint, placement_hints  # noqa: E402
 from .layout import BIG_PT, EM, MARGIN, SMALL_PT, TITLE_PT, UNIT_INCHES, Layout, layout_board  # noqa: E402
 from .symbols import draw_symbol  # noqa: E402
 
-__all__ = ["draw_board", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "UNIT_INCHES"]
+__all__ = ["draw_board", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "UNIT_INCHES"]
 
 #: What ``analogsim draw -o`` writes, by suffix.
 FORMATS = (".svg", ".png", ".pdf")
 _BIG, _SMALL, _TITLE, _EM = BIG_PT, SMALL_PT, TITLE_PT, EM
+# text stays text in an SVG; no random ids, so a diagram drawn twice is the same file
+_RC = {"svg.fonttype": "none", "svg.hashsalt": "analogsim", "font.family": "DejaVu Sans"}
 
 
 def _fmt(value: float) -> str:
@@ -82,6 +84,20 @@ def _fit(text: str, room: float, size: float, smallest: float = 3.5) -> float:
     return size if need <= room else max(smallest, size * room / need)
 
 
+def render(board: Board, *, title: str | None = None):
+    """The diagram of ``board`` on a new matplotlib figure: ``(figure, layout)``.
+    The caller closes the figure (``matplotlib.pyplot.close``)."""
+    layout = layout_board(board)
+    with matplotlib.rc_context(_RC):
+        fig = plt.figure(figsize=(layout.width * UNIT_INCHES, layout.height * UNIT_INCHES))
+        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+        ax.set_xlim(0.0, layout.width)
+        ax.set_ylim(-layout.height, 0.0)
+        ax.set_axis_off()
+        _draw(ax, layout, element_settings(board), title if title is not None else board.title)
+    return fig, layout
+
+
 def draw_board(board: Board, path: str | Path | None = None, *, title: str | None = None):
     """Draw ``board``'s computer diagram; save it to ``path`` (.svg, .png, .pdf) if given.
 
@@ -89,22 +105,14 @@ def draw_board(board: Board, path: str | Path | None = None, *, title: str | Non
     symbol and wire, in diagram units) and leaves no figure open."""
     if path is not None and Path(path).suffix.lower() not in FORMATS:
         raise AnalogsimError(f"-o {path}: a diagram is written as {', '.join(FORMATS)}")
-    layout = layout_board(board)
-    settings = element_settings(board)
-    rc = {"svg.fonttype": "none", "svg.hashsalt": "analogsim", "font.family": "DejaVu Sans"}
-    with matplotlib.rc_context(rc):
-        fig = plt.figure(figsize=(layout.width * UNIT_INCHES, layout.height * UNIT_INCHES))
-        try:
-            ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
-            ax.set_xlim(0.0, layout.width)
-            ax.set_ylim(-layout.height, 0.0)
-            ax.set_axis_off()
-            _draw(ax, layout, settings, title if title is not None else board.title)
-            if path is not None:
-                Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig, layout = render(board, title=title)
+    try:
+        if path is not None:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+            with matplotlib.rc_context(_RC):
                 fig.savefig(path, metadata=_metadata(Path(path).suffix.lower()))
-        finally:
-            plt.close(fig)
+    finally:
+        plt.close(fig)
     return layout
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields, replace
 
 from ..errors import ProfileError
 
-__all__ = ["NonIdeal", "EFFECTS", "REAC_NONIDEAL", "parse_nonideal"]
+__all__ = ["EFFECTS", "REAC_NONIDEAL", "NonIdeal", "parse_nonideal"]
 
 
 @dataclass(frozen=True)
@@ -50,11 +50,11 @@ class NonIdeal:
     def any(self) -> bool:
         return bool(self.active())
 
-    def off(self) -> "NonIdeal":
+    def off(self) -> NonIdeal:
         """Every imperfection off (the procedures and branch constants kept)."""
         return replace(self, **{name: _OFF[name] for name in EFFECTS})
 
-    def only(self, name: str) -> "NonIdeal":
+    def only(self, name: str) -> NonIdeal:
         """This one imperfection as set here, every other one off."""
         if name not in EFFECTS:
             raise ProfileError(f"unknown non-ideality {name!r}, expected one of: {', '.join(EFFECTS)}")

@@ -38,31 +38,38 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields, replace
+from functools import lru_cache
 
 import networkx as nx
 import numpy as np
 from scipy.integrate import BDF, LSODA, OdeSolver
 
-from ..check import SettingResolver, algebraic_graph, check_board, errors_of, resolve_params
+from ..check import (
+    SettingResolver,
+    algebraic_graph,
+    check_board,
+    errors_of,
+    resolve_params,
+)
 from ..compile import CompiledBoard, compile_board
 from ..elements import ELEMENTS
 from ..errors import BoardError, DiagnosticsError, Location
 from ..netlist.grammar import DESIGNATOR_RE
-from ..netlist.ir import Board, Channel, Element, Input, Table
+from ..netlist.ir import Board, Channel, Element, Input
 from .effects import NonIdeal
 from .profiles import Profile
 
 __all__ = [
+    "STIFF_TAU",
     "PotSetting",
     "Realization",
     "RealizedBoard",
-    "realize",
-    "compile_real",
-    "loaded_pot",
-    "dial_under_load",
-    "refit_table",
-    "STIFF_TAU",
     "StiffLags",
+    "compile_real",
+    "dial_under_load",
+    "loaded_pot",
+    "realize",
+    "refit_table",
     "stiff_method",
 ]
 
@@ -104,6 +111,11 @@ def refit_table(xs, ys, segments: int) -> tuple[tuple[float, ...], tuple[float, 
     points, and the points where splitting the worst segment again and again
     would put them -- so the fit is never worse than either.
     """
+    return _refit(tuple(float(v) for v in xs), tuple(float(v) for v in ys), int(segments))
+
+
+@lru_cache(maxsize=64)  # a board is realized once per mode: fit each table once
+def _refit(xs: tuple, ys: tuple, segments: int):
     x, y = np.asarray(xs, float), np.asarray(ys, float)
     n = len(x)
     if n - 1 <= segments:
@@ -208,10 +220,6 @@ class Realization:
     pots: list[PotSetting]
     notes: list[str]
     fastest_lag: float | None = None  # seconds
-
-    @property
-    def real_nets(self) -> set[str]:
-        return {el.output for el in self.original.elements}
 
 
 class _Namer:
