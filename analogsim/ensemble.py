@@ -34,6 +34,7 @@ from scipy.stats import chi2
 
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
+from .guard import RunGuard
 from .netlist.ir import Board
 from .run import DEFAULT_SOLVER
 
@@ -191,6 +192,8 @@ def run_ensemble(
             "or give a solver method= to try anyway"
         )
     options = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
+    guard = RunGuard.from_options(single, options)  # step-count, wall-time, divergence guards (analogsim.guard)
+    guard.members = members
     notes += list(getattr(single, "notes", ()) or ())
     watch = _EnsembleWatch(batch, nets, members)
     bounds = [0.0, *single.segment_times(0.0, x0, until), until]
@@ -206,7 +209,8 @@ def run_ensemble(
         points = inside if inside.size and inside[-1] == tb else np.append(inside, tb)
         if n:
             try:
-                sol = solve_ivp(batch.rhs_batch, (ta, tb), y, t_eval=points, events=watch.events or None, **options)
+                with guard.solving(ta, tb):
+                    sol = solve_ivp(batch.rhs_batch, (ta, tb), y, t_eval=points, events=guard.events(watch.events or []), **options)
             except (ValueError, TypeError) as err:
                 raise RunError(f"solver settings rejected: {err}") from None
             if sol.status < 0:

@@ -121,6 +121,7 @@ class RunGuard:
         self.diverge = None if level == 0 else _number(level, "diverge")
         self._square = self.diverge**2 if self.diverge else math.inf
         self.overloads = lambda: []  # the machine points this at its overload log
+        self.members = 1  # a batched solve (sweep) lays out (states, members), raveled
         self.method = "DOP853"
         self.reset()
 
@@ -219,7 +220,7 @@ class RunGuard:
         bad = ~np.isfinite(x)
         if bad.any():
             i = int(np.nonzero(bad)[0][0])
-            el = compiled.state_elements[i]
+            el = self._state(i)
             culprit = self._source_of_nonfinite(self.last_t, self.last_x) if self.last_x is not None else None
             more = f"; the first non-finite value came from {culprit}" if culprit and not culprit.startswith(el.designator + " ") else ""
             raise NonFiniteError(f"{el.designator} (net {el.output!r}) became {x[i]} at {where}{more}", el.location)
@@ -229,7 +230,7 @@ class RunGuard:
         i = int(np.argmax(mag))
         if mag[i] < self.diverge:
             return  # the sum of squares overflowed, no single state is beyond the level
-        el = compiled.state_elements[i]
+        el = self._state(i)
         overloads = self.overloads()
         before = ""
         if overloads:
@@ -242,6 +243,10 @@ class RunGuard:
         )
 
     # -- diagnoses --------------------------------------------------------------------------
+    def _state(self, i: int):
+        """The integrator of entry ``i`` of the state (a batch holds ``members`` values of each)."""
+        return self.compiled.state_elements[i // self.members]
+
     def _where(self, t: float) -> str:
         mode, ta, tb = self.phase
         return f"t={t:.6g} s of machine time ({mode} from {ta:g} to {tb:g} s)"
@@ -250,6 +255,8 @@ class RunGuard:
         """The first element (in the order the network is computed) whose output
         is not finite at (t, x), or the integrator whose input sum is not."""
         compiled = self.compiled
+        if self.members != 1:
+            return None
         try:
             with np.errstate(all="ignore"):
                 nets = compiled.net_values(t, np.asarray(x, dtype=float))
@@ -271,7 +278,7 @@ class RunGuard:
         """The eigenvalue of largest magnitude of the Jacobian at (t, x), per machine second."""
         compiled = self.compiled
         n = compiled.n_states
-        if x is None or n == 0 or n > _JACOBIAN_STATES:
+        if x is None or n == 0 or n > _JACOBIAN_STATES or self.members != 1:
             return None
         try:
             with np.errstate(all="ignore"):
@@ -348,21 +355,21 @@ class RunGuard:
                 location = self._location_of(culprit)
         if not why and x is not None and np.size(x):
             x = np.asarray(x, dtype=float)
-            states = self.compiled.state_elements
             i = int(np.argmax(np.abs(x)))
-            location = states[i].location
-            why = f"; the largest state there is {states[i].designator} (net {states[i].output!r}) at {x[i]:+.3g} machine units"
+            el = self._state(i)
+            location = el.location
+            why = f"; the largest state there is {el.designator} (net {el.output!r}) at {x[i]:+.3g} machine units"
             if abs(x[i]) > 1e3:
                 why += " and climbing: a finite-time blow-up (the step size collapsed as it grew)"
             try:
                 with np.errstate(all="ignore"):
-                    rate = np.abs(np.asarray(self.compiled.rhs(t, x), dtype=float))
+                    rate = np.abs(np.asarray(self.compiled.rhs(t, x), dtype=float)) if self.members == 1 else None
             except Exception:  # a diagnosis must never hide the fault it explains
                 rate = None
             if rate is not None and rate.size and np.max(rate) > 1e6:
                 k = int(np.argmax(rate))
-                why += f"; {states[k].designator} integrates at {rate[k]:.3g} machine units per second"
-                location = states[k].location
+                why += f"; {self._state(k).designator} integrates at {rate[k]:.3g} machine units per second"
+                location = self._state(k).location
             why += self._stiffness_hint(t, x)
         return SolverFailure(text.rstrip(".") + why, location or self._board_location())
 

@@ -24,6 +24,7 @@ from scipy.optimize import brentq
 from .check import SettingResolver, resolve_params
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
+from .guard import RunGuard
 from .netlist.ir import Board
 from .result import Overload
 from .run import DEFAULT_SOLVER, OVERLOAD_TOLERANCE
@@ -158,6 +159,8 @@ def sweep_board(
     x0 = _member_initial_state(compiled, board, base, param, values)
     hint = {k: v for k, v in compiled.solver_hint.items() if k == "method"}  # the real machine's stiff lags
     options = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
+    guard = RunGuard.from_options(compiled, options)  # step-count, wall-time, divergence guards (analogsim.guard)
+    guard.members = m
     bounds = [0.0, *_segments(board, profile, base, param, values, until), until]
     grid = np.linspace(0.0, until, max(int(samples), 2))
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)
@@ -173,7 +176,8 @@ def sweep_board(
         inside = grid[(grid > ta) & (grid <= tb)]
         if inside.size == 0 or inside[-1] != tb:
             inside = np.append(inside, tb)
-        sol = solve_ivp(fun, (ta, tb), y, t_eval=inside, dense_output=True, **options)
+        with guard.solving(ta, tb):
+            sol = solve_ivp(fun, (ta, tb), y, t_eval=inside, dense_output=True, events=guard.events([]), **options)
         if sol.status < 0:
             raise RunError(f"the batched solve stopped at t={sol.t[-1] if sol.t.size else ta:g} s: {sol.message}")
         ts.append(sol.t)

@@ -184,11 +184,17 @@ def test_draw_writes_png_and_pdf_and_refuses_other_suffixes(cli, tmp_path):
     assert not (tmp_path / "d.jpg").exists()
 
 
-def test_the_same_board_draws_the_same_svg(tmp_path):
-    board = load_board(BOARDS / "decay_chain.board")
-    draw_board(board, tmp_path / "a.svg")
-    draw_board(board, tmp_path / "b.svg")
-    assert (tmp_path / "a.svg").read_bytes() == (tmp_path / "b.svg").read_bytes()
+def test_the_same_board_draws_the_same_svg_whatever_the_hash_seed(tmp_path):
+    # (string hashing differs from one interpreter to the next: no set order may reach the layout)
+    import os
+    import subprocess
+    import sys
+
+    board = BOARDS / "fig25_system_function_w0p1.board"
+    for seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        subprocess.run([sys.executable, "-m", "analogsim.cli", "draw", str(board), "-o", str(tmp_path / f"{seed}.svg")], check=True, env=env, capture_output=True)
+    assert (tmp_path / "1.svg").read_bytes() == (tmp_path / "2.svg").read_bytes()
 
 
 def test_pot_settings_ics_and_gains_are_written_as_numbers(tmp_path):

@@ -388,3 +388,25 @@ def test_cli_run_reports_guard_stops_in_one_line(tmp_path, cli):
     assert err.startswith(f"{path}:4:1: error: the run would take about")
     status, _, err = cli("run", path, "--until", "1e9", "--max-steps", "0", "--timeout", "0.2")
     assert status == 2 and "wall-time limit of 0.2 s" in err
+
+
+def test_batched_sweeps_have_the_same_guards():
+    from analogsim.sweep import sweep_board
+
+    text = "param k = 1\nA1 int x p*1000000 ic=1\nR1 ref r\nP1 pot kk r k=k\nM1 mul p x kk\n"
+    board = analogsim.loads(text, "s.board")  # x' = -1e6 k x: stiff for an explicit method
+    with pytest.raises(StepLimitError, match="more than its limit of 5000"):
+        sweep_board(board, "k", [0.5, 1.0], until=100.0, max_steps=5000)
+    grow = analogsim.loads(text.replace("p*1000000", "m") + "A2 inv m p\n", "s.board")  # x' = k x
+    with pytest.raises(DivergenceError, match=r"A1 \(net 'x'\) diverged"):
+        sweep_board(grow, "k", [0.5, 1.0], until=100.0)
+
+
+def test_ensembles_have_the_same_guards():
+    from analogsim.ensemble import run_ensemble
+
+    grow = analogsim.loads("A1 int x m ic=1\nA2 inv m x\n", "e.board")  # x' = x
+    with pytest.raises(DivergenceError, match=r"A1 \(net 'x'\) diverged"):
+        run_ensemble(grow, 3, until=100.0)
+    with pytest.raises(StepLimitError, match="more than 20 solver steps"):
+        run_ensemble(analogsim.loads(OSCILLATOR, "o.board"), 3, until=100.0, max_steps=20)

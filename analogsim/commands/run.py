@@ -77,6 +77,7 @@ def _sweep(args, board, params) -> int:
         board, name, values, until=args.until, profile=args.profile, params=params,
         samples=args.samples or 1001, progress=not args.quiet,
         method=args.method, rtol=args.rtol, atol=args.atol,
+        max_steps=args.max_steps, timeout=args.timeout, diverge=args.diverge,  # the run guards (analogsim.guard)
     )
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))

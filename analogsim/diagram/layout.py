@@ -362,7 +362,7 @@ def layout_board(board: Board) -> Layout:
 
     gap_lane = {}
     for g, nets in gap_nets.items():
-        gap_lane[g] = {n: i for i, n in enumerate(sorted(set(nets), key=lambda n: _first_x(router, g, n, placed)))}
+        gap_lane[g] = {n: i for i, n in enumerate(sorted(dict.fromkeys(nets), key=lambda n: _first_x(router, g, n, placed)))}
 
     # channels: widths from their lanes, lane order from the stubs and taps
     chan_nets: dict[int, list[str]] = defaultdict(list)

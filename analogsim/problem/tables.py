@@ -189,7 +189,8 @@ def read_csv_table(name: str, file: str, x_col: str | None, y_col: str | None, b
         xs.append(_number(cells[xi], f"table {name!r}: x", _cell(shown, number, cells, xi)))
         ys.append(_number(cells[yi], f"table {name!r}: y", _cell(shown, number, cells, yi)))
         locs.append(Location(shown, number))
-    check_points(name, xs, ys, locs, Location(shown))
+    # too few or too many points: the CSV's last line read
+    check_points(name, xs, ys, locs, Location(shown, locs[-1].line if locs else 1))
     return tuple(xs), tuple(ys), str(path)
 
 
