@@ -7,7 +7,8 @@ a *run* leaves the range the solver can carry:
   accepted steps since IC.  When a run will plainly not finish within it --
   a stiff board under an explicit method, or an operate time far beyond the
   board's time constants -- it stops early, once a tenth of the budget is
-  spent and the pace of the segment projects more than ten budgets;
+  spent and the pace of a segment (over at least a thousand steps of it)
+  projects more than ten budgets;
 * a **wall-time** limit (``timeout`` seconds since IC, default none: a
   default wall-time limit would make the outcome depend on the computer);
 * **divergence** (``diverge`` machine units, default :data:`DIVERGE`): an
@@ -60,6 +61,8 @@ MAX_SAMPLES = 1_000_000
 GUARD_OPTIONS = ("max_steps", "timeout", "diverge")
 #: Largest board whose Jacobian is estimated for a diagnosis.
 _JACOBIAN_STATES = 400
+#: Steps of a segment before its pace is projected to the segment's end.
+_PACE_STEPS = 1000
 #: solve_ivp's explicit methods (their steps stay within the fastest time constant).
 _EXPLICIT = {"RK23", "RK45", "DOP853"}
 
@@ -210,8 +213,8 @@ class RunGuard:
         tb = self.phase[2]
         done = t - ta
         taken = self.steps - s0
-        if done <= 0 or taken <= 0:
-            return math.inf
+        if done <= 0 or taken < _PACE_STEPS:  # too little of this segment to judge its pace
+            return 0.0
         return self.steps + taken * (tb - t) / done
 
     def _state_fault(self, t: float, x: np.ndarray) -> None:

@@ -34,7 +34,7 @@ from pathlib import Path
 
 from analogsim.cli import main
 from analogsim.errors import AnalogsimError, DiagnosticsError
-from analogsim.loaders import LOADERS, Loader, loader_for
+from analogsim.loaders import Loader, loader_for
 
 ROOT = Path(__file__).resolve().parent.parent
 SEED_FOLDERS = ("patchboards", "examples", "benchmarks")
@@ -289,7 +289,7 @@ _DIAG = re.compile(r"^(?P<path>.+?):(?P<line>\d+)(?::\d+)?: (error|warning): \S"
 _WHOLE_FILE = re.compile(r"^(?P<path>[^:]+(?::[^:\d][^:]*)*): (error|warning): \S")
 
 
-def error_problem(err: AnalogsimError, folder: Path) -> str | None:
+def error_problem(err: AnalogsimError) -> str | None:
     """Why an error does not name a file and line (None when it does)."""
     problems = []
     errors = [d for d in err.diagnostics if d.severity == "error"] if isinstance(err, DiagnosticsError) else [err]
@@ -459,7 +459,7 @@ class FuzzRun:
             loader.load(str(path))
         except AnalogsimError as err:
             self.outcomes["refused"] += 1
-            problem = error_problem(err, path.parent)
+            problem = error_problem(err)
             if problem:
                 self.failures.append(Failure("no file:line", seed, ops, problem, data))
             return False

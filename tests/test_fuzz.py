@@ -132,6 +132,8 @@ def test_fuzz_lines_of_grammar_words(checker, parser_once, text):
 def test_fuzz_count_reaches_ten_thousand():
     """The CI-sized run (the tests above, in this order) fed at least 10,000 inputs."""
     total = sum(v for k, v in fz.COUNTS.items() if k != "runs")
+    if "ANALOGSIM_FUZZ_INPUTS" in os.environ:
+        pytest.skip("a run of the size asked for")
     if total < MUTANTS:
         pytest.skip("the fuzz tests did not all run in this session")
     assert total >= 10_000, fz.COUNTS

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import write_output
+
 import sys
 
 from ..errors import AnalogsimError
@@ -30,8 +32,8 @@ def run(args) -> int:
     adjoint = adjoint_problem(forward, args.input, args.output_var, intensity=args.intensity, path=str(target))
     ref = os.path.relpath(target.resolve(), out.resolve().parent)
     patched = adjoint_board(adjoint, time_scale=args.time_scale, problem_ref=ref)
-    target.write_text(adjoint.text)
-    out.write_text(patched.text)
+    write_output(target, "problem file", lambda: target.write_text(adjoint.text), reading=[args.problem])  # (analogsim.files)
+    write_output(out, "board", lambda: out.write_text(patched.text), reading=[args.problem])
     for w in (*adjoint.system.warnings, *patched.warnings):
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
     if ref.startswith(".."):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import write_output
+
 from ._common import load_any as _load_any
 
 
@@ -13,7 +15,7 @@ def run(args) -> int:
     board = _load_any(args.board)
     text = write_dda(board, dt=args.dt)
     if args.output:
-        Path(args.output).write_text(text)
+        write_output(args.output, "DDA program", lambda: Path(args.output).write_text(text), reading=[args.board])  # (analogsim.files)
         print(f"wrote {args.output}")
     else:
         print(text, end="")

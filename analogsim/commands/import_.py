@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import write_output
+
 import sys
 
 from ..errors import AnalogsimError
@@ -25,7 +27,7 @@ def run(args) -> int:
         raise DiagnosticsError(diags)
     for d in diags:
         print(d, file=sys.stderr)
-    out.write_text(board.write())
+    write_output(out, "board", lambda: out.write_text(board.write()), reading=[args.file])  # one-line errors (analogsim.files)
     channels = ", ".join(ch.name for ch in board.channels) or "none"
     print(f"wrote {out} ({len(board.elements)} elements; channels {channels})")
     return 0

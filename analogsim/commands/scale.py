@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import write_output
+
 import sys
 
 from ..errors import AnalogsimError
@@ -19,7 +21,7 @@ def run(args) -> int:
         raise AnalogsimError(f"-o {out}: a board file ends in .board")
     ref = os.path.relpath(Path(args.problem).resolve(), out.resolve().parent)
     scaled = scale_problem(problem, time_scale=args.time_scale, problem_ref=ref)
-    out.write_text(scaled.text)
+    write_output(out, "board", lambda: out.write_text(scaled.text), reading=[args.problem])  # one-line errors (analogsim.files)
     for w in scaled.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
     if ref.startswith(".."):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..files import write_output
+
 import sys
 
 from ..errors import AnalogsimError
@@ -76,8 +78,8 @@ def run(args) -> int:
         problem_ref=problem_out.name,
         problem_path=str(problem_out),
     )
-    problem_out.write_text(setup.problem_text)
-    out.write_text(setup.board_text)
+    write_output(problem_out, "problem file", lambda: problem_out.write_text(setup.problem_text), reading=[args.problem])  # (analogsim.files)
+    write_output(out, "board", lambda: out.write_text(setup.board_text), reading=[args.problem])
     system = setup.sfp.system
     for w in setup.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
