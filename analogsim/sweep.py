@@ -212,19 +212,17 @@ def _overloads(compiled: CompiledBoard, t, values_at, steps, n: int, m: int) -> 
     step_t = np.unique(np.concatenate([s.ts for s in steps]))
     step_y = np.concatenate([_dense(steps, tt) for tt in np.array_split(step_t, max(1, step_t.size // 2000))], axis=1)
     at_steps = _nets_over(compiled, step_t, step_y, n, m)
+    both_t = np.concatenate([t, step_t])
+    order = np.argsort(both_t, kind="stable")
+    tt = both_t[order]
     for designator, k in compiled.watched:
-        for j in range(m):
-            both_t = np.concatenate([t, step_t])
-            both_v = np.concatenate([values_at[k, j], at_steps[k, j]])
-            order = np.argsort(both_t, kind="stable")
-            tt, vv = both_t[order], both_v[order]
-            over = np.nonzero(np.abs(vv) > level + OVERLOAD_TOLERANCE)[0]
-            if over.size == 0:
-                continue
-            i = over[0]
+        vv = np.concatenate([values_at[k], at_steps[k]], axis=1)[:, order]  # (members, points)
+        over = np.abs(vv) > level + OVERLOAD_TOLERANCE
+        for j in np.nonzero(over.any(axis=1))[0]:  # only members whose lamp lit
+            i = int(np.argmax(over[j]))
             first = float(tt[0]) if i == 0 else _root(compiled, steps, k, j, n, m, tt[i - 1], tt[i], level)
-            p = int(np.argmax(np.abs(vv)))
-            out[j].append(Overload(designator, compiled.net_names[k], first, float(vv[p]), float(tt[p])))
+            p = int(np.argmax(np.abs(vv[j])))
+            out[j].append(Overload(designator, compiled.net_names[k], first, float(vv[j, p]), float(tt[p])))
     for member in out:
         member.sort(key=lambda o: o.time)
     return out
