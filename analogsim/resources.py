@@ -3,7 +3,6 @@ the installed package's copies otherwise."""
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
 __all__ = ["repo_root", "patchboards_dir", "data_path"]
@@ -11,20 +10,34 @@ __all__ = ["repo_root", "patchboards_dir", "data_path"]
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+def _is_checkout(folder: Path) -> bool:
+    project = folder / "pyproject.toml"
+    if not ((folder / "patchboards").is_dir() and project.is_file()):
+        return False
+    try:
+        return 'name = "analogsim"' in project.read_text(errors="replace")
+    except OSError:
+        return False
+
+
 def repo_root() -> Path | None:
-    """The checkout this package was imported from, if it was (it has ``patchboards/``)."""
-    root = _PACKAGE_DIR.parent
-    if (root / "patchboards").is_dir() and (root / "pyproject.toml").is_file():
-        return root
+    """The analogsim checkout in use: the one the package was imported from, or
+    else the one the current folder lies in (so an installed analogsim run inside
+    the repository uses the repository's own boards)."""
+    cwd = Path.cwd()
+    for candidate in (_PACKAGE_DIR.parent, cwd, *cwd.parents):
+        if _is_checkout(candidate):
+            return candidate
     return None
 
 
 def patchboards_dir() -> Path:
-    """The folder of shipped boards and problem files."""
+    """The folder of shipped boards and problem files: the checkout's, or the
+    copies installed with the package (``analogsim/patchboards``)."""
     root = repo_root()
     if root is not None:
         return root / "patchboards"
-    return Path(str(resources.files("analogsim.patchboards")))
+    return _PACKAGE_DIR / "patchboards"
 
 
 def data_path(name: str) -> Path:
