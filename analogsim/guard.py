@@ -218,7 +218,6 @@ class RunGuard:
         return self.steps + taken * (tb - t) / done
 
     def _state_fault(self, t: float, x: np.ndarray) -> None:
-        compiled = self.compiled
         where = self._where(t)
         bad = ~np.isfinite(x)
         if bad.any():

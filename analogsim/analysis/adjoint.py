@@ -48,7 +48,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem, solve_exact
-from ..problem.names import call_name, derivative_name, prime_name, split_name
+from ..problem.names import call_name, prime_name, split_name
 from ..scaling.terms import expand_terms
 
 __all__ = [

@@ -201,11 +201,11 @@ def forward_problem_text(data: VehicleData, maxima: dict[str, float] | None = No
         "",
         "vw(t) is the stand-in design wind (a triangle in altitude, for the MSFC 95% speed / 99% shear",
         "profile) at the reconstructed ascent's altitude; the vehicle starts at rest at 40 s.",
-        f"Maxima: the exact solution's peaks times 1.25, rounded up to 1, 2, 2.5, 5 x 10^n.",
+        "Maxima: the exact solution's peaks times 1.25, rounded up to 1, 2, 2.5, 5 x 10^n.",
     ])
     lines += [
         "",
-        f"title Saturn V-class pitch plane (45)-(46) in the design wind (reconstruction)",
+        "title Saturn V-class pitch plane (45)-(46) in the design wind (reconstruction)",
         "",
         f"independent t unit=s from={format_number(data['time_start_s'])} to={format_number(data['time_end_s'])}",
         "",
@@ -241,7 +241,7 @@ def combined_problem_text(data: VehicleData, t_start: float) -> str:
         f"switched on with everything at rest where the vehicle passes {data['noise_start_km']:g} km.  Its values are",
         "not used: the adjoint is generated from this file,",
         "",
-        f"  analogsim.analysis.output_adjoint.output_adjoint_problem(problem, 'x', 'BM')",
+        "  analogsim.analysis.output_adjoint.output_adjoint_problem(problem, 'x', 'BM')",
         "",
         f"which writes {ADJOINT_PROBLEM} and {ADJOINT_BOARD}.",
     ])

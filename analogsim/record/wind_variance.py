@@ -159,7 +159,7 @@ def reproduce(plot_dir=None, profile: str = "ideal", h1=GRID, members: int = MEM
         f"adjoint: {ADJOINT_BOARD} (written by `analogsim adjoint` from wind_filter_forward.problem), one run per h1 "
         f"(`--set h1=...`), {SAMPLES} samples, profile {profile}; sigma2_adjoint is what its variance integrator holds "
         "at the end of the run, in problem units",
-        f"Lyapunov: P' = AP + PA^T + BB^T from P(2 km) = 0 (exact digital solver); weighting: the digital adjoint, "
+        "Lyapunov: P' = AP + PA^T + BB^T from P(2 km) = 0 (exact digital solver); weighting: the digital adjoint, "
         "sigma^2 = integral of g^2 (analysis.variance); the coefficients are the interim model's, b1' its "
         "piecewise-constant slope",
         f"Monte Carlo: {members} members of {FORWARD_BOARD} in one vectorized solve on the {mc_profile} profile"

@@ -32,7 +32,7 @@ from __future__ import annotations
 import itertools
 import math
 import textwrap
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,23 +40,13 @@ from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
 from ..problem.names import split_name
-from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, _setting, nice_ceiling, nice_floor
+from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, ScaledBoard, _setting, nice_ceiling, nice_floor
 
 __all__ = ["AdjointBoard", "adjoint_board"]
 
 
-@dataclass
-class AdjointBoard:
+class AdjointBoard(ScaledBoard):
     """The generated board, its time scale and maxima (problem units), and warnings."""
-
-    board: Board
-    time_scale: float
-    maxima: dict[str, float]
-    warnings: list[str] = field(default_factory=list)
-
-    @property
-    def text(self) -> str:
-        return self.board.write()
 
 
 @dataclass(frozen=True)

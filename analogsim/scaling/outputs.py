@@ -60,7 +60,6 @@ def patch_outputs(problem, terms: dict[str, dict], factors: dict, plan, builder,
     are the scaler's own; new inverters are added to ``plan.inverters`` (the
     scaler places them afterwards) and each output's maximum to ``maxima``.
     """
-    from ..netlist.ir import Input
     from ..problem.names import display_name
     from .scaler import MAX_COEFFICIENT, _term_source, nice_ceiling
 
