@@ -255,6 +255,21 @@ def hinge_terms(xs, ys) -> tuple[float, list[tuple[float, float]]]:
     return c, [(float(dk), float(xk)) for dk, xk in zip(d, xs) if dk != 0.0]
 
 
+def hinge_sums(xs, ys, argument: str) -> list[str]:
+    """The table ``(xs, ys)`` as formulas in ``argument`` (see :func:`hinge_terms`):
+    one signed sum per chunk of at most :data:`HINGES_PER_FUNCTION` hinges; the
+    constant goes in the first.  Their sum is the interpolant."""
+    c, hinges = hinge_terms(xs, ys)
+    chunks = [hinges[i : i + HINGES_PER_FUNCTION] for i in range(0, len(hinges), HINGES_PER_FUNCTION)] or [[]]
+    sums = []
+    for n, chunk in enumerate(chunks):
+        terms = [(d, f"abs({argument} - {_num(x)})" if x >= 0 else f"abs({argument} + {_num(-x)})") for d, x in chunk]
+        if n == 0:
+            terms.insert(0, (c, ""))
+        sums.append(_signed_sum(terms))
+    return sums
+
+
 def _num(x: float) -> str:
     return format_number(float(x))
 
@@ -293,20 +308,15 @@ def _reversed_functions(system: LinearSystem, names: AdjointNames) -> list[str]:
     for name in system.calls:
         target = names.reversed[name]
         if name in p.tables:
-            c, hinges = hinge_terms(*p.tables[name])
-            chunks = [hinges[i : i + HINGES_PER_FUNCTION] for i in range(0, len(hinges), HINGES_PER_FUNCTION)] or [[]]
-            parts = []
-            for n, chunk in enumerate(chunks):
-                terms = [(d, f"abs({u} - {_num(x)})" if x >= 0 else f"abs({u} + {_num(-x)})") for d, x in chunk]
-                if n == 0:
-                    terms.insert(0, (c, ""))
-                if len(chunks) == 1:
-                    lines.append(f"function {target}({names.T}) = {_signed_sum(terms)}")
-                else:
+            sums = hinge_sums(*p.tables[name], u)
+            if len(sums) == 1:
+                lines.append(f"function {target}({names.T}) = {sums[0]}")
+            else:
+                parts = []
+                for n, text in enumerate(sums):
                     part = f"{target}_{n + 1}"
-                    lines.append(f"function {part}({names.T}) = {_signed_sum(terms)}")
+                    lines.append(f"function {part}({names.T}) = {text}")
                     parts.append(f"{part}({names.T})")
-            if len(chunks) > 1:
                 lines.append(f"function {target}({names.T}) = {' + '.join(parts)}")
         else:
             tree = _Reverse(p.independent.name, names).visit(copy.deepcopy(p.functions[name].expr.tree))

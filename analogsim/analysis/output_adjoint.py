@@ -39,21 +39,20 @@ import numpy as np
 from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Comment, Param
-from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem
 from ..problem.names import call_name, split_name
 from ..scaling.terms import expand_terms
 from .adjoint import (
     ESTIMATE_RUNS,
-    HINGES_PER_FUNCTION,
     AdjointProblem,
     LinearTerm,
     _g_text,
+    _num,
     _names,
     _reversed_functions,
     _signed_sum,
     _term_text,
-    hinge_terms,
+    hinge_sums,
     linear_system,
 )
 
@@ -102,10 +101,6 @@ def _output_terms(problem: Problem, output: str) -> dict[int, list[LinearTerm]]:
     return out
 
 
-def _num(x: float) -> str:
-    return format_number(float(x))
-
-
 def _start_params(problem: Problem, names, start: dict[int, list[LinearTerm]], keys, taken: set[str]):
     """The param lines holding each table of the output at ``t1`` and λ(0) of each state."""
     t1 = names.t1
@@ -123,21 +118,16 @@ def _start_params(problem: Problem, names, start: dict[int, list[LinearTerm]], k
     tables = sorted({f for terms in start.values() for t in terms for f in t.factors if f != ind})
     for f in tables:
         base = split_name(f)[1]
-        c, hinges = hinge_terms(*problem.tables[base])
-        chunks = [hinges[i: i + HINGES_PER_FUNCTION] for i in range(0, len(hinges), HINGES_PER_FUNCTION)] or [[]]
+        sums = hinge_sums(*problem.tables[base], t1)
         target = fresh(f"{base}_{t1}")
-        parts = []
-        for n, chunk in enumerate(chunks):
-            terms = [(d, f"abs({t1} - {_num(x)})" if x >= 0 else f"abs({t1} + {_num(-x)})") for d, x in chunk]
-            if n == 0:
-                terms.insert(0, (c, ""))
-            if len(chunks) == 1:
-                lines.append(f"param {target} = {_signed_sum(terms)}")
-            else:
+        if len(sums) == 1:
+            lines.append(f"param {target} = {sums[0]}")
+        else:
+            parts = []
+            for n, text in enumerate(sums):
                 part = fresh(f"{target}_{n + 1}")
-                lines.append(f"param {part} = {_signed_sum(terms)}")
+                lines.append(f"param {part} = {text}")
                 parts.append(part)
-        if len(chunks) > 1:
             lines.append(f"param {target} = {' + '.join(parts)}")
         at_t1[f] = target
     params: dict[int, str] = {}
