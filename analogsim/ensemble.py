@@ -26,7 +26,7 @@ first sample or segment end beyond) and its peak.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -36,6 +36,7 @@ from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .guard import RunGuard
 from .netlist.ir import Board
+from .result import Record
 from .run import DEFAULT_SOLVER
 
 __all__ = ["MemberOverload", "EnsembleResult", "run_ensemble", "DEFAULT_SAMPLES", "MAX_MEMBERS"]
@@ -68,34 +69,13 @@ class MemberOverload:
         )
 
 
-@dataclass
-class EnsembleResult:
+@dataclass(kw_only=True)
+class EnsembleResult(Record):
     """The record of an ensemble: ``traces[channel]`` of shape (members, samples),
-    machine units; ``t`` machine seconds."""
+    machine units; ``t`` machine seconds; ``problem_traces()`` of the same shape."""
 
     members: int
-    t: np.ndarray
-    traces: dict[str, np.ndarray]
     overloads: list[MemberOverload]
-    scales: dict[str, float] = field(default_factory=dict)
-    units: dict[str, str] = field(default_factory=dict)
-    variables: dict[str, str] = field(default_factory=dict)
-    time_unit: str = "s"
-    time_per_second: float = 1.0
-    time_start: float = 0.0
-    board_path: str | None = None
-    profile: str = "ideal"
-    solver: dict = field(default_factory=dict)
-    notes: list[str] = field(default_factory=list)
-
-    @property
-    def problem_t(self) -> np.ndarray:
-        """The problem's independent variable at each sample."""
-        return self.time_start + self.time_per_second * self.t
-
-    def problem_traces(self) -> dict[str, np.ndarray]:
-        """Channels in problem units, shape (members, samples)."""
-        return {name: v * self.scales[name] for name, v in self.traces.items()}
 
     def _channel(self, name: str) -> np.ndarray:
         if name not in self.traces:

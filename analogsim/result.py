@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Overload", "Result"]
+__all__ = ["Overload", "Record", "Result"]
 
 
 @dataclass(frozen=True)
@@ -44,16 +44,14 @@ class Overload:
         )
 
 
-@dataclass
-class Result:
-    """A run's record.  ``t`` in machine seconds; ``traces`` maps channel names
-    to machine units (every net, when the board declares no channel)."""
+@dataclass(kw_only=True)
+class Record:
+    """What every record of runs has: samples ``t`` (machine seconds), ``traces``
+    (channel -> machine units), how channels and time map to problem units,
+    and where the record came from."""
 
     t: np.ndarray
     traces: dict[str, np.ndarray]
-    overloads: list[Overload]
-    modes: np.ndarray
-    nets: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
     scales: dict[str, float] = field(default_factory=dict)
     units: dict[str, str] = field(default_factory=dict)
     variables: dict[str, str] = field(default_factory=dict)
@@ -64,6 +62,24 @@ class Result:
     profile: str = "ideal"
     solver: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+
+    @property
+    def problem_t(self) -> np.ndarray:
+        """The independent variable of the problem at each sample."""
+        return self.time_start + self.time_per_second * self.t
+
+    def problem_traces(self) -> dict[str, np.ndarray]:
+        """Channels in problem units (machine units times each channel's scale)."""
+        return {name: v * self.scales[name] for name, v in self.traces.items()}
+
+
+@dataclass(kw_only=True)
+class Result(Record):
+    """A run's record.  ``traces`` holds every net when the board declares no channel."""
+
+    overloads: list[Overload]
+    modes: np.ndarray
+    nets: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
 
     @classmethod
     def from_states(cls, compiled, t, x, modes, overloads, solver) -> "Result":
@@ -106,15 +122,6 @@ class Result:
     def final(self) -> dict[str, float]:
         """Each channel's last value, machine units."""
         return {name: float(v[-1]) for name, v in self.traces.items()}
-
-    @property
-    def problem_t(self) -> np.ndarray:
-        """The independent variable of the problem at each sample."""
-        return self.time_start + self.time_per_second * self.t
-
-    def problem_traces(self) -> dict[str, np.ndarray]:
-        """Channels in problem units (machine units times each channel's scale)."""
-        return {name: v * self.scales[name] for name, v in self.traces.items()}
 
     # -- output --------------------------------------------------------------------------
     def to_dict(self) -> dict:
