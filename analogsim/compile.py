@@ -13,6 +13,13 @@ Passes, in order:
 
 The generated functions work element-wise, so the same source evaluates one
 state vector, a batch of them (sweeps, ensembles), or a whole trajectory.
+
+In a sweep or an ensemble most of the board is the same for every member
+(the time base, the function generators it drives, whatever depends only on
+them).  The per-instant batch functions (``rhs_batch``, ``nets_batch``)
+evaluate that part once, as floats with the scalar helpers, and only the nets
+downstream of a per-member setting, a per-member noise record or a swept IC
+as arrays of members (see :func:`_member_varying`).
 """
 
 from __future__ import annotations
@@ -24,7 +31,8 @@ import numpy as np
 
 from .check import SettingResolver, algebraic_graph, check_board, errors_of, resolve_params
 from .elements import ELEMENTS
-from .errors import BoardError, DiagnosticsError, Location
+from .elements.nonlinear import ModeLock
+from .errors import AnalogsimError, BoardError, DiagnosticsError, Location
 from .machine.profiles import Profile, get_profile
 from .netlist.ir import Board, Element
 
@@ -33,7 +41,19 @@ __all__ = ["CompiledBoard", "compile_board", "parse_assignments"]
 
 @dataclass
 class CompiledBoard:
-    """A board ready to run: generated functions, state layout, watched outputs."""
+    """A board ready to run: generated functions, state layout, watched outputs.
+
+    ``source`` is the text of ``_nets``, ``_rhs`` and ``_rhs_batch`` as the
+    single-state and trajectory functions run it.  A compile with ``sweep=``
+    or ``ensemble=`` also has ``batch_source``: its own ``_rhs_batch`` and
+    ``_nets_batch`` (``rhs_batch``, ``nets_batch``), for one instant ``t``
+    and a batch of members, in which the nets that are the same for every
+    member are floats.  That ``rhs_batch`` assumes what the sweep and the
+    ensemble give it: the states that do not depend on the member start
+    equal in every member (they then stay equal, their derivatives being one
+    float for all).  Without ``sweep=``/``ensemble=`` the batch functions
+    take a batch of unrelated states and ``batch_source`` is empty.
+    """
 
     board: Board
     profile: Profile
@@ -62,6 +82,14 @@ class CompiledBoard:
     segment_sources: list = field(default_factory=list)
     ensemble: int | None = None  # members of an ensemble compile (noise differs per member), else None
     nets_ensemble: object = None  # an ensemble's ``nets``: t scalar, x (n, members), per-member noise
+    # a sweep's or an ensemble's ``nets`` at many instants: t (P, 1), x (n, P, members), each member
+    # with its own settings and noise; a net shared by the members may come out as (P, 1)
+    nets_members: object = None
+    # f(t, x) at one instant t for x of shape (n, members); in a sweep or an ensemble
+    # a net that is the same for every member is one float
+    nets_batch: object = None
+    batch_source: str = ""  # the text of that compile's _rhs_batch and _nets_batch (see above)
+    shared_nets: set[int] = field(default_factory=set)  # nets that are floats in nets_batch / rhs_batch
 
     @property
     def n_states(self) -> int:
@@ -76,7 +104,9 @@ class CompiledBoard:
         for i, v in self.ic_numbers.items():
             x[i] = v
         if self.ic_nets:
-            values = self.nets(0.0, x)
+            # the one-state code: in a sweep, ``nets`` gives an IC net that depends on the
+            # swept param per member, and one state takes member 0's, as ``rhs`` does
+            values = (self.nets_point or self.nets)(0.0, x)
             for i, k in self.ic_nets.items():
                 x[i] = values[k]
         return x
@@ -270,28 +300,46 @@ def compile_board(
     if ensemble:
         ctx.ensemble = int(ensemble)
 
-    body: list[str] = []
+    exprs: dict[str, str] = {}  # net -> its code (integrator outputs: their state, read per variant)
     derivs: list[str] = []
+    made: dict[str, set[str]] = {}  # designator -> the constants its code names
+    per_member: set[str] = set()  # designators whose code holds a per-member constant
     clip = prof.clip
+
+    def emit(el: Element) -> str:
+        before = (set(ctx.constants), set(ctx.batch_constants), set(ctx.ensemble_constants))
+        expr = ELEMENTS[el.kind].emit(el, ctx)
+        made[el.designator] = set(ctx.constants) - before[0]
+        if set(ctx.batch_constants) - before[1] or set(ctx.ensemble_constants) - before[2]:
+            per_member.add(el.designator)
+        return expr
+
     for net in net_names:
         el = drivers[net]
         rule = ELEMENTS[el.kind]
-        var = names[net]
         if net in freeze:
-            body.append(f"    {var} = {float(freeze[net])!r}")
-            continue
-        if rule.integrates:
-            body.append(f"    {var} = _clip(x[{state_of[el.designator]}])" if clip else f"    {var} = x[{state_of[el.designator]}]")
-            continue
-        expr = rule.emit(el, ctx)
-        body.append(f"    {var} = _clip({expr})" if clip and rule.watched else f"    {var} = {expr}")
+            exprs[net] = repr(float(freeze[net]))
+        elif not rule.integrates:
+            expr = emit(el)
+            exprs[net] = f"_clip({expr})" if clip and rule.watched else expr
     for el in states:
-        i = state_of[el.designator]
-        expr = "0.0" if el.output in freeze else ELEMENTS[el.kind].emit(el, ctx)
-        derivs.append(f"_sat(x[{i}], {expr})" if clip else expr)
+        derivs.append("0.0" if el.output in freeze else emit(el))
+
+    def body_of(read) -> tuple[list[str], list[str]]:
+        # ``read(i)``: the code that reads state i (a row of members, or one float)
+        body = []
+        for net in net_names:
+            el = drivers[net]
+            if net not in freeze and ELEMENTS[el.kind].integrates:
+                value = read(state_of[el.designator])
+                body.append(f"    {names[net]} = _clip({value})" if clip else f"    {names[net]} = {value}")
+            else:
+                body.append(f"    {names[net]} = {exprs[net]}")
+        return body, [f"_sat({read(i)}, {d})" if clip else d for i, d in enumerate(derivs)]
 
     ic_numbers, ic_nets = _initial_conditions(board, states, resolver, graph)
-    source = _generate(body, derivs, net_names, names)
+    body, state_derivs = body_of(lambda i: f"x[{i}]")
+    source = _generate(body, state_derivs, net_names, names)
     namespace = _namespace({**ctx.constants, **ctx.scalar_constants}, clip, batch=False)
     exec(_code(source, board), namespace)  # generated from validated IR only
     batch_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants}, clip, batch=True)
@@ -300,6 +348,40 @@ def compile_board(
     if ctx.ensemble_constants:  # an ensemble: trajectories and single states stay member 0's
         nets_ns = _namespace({**ctx.constants, **ctx.batch_constants}, clip, batch=True)
         exec(_code(source, board), nets_ns)
+    rhs_batch, nets_batch, batch_source, shared = batch_ns["_rhs_batch"], batch_ns["_nets"], "", set()
+    nets_members = batch_ns["_nets"]
+    if sweep or ensemble:  # members of one set-up: what does not depend on the member is computed once
+        varying = _member_varying(board, drivers, freeze, per_member, set(ctx.swept), resolver)
+        shared = {k for k, net in enumerate(net_names) if net not in varying}
+        moving = {i for i, el in enumerate(states) if el.output in varying or el.output in freeze}
+        batch_body, batch_derivs = body_of(lambda i: f"x[{i}]" if i in moving else f"_float(x[{i}, 0])")
+        batch_source = _generate_batch(batch_body, batch_derivs, net_names, names)
+        twins = {
+            name: ctx.scalar_constants[name]
+            for el in board.elements
+            if el.designator not in per_member and el.output not in varying
+            for name in made.get(el.designator, ())
+            if name in ctx.scalar_constants
+        }
+        shared_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants, **twins}, clip, batch=True)
+        shared_ns["_float"] = float
+        if "_lock" in ctx.constants:
+            # the batch code is never locked (analogsim.switching locks the one-state code), also
+            # where a shared net reaches a comparator or a limiter as a float
+            free = ModeLock()
+            shared_ns["_switch"], shared_ns["_limit"] = free.switch, free.limit
+        exec(_code(batch_source, board), shared_ns)
+        rhs_batch, nets_batch = shared_ns["_rhs_batch"], shared_ns["_nets_batch"]
+        # many instants of every member (samples, step ends): a shared state is one column, (P, 1)
+        member_body, _ = body_of(lambda i: f"x[{i}]" if i in moving else f"x[{i}][..., :1]")
+        member_source = "\n".join(["def _nets_members(t, x):", *member_body, f"    return ({', '.join(names[n] for n in net_names)},)", ""])
+        batch_source += "\n" + member_source
+        members_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants}, clip, batch=True)
+        if "_lock" in ctx.constants:
+            free = ModeLock()
+            members_ns["_switch"], members_ns["_limit"] = free.switch, free.limit
+        exec(_code(member_source, board), members_ns)
+        nets_members = members_ns["_nets_members"]
 
     watched = [(drivers[n].designator, k) for k, n in enumerate(net_names) if ELEMENTS[drivers[n].kind].watched]
     fgen_inputs = [
@@ -319,13 +401,17 @@ def compile_board(
         ic_nets={i: net_names.index(n) for i, n in ic_nets.items()},
         source=source,
         rhs=namespace["_rhs"],
-        rhs_batch=batch_ns["_rhs_batch"],
+        rhs_batch=rhs_batch,
         nets=nets_ns["_nets"],
         fgen_inputs=fgen_inputs,
         nets_point=namespace["_nets"],
         segment_sources=list(ctx.segment_sources),
         ensemble=ctx.ensemble,
-        nets_ensemble=batch_ns["_nets"] if ctx.ensemble_constants else None,
+        nets_ensemble=nets_batch if ctx.ensemble_constants else None,
+        nets_members=nets_members,
+        nets_batch=nets_batch,
+        batch_source=batch_source,
+        shared_nets=shared,
     )
     _classify_time(compiled, drivers)
     return compiled
@@ -365,6 +451,16 @@ def _initial_conditions(board, states, resolver, graph):
     return ic_numbers, ic_nets
 
 
+def _generate_batch(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str]) -> str:
+    """``_rhs_batch(t, y)`` and ``_nets_batch(t, x)`` for one instant and a batch of members."""
+    all_nets = ", ".join(names[n] for n in net_names)
+    lines = ["def _nets_batch(t, x):", *body, f"    return ({all_nets},)", ""]
+    lines += ["def _rhs_batch(t, y):", "    x = y.reshape(_N, -1)", *body, "    _d = _empty(x.shape)"]
+    lines += [f"    _d[{i}] = {d}" for i, d in enumerate(derivs)]
+    lines += ["    return _d.reshape(-1)", ""]
+    return "\n".join(lines).replace("_N,", f"{max(len(derivs), 1)},")
+
+
 def _generate(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str]) -> str:
     all_nets = ", ".join(names[n] for n in net_names)
     lines = ["def _nets(t, x):", *body, f"    return ({all_nets},)", ""]
@@ -375,18 +471,83 @@ def _generate(body: list[str], derivs: list[str], net_names: list[str], names: d
     return "\n".join(lines).replace("_N,", f"{max(len(derivs), 1)},")
 
 
+def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: set[str], resolver) -> set[str]:
+    """The nets whose value may differ between the members of a sweep or an ensemble.
+
+    A net varies if its element is a source of variation -- its code names a
+    per-member constant (``per_member``: a swept pot, a noise generator of an
+    ensemble), or one of its settings names a swept param (directly or through
+    the board params computed from it: an integrator's IC, which the sweep
+    gives each member, and any other setting, however the code uses it) -- or
+    if one of its inputs varies, through integrators too (an IC taken from a
+    net counts as an input).  A frozen net is one literal: it never varies.
+    """
+    from .expr import parse_expr
+
+    depends = set(swept)
+    for p in board.params:  # params computed from a swept one (in order: each sees the ones before)
+        if p.expr.names & depends:
+            depends.add(p.name)
+
+    def names_swept(el: Element) -> bool:
+        rule = ELEMENTS[el.kind]
+        for key, text in el.params:
+            spec = rule.param_spec(key)
+            if spec is not None and spec.kind in ("table", "name"):
+                continue
+            if spec is not None and spec.kind == "net-or-expr" and text in resolver.nets:
+                continue  # a net: an edge of the graph below
+            try:
+                if parse_expr(text, el.location).names & depends:
+                    return True
+            except AnalogsimError:
+                return True  # not a formula: take it as varying rather than guess
+        return False
+
+    root = ("members",)  # not a net name: the common origin of every variation
+    graph = nx.DiGraph()
+    graph.add_node(root)
+    for el in board.elements:
+        graph.add_node(el.output)
+        if el.output in freeze:
+            continue
+        for inp in el.inputs:
+            graph.add_edge(inp.net, el.output)
+        if ELEMENTS[el.kind].integrates:
+            net, _ = resolver.net_or_number(el, "ic")
+            if net is not None:
+                graph.add_edge(net, el.output)
+        if el.designator in per_member or (depends and names_swept(el)):
+            graph.add_edge(root, el.output)
+    return {net for net in nx.descendants(graph, root) if net in drivers}
+
+
 def _namespace(constants: dict[str, object], clip: float | None, batch: bool) -> dict[str, object]:
     ns: dict[str, object] = {"__builtins__": {}, "_array": np.array, "_empty": np.empty}
     ns.update(constants)
     if clip is not None:
         lim = float(clip)
-        if batch:
-            ns["_clip"] = lambda v: np.clip(v, -lim, lim)
-            ns["_sat"] = lambda s, d: np.where(((s >= lim) & (d > 0)) | ((s <= -lim) & (d < 0)), 0.0, d)
-        else:
-            ns["_clip"] = lambda v: lim if v > lim else (-lim if v < -lim else v)
+
+        def clip_one(v):
+            return lim if v > lim else (-lim if v < -lim else v)
+
+        def sat_one(s, d):
             # a saturated integrator stops charging until its input reverses
-            ns["_sat"] = lambda s, d: 0.0 if (s >= lim and d > 0) or (s <= -lim and d < 0) else d
+            return 0.0 if (s >= lim and d > 0) or (s <= -lim and d < 0) else d
+
+        if batch:
+            # a net the same for every member is one float in the batch code of a sweep or an ensemble
+            def clip_batch(v):
+                return clip_one(v) if isinstance(v, float) else np.clip(v, -lim, lim)
+
+            def sat_batch(s, d):
+                if isinstance(s, float) and isinstance(d, float):
+                    return sat_one(s, d)
+                return np.where(((s >= lim) & (d > 0)) | ((s <= -lim) & (d < 0)), 0.0, d)
+
+            ns["_clip"], ns["_sat"] = clip_batch, sat_batch
+        else:
+            ns["_clip"], ns["_sat"] = clip_one, sat_one
     return ns
 
 

@@ -9,18 +9,16 @@ record per member (member 0 is the record a single run of the board gets; see
 :mod:`analogsim.elements.noise`).  Everything else -- pots, tables, time
 base -- is shared.
 
-The solve is split at the same segment boundaries as a single run (function
-generator breakpoints crossed by a time base, noise sample instants), so each
-member is an exact solution of the board for its own record.
+The solve has the same corners as a single run (function generator
+breakpoints crossed by a time base, noise sample instants: no step
+straddles one), so each member is an exact solution of the board for its
+own record.
 
-Overloads are reported per member.  Every watched output has a solver event
-on its largest ``|v| - 1`` over the members, which stops nothing but gives
-the root where the first member of a segment reaches full scale; besides,
-every watched output of every member is looked at on the samples and at
-every segment end (at least every noise sample).  Each
-:class:`MemberOverload` names the member, the element, when it was first
-seen beyond full scale (the event root when an event found it, else the
-first sample or segment end beyond) and its peak.
+Overloads are reported per member: every watched output of every member has
+a lamp (:mod:`analogsim.lamps`), which lights at the root of ``|v| = 1`` on
+the dense output of the step where that member's output crossed full scale.
+Each :class:`MemberOverload` names the member, the element, that instant
+and its peak.
 """
 
 from __future__ import annotations
@@ -29,9 +27,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.stats import chi2
 
+from .batch import BatchSolve
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .guard import RunGuard
@@ -161,7 +159,7 @@ def run_ensemble(
     notes = []
     if batch.nets_ensemble is None:
         notes.append("the board has no noise generator: every member runs the same record")
-    nets = batch.nets_ensemble or batch.nets
+    nets = batch.nets_members  # every member with its own noise record, at many instants at once
     x0 = single.initial_state()
     n = single.n_states
     hint = getattr(batch, "solver_hint", None) or {}
@@ -175,48 +173,29 @@ def run_ensemble(
     guard = RunGuard.from_options(single, options)  # step-count, wall-time, divergence guards (analogsim.guard)
     guard.members = members
     notes += list(getattr(single, "notes", ()) or ())
-    watch = _EnsembleWatch(batch, nets, members)
-    bounds = [0.0, *single.segment_times(0.0, x0, until), until]
-    y = np.repeat(x0[:, None], members, axis=1).reshape(-1)
-    kept_t, kept_v = [], []
     channel_index = _channel_nets(board, batch)
-    if 0.0 in grid:
-        values = watch.look(0.0, y.reshape(n, members))
-        kept_t.append(0.0)
-        kept_v.append(values[channel_index])
-    for ta, tb in zip(bounds, bounds[1:]):
-        inside = grid[(grid > ta) & (grid <= tb)]
-        points = inside if inside.size and inside[-1] == tb else np.append(inside, tb)
-        if n:
-            try:
-                with guard.solving(ta, tb):
-                    sol = solve_ivp(batch.rhs_batch, (ta, tb), y, t_eval=points, events=guard.events(watch.events or []), **options)
-            except (ValueError, TypeError) as err:
-                raise RunError(f"solver settings rejected: {err}") from None
-            if sol.status < 0:
-                raise RunError(f"the ensemble's solve stopped at t={sol.t[-1] if sol.t.size else ta:g} s: {sol.message}")
-            for j, (times, ys) in enumerate(zip(sol.t_events or (), sol.y_events or ())):
-                for tc, yc in zip(times, ys):
-                    watch.root(j, float(tc), yc.reshape(n, members))
-            states = sol.y
-        else:
-            states = np.zeros((0, points.size))
-        for j, tt in enumerate(points):
-            values = watch.look(float(tt), states[:, j].reshape(n, members))
-            if j < inside.size:
-                kept_t.append(float(tt))
-                kept_v.append(values[channel_index])
-        if n:
-            y = states[:, -1].copy()
-    t = np.array(kept_t)
-    stacked = np.stack(kept_v, axis=-1) if kept_v else np.zeros((len(channel_index), members, 0))
+    solve = BatchSolve(batch.rhs_batch, nets, n, members, [k for _, k in batch.watched], batch.profile.overload,
+                       options, guard, record=channel_index, compiled=batch)
+    y = np.repeat(x0[:, None], members, axis=1).reshape(-1)
+    solve.look(np.array([0.0]), y[:, None], record=bool(grid[0] == 0.0))
+    later = grid[grid > 0.0]
+    if n:
+        # corners: table breakpoints the time base passes, and every noise sample instant
+        solve.solve(0.0, until, y, later, single.segment_times(0.0, x0, until))
+    else:
+        solve.look(later, np.zeros((0, later.size)))
+    t, values = solve.recorded()
     names, scales, units, variables = _channel_meta(board, batch)
-    traces = {name: stacked[i] for i, name in enumerate(names)}
+    traces = {name: np.ascontiguousarray(values[i].T) for i, name in enumerate(names)}  # (members, samples)
+    overloads = []
+    for lamp in solve.lamps.lit():
+        designator, k = batch.watched[lamp.watched]
+        overloads.append(MemberOverload(lamp.member, designator, batch.net_names[k], lamp.time, lamp.peak, lamp.peak_time))
     return EnsembleResult(
         members=members,
         t=t,
         traces=traces,
-        overloads=watch.overloads(),
+        overloads=overloads,
         scales=scales,
         units=units,
         variables=variables,
@@ -264,76 +243,3 @@ def _channel_meta(board: Board, compiled: CompiledBoard):
                 {c.name: c.variable for c in chans})
     names = list(compiled.net_names)
     return names, {n: 1.0 for n in names}, {n: "" for n in names}, {n: n for n in names}
-
-
-class _EnsembleWatch:
-    """Every net of every member at the looked-at instants; the overload lamps of the watched ones."""
-
-    def __init__(self, compiled: CompiledBoard, nets, members: int):
-        self.compiled, self.nets, self.members = compiled, nets, members
-        self.level = compiled.profile.overload
-        self.index = np.array([k for _, k in compiled.watched], dtype=int)
-        self.names = [d for d, _ in compiled.watched]
-        shape = (len(self.index), members)
-        self.first = np.full(shape, np.inf)
-        self.peak = np.zeros(shape)
-        self.peak_time = np.zeros(shape)
-        self.n = compiled.n_states
-        self._key, self._largest_now = None, None
-        # one event per watched output: the largest |v| - 1 over the members
-        self.events = [self._event(j) for j in range(len(self.index))]
-
-    def values(self, t: float, x: np.ndarray) -> np.ndarray:
-        out = np.empty((len(self.compiled.net_names), self.members))
-        for k, v in enumerate(self.nets(t, x)):
-            out[k] = v
-        return out
-
-    def look(self, t: float, x: np.ndarray) -> np.ndarray:
-        values = self.values(t, x)
-        bad = ~np.isfinite(values)
-        if bad.any():
-            k, m = (int(i[0]) for i in np.nonzero(bad))
-            driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
-            raise RunError(
-                f"member {m}: {driver.designator} (net {self.compiled.net_names[k]!r}) became {values[k, m]} at "
-                f"t={t:g} s of machine time",
-                driver.location,
-            )
-        if self.index.size:
-            w = values[self.index]
-            mag = np.abs(w)
-            better = mag > np.abs(self.peak)
-            self.peak = np.where(better, w, self.peak)
-            self.peak_time = np.where(better, t, self.peak_time)
-            self.first = np.where((mag > self.level) & (self.first > t), t, self.first)
-        return values
-
-    def _largest(self, t, y) -> np.ndarray:
-        # solve_ivp hands the same (t, y) to every event of a step: evaluate the network once
-        if self._key is None or self._key[0] != t or not np.array_equal(self._key[1], y):
-            values = self.values(t, y.reshape(self.n, self.members))[self.index]
-            self._key, self._largest_now = (t, y.copy()), np.max(np.abs(values), axis=1)
-        return self._largest_now
-
-    def _event(self, j: int):
-        def event(t, y):
-            return float(self._largest(t, y)[j]) - self.level
-
-        event.direction = 1.0
-        return event
-
-    def root(self, j: int, t: float, x: np.ndarray) -> None:
-        """Event ``j``'s root: the member whose output ``j`` reached full scale there."""
-        m = int(np.argmax(np.abs(self.values(t, x)[self.index[j]])))
-        if t < self.first[j, m]:
-            self.first[j, m] = t
-
-    def overloads(self) -> list[MemberOverload]:
-        out = []
-        over = np.isfinite(self.first) & (np.abs(self.peak) > self.level)
-        for j, m in zip(*np.nonzero(over)):
-            k = self.index[j]
-            out.append(MemberOverload(int(m), self.names[j], self.compiled.net_names[k], float(self.first[j, m]),
-                                      float(self.peak[j, m]), float(self.peak_time[j, m])))
-        return sorted(out, key=lambda o: (o.time, o.member))

@@ -1,14 +1,18 @@
 """Running a compiled board through the machine's modes: IC, OP, HOLD.
 
-OP integrates with :func:`scipy.integrate.solve_ivp`, split into segments at
-the times a function generator driven by a time base passes a breakpoint
-(so no step straddles a corner).  Every watched output (amplifiers,
-multipliers, function generators) has a solver event at ``|v| = 1``: the
-overload lamp lights at the root the solver finds, not at the nearest sample.
+OP integrates with one of scipy's solvers (:mod:`analogsim.integrate`), no
+step straddling a *corner*: an instant a function generator driven by a
+time base passes a breakpoint, or a noise generator takes a sample.  Boards
+with comparators or limiters are solved piece by piece between switching
+instants (:mod:`analogsim.switching`).  Every watched output (amplifiers,
+multipliers, function generators) has an overload lamp
+(:mod:`analogsim.lamps`): it lights at the root of ``|v| = 1`` on the dense
+output of the step where the output crossed it, not at the nearest sample.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import replace
 
@@ -18,121 +22,56 @@ from scipy.integrate import solve_ivp
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .guard import NonFiniteError, RunGuard, check_samples
+from .integrate import Stepper
+from .lamps import OVERLOAD_TOLERANCE, Lamps, crossing
 from .netlist.ir import Board
 from .result import Overload, Result
 from .switching import Switches, solve_switched
 
-__all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER"]
-
-#: An output must pass one machine unit by more than this to light its lamp:
-#: a variable scaled to reach exactly full scale does not overload by rounding.
-OVERLOAD_TOLERANCE = 1e-9
+__all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER", "OVERLOAD_TOLERANCE"]
 
 #: Defaults tight enough for 1e-6 machine units on the shipped boards.
 DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
 
 
-class _OverloadWatch:
-    """Event functions for every watched output, sharing one evaluation of the
-    network per (t, x), and keeping each output's running peak."""
+class _Watch:
+    """The overload lamps of one machine (:mod:`analogsim.lamps`) and what they are told."""
 
     def __init__(self, compiled: CompiledBoard):
         self.compiled = compiled
-        self.level = compiled.profile.overload
         self.index = np.array([k for _, k in compiled.watched], dtype=int)
         self.names = [d for d, _ in compiled.watched]
-        self.peak = np.zeros(len(self.index))
-        self.peak_time = np.zeros(len(self.index))
-        self.first: dict[int, float] = {}
-        self._t = None
-        self._x = None
-        self._values = None
-        self._seen_t: list[float] = []
-        self._seen_v: list[np.ndarray] = []
-        nets = compiled.nets_point or compiled.nets
-        index = self.index
-        self._evaluate = lambda t, x: np.array(nets(t, x), dtype=float)[index]
-        self.events = [self._event(j) for j in range(len(self.index))]
+        self.lamps = Lamps(len(self.index), compiled.profile.overload)
 
-    def values(self, t: float, x: np.ndarray) -> np.ndarray:
-        # solve_ivp hands the same (t, y) to every event function of a step:
-        # evaluate the network once for all of them
-        if t is not self._t or x is not self._x:
-            if self._x is None or t != self._t or not np.array_equal(x, self._x):
-                self._values = self._evaluate(t, x)
-                self._seen_t.append(t)
-                self._seen_v.append(self._values)
-            self._t, self._x = t, x
-        return self._values
+    def look(self, t: np.ndarray, values: np.ndarray, refine=None) -> None:
+        """Watched outputs ``values`` (watched, points) at times ``t`` in order."""
+        if self.index.size:
+            try:
+                self.lamps.look(t, values[:, :, None], refine)
+            except FloatingPointError as err:  # (the samples' check names it first; a step end can too)
+                k = int(self.index[err.args[0]])
+                driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
+                raise NonFiniteError(
+                    f"{driver.designator} (net {self.compiled.net_names[k]!r}) became non-finite by t={t[-1]:g} s of machine time",
+                    driver.location,
+                ) from None
 
-    def forget_after(self, t: float) -> None:
-        """Drop what the events looked at beyond ``t``: past a switching instant the
-        solver was still integrating the switches' old positions (analogsim.switching)."""
-        keep = [i for i, seen in enumerate(self._seen_t) if seen <= t]
-        self._seen_t = [self._seen_t[i] for i in keep]
-        self._seen_v = [self._seen_v[i] for i in keep]
-
-    def flush(self) -> None:
-        """Fold the points the events looked at (solver steps, roots) into the peaks."""
-        if self._seen_t:
-            self.observe(np.array(self._seen_t), np.array(self._seen_v).T)
-            self._seen_t, self._seen_v = [], []
-
-    def observe(self, t: np.ndarray, values: np.ndarray) -> None:
-        """Fold samples (rows: watched outputs, columns: times) into the peaks."""
-        if values.size == 0:
-            return
-        mag = np.abs(values)
-        j = np.argmax(mag, axis=1)
-        best = mag[np.arange(len(j)), j]
-        better = best > np.abs(self.peak)
-        self.peak = np.where(better, values[np.arange(len(j)), j], self.peak)
-        self.peak_time = np.where(better, t[j], self.peak_time)
-        for w in np.nonzero(best > self.level)[0]:
-            if w not in self.first:
-                over = np.nonzero(mag[w] > self.level)[0][0]
-                self.first[int(w)] = float(t[over])
-
-    def _event(self, j: int):
-        level, values = self.level, self.values
-
-        def event(t, x):
-            return abs(values(t, x)[j]) - level
-
-        event.direction = 1.0
-        return event
-
-    def crossed(self, j: int, t: float) -> None:
-        if j not in self.first or t < self.first[j]:
-            self.first[j] = float(t)
-
-    def merge(self, other: "_OverloadWatch") -> None:
-        """Fold another watch of the same board (one cycle of repetitive operation) into this one."""
-        other.flush()
-        better = np.abs(other.peak) > np.abs(self.peak)
-        self.peak = np.where(better, other.peak, self.peak)
-        self.peak_time = np.where(better, other.peak_time, self.peak_time)
-        for j, t in other.first.items():
-            self.crossed(j, t)
+    def merge(self, other: "_Watch") -> None:
+        self.lamps.merge(other.lamps)
 
     def overloads(self) -> list[Overload]:
-        self.flush()
-        out = []
-        for j, t in sorted(self.first.items(), key=lambda kv: kv[1]):
-            if abs(self.peak[j]) <= self.level + OVERLOAD_TOLERANCE:
-                continue  # touching the level (an event fires on 0 -> 0), or rounding: no lamp
-            k = self.index[j]
-            out.append(
-                Overload(
-                    element=self.names[j],
-                    net=self.compiled.net_names[k],
-                    time=t,
-                    peak=float(self.peak[j]),
-                    peak_time=float(self.peak_time[j]),
-                    clipped=self.compiled.profile.clip is not None and abs(self.peak[j]) >= self.compiled.profile.clip - 1e-12,
-                )
+        clip = self.compiled.profile.clip
+        return [
+            Overload(
+                element=self.names[lamp.watched],
+                net=self.compiled.net_names[self.index[lamp.watched]],
+                time=lamp.time,
+                peak=lamp.peak,
+                peak_time=lamp.peak_time,
+                clipped=clip is not None and abs(lamp.peak) >= clip - 1e-12,
             )
-        return out
+            for lamp in self.lamps.lit()
+        ]
 
 
 class Machine:
@@ -149,10 +88,11 @@ class Machine:
         self.solver = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
         # step-count, wall-time and divergence guards (analogsim.guard): their options leave self.solver
         self.guard = RunGuard.from_options(compiled, self.solver)
-        self.guard.overloads = lambda: self.watch.overloads()
+        self.guard.overloads = self._overloads_so_far
         self.samples = samples
         self.samples_per_second = samples_per_second
         self.switches = Switches(compiled)  # comparators, limiters: the solver restarts at each switch
+        self._running = None  # (stepper, rhs) while a solve is under way
         self.ic()
 
     # -- modes -------------------------------------------------------------------------
@@ -161,13 +101,13 @@ class Machine:
         self.mode = "IC"
         self.t = 0.0
         self.x = self.compiled.initial_state()
-        self.watch = _OverloadWatch(self.compiled)
+        self.watch = _Watch(self.compiled)
         self._t: list[np.ndarray] = [np.array([0.0])]
         self._x: list[np.ndarray] = [self.x[:, None].copy()]
         self._modes: list[str] = ["IC"]
-        self.watch.observe(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
         self.guard.reset()
         self._check_finite(np.array([0.0]), self.compiled.net_values(np.array([0.0]), self.x[:, None]))
+        self.watch.look(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
 
     def op(self, duration: float, samples: int | None = None) -> None:
         """OP mode for ``duration`` machine seconds from the present state."""
@@ -178,13 +118,16 @@ class Machine:
         n = samples or self.samples or (int(duration * self.samples_per_second) + 1 if self.samples_per_second else 1001)
         check_samples(max(int(n), 2), duration)
         grid = np.linspace(t0, t1, max(int(n), 2))
-        bounds = [t0, *self.compiled.segment_times(t0, self.x, t1), t1]
-        x = self.x
-        for ta, tb in zip(bounds, bounds[1:]):
-            inside = grid[(grid > ta) & (grid <= tb)]
-            if inside.size == 0 or inside[-1] != tb:
-                inside = np.append(inside, tb)
-            x = self._segment(ta, tb, x, inside)
+        corners = self.compiled.segment_times(t0, self.x, t1)
+        # the corners join the record, so that a plot shows every breakpoint a table passed
+        t_eval = np.union1d(grid[grid > t0], corners) if corners else grid[1:]
+        if self.switches:  # the switching solver restarts at corners and switching instants alike
+            bounds = [t0, *corners, t1]
+            x = self.x
+            for ta, tb in zip(bounds, bounds[1:]):
+                x = self._segment(ta, tb, x, t_eval[(t_eval > ta) & (t_eval <= tb)])
+        else:
+            x = self._segment(t0, t1, self.x, t_eval, corners=corners)
         self.t, self.x = t1, x
 
     def op_until_steady(self, chunk: float, tol: float = 1e-9, max_time: float = 1e5) -> float:
@@ -264,7 +207,7 @@ class Machine:
             raise RunError(f"repetitive reset {reset!r}: expected 0 <= reset < period ({period:g} s)")
         master, sweeps = self.watch, []
         for c in range(cycles):
-            self.watch = _OverloadWatch(self.compiled)
+            self.watch = _Watch(self.compiled)
             if not (c == 0 and self.mode == "IC"):
                 self._reset_phase(reset)
             t0, x0, first = self.t, self.x.copy(), len(self._t)
@@ -300,36 +243,125 @@ class Machine:
         self.t += duration
 
     # -- the solver -----------------------------------------------------------------------
-    def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, rhs=None, mode: str = "OP") -> np.ndarray:
+    def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, corners=(), rhs=None, mode: str = "OP") -> np.ndarray:
+        """Integrate from ``ta`` to ``tb`` (``t_eval`` ends at ``tb``), record the samples, tell the lamps."""
         compiled = self.compiled
         if compiled.n_states == 0:
             states = np.zeros((0, t_eval.size))
+            values = compiled.net_values(t_eval, states)
+            self._check_finite(t_eval, values)
+            self.watch.look(t_eval, values[self.watch.index])
         else:
-            events = self.guard.events(self.watch.events)  # + the step guard (never fires)
-            try:
-                with self.guard.solving(ta, tb, mode):
-                    if rhs is not None:  # HOLD or IC on a real machine: integrator inputs disconnected
-                        sol = solve_ivp(self.guard.checked(rhs), (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
-                    elif self.switches:
-                        sol = solve_switched(self.switches, ta, tb, x0, t_eval, events, self.solver, forget=self.watch.forget_after)
-                    else:
-                        sol = solve_ivp(self.guard.checked(compiled.rhs), (ta, tb), x0, t_eval=t_eval, events=events, **self.solver)
-            except (ValueError, TypeError) as err:
-                raise RunError(f"solver settings rejected: {err}") from None
-            if sol.status < 0:
-                raise self.guard.failure(sol, ta, tb, mode)  # what it was integrating, and why it failed
-            for j, times in enumerate(sol.t_events):
-                if len(times):
-                    self.watch.crossed(j, float(times[0]))
-            states = sol.y
-        values = self.compiled.net_values(t_eval, states)
-        self._check_finite(t_eval, values)
-        self.watch.flush()
-        self.watch.observe(t_eval, values[self.watch.index])
+            fun = rhs or compiled.rhs
+            with self.guard.solving(ta, tb, mode):
+                if rhs is None and self.switches:
+                    states = self._switched(ta, tb, x0, t_eval)
+                else:
+                    states = self._stepped(fun, ta, tb, x0, t_eval, corners, mode)
         self._t.append(t_eval)
         self._x.append(states)
         self._modes.extend([mode] * t_eval.size)
         return states[:, -1].copy() if states.size else x0
+
+    def _stepper(self) -> Stepper:
+        try:
+            return Stepper(**self.solver)
+        except (ValueError, TypeError) as err:
+            raise RunError(f"solver settings rejected: {err}") from None
+
+    def _overloads_so_far(self) -> list[Overload]:
+        """The overloads up to the last accepted step (for a run stopped midway)."""
+        running = self._running
+        if running is None or len(running[0].progress[0]) < 2:
+            return self.watch.overloads()
+        stepper, fun = running
+        step_t = np.array(stepper.progress[0])
+        step_y = np.column_stack(stepper.progress[1])
+        saved = copy.deepcopy(self.watch)
+        try:
+            self._look(np.zeros(0), np.zeros((len(self.compiled.net_names), 0)), step_t, step_y,
+                       lambda i: stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i]))
+            return self.watch.overloads()
+        finally:
+            self.watch = saved
+
+    def _stepped(self, fun, ta, tb, x0, t_eval, corners, mode) -> np.ndarray:
+        stepper = self._stepper()
+        self._running = (stepper, fun)
+        steps = []
+        try:
+            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=lambda t, y, *samples: steps.append((t, y)))
+        except (ValueError, TypeError) as err:
+            raise RunError(f"solver settings rejected: {err}") from None
+        finally:
+            self._running = None
+        if run.status < 0:
+            # once more, every derivative checked, to say what went beyond floating point
+            stepper.integrate(self.guard.checked(fun), ta, tb, x0, t_eval, corners)
+            raise self.guard.failure(run, ta, tb, mode)
+        values = self.compiled.net_values(run.t, run.y)
+        self._check_finite(run.t, values)
+        step_t = np.concatenate([t for t, _ in steps])
+        step_y = np.concatenate([y for _, y in steps], axis=1)
+
+        def dense(i):
+            return stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i])
+
+        self._look(run.t, values, step_t, step_y, dense)
+        return run.y
+
+    def _switched(self, ta, tb, x0, t_eval) -> np.ndarray:
+        try:
+            sol = solve_switched(self.switches, ta, tb, x0, t_eval, self.guard.events([]), self.solver)
+        except (ValueError, TypeError) as err:
+            raise RunError(f"solver settings rejected: {err}") from None
+        if sol.status < 0:
+            raise self.guard.failure(sol, ta, tb, "OP")
+        values = self.compiled.net_values(t_eval, sol.y)
+        self._check_finite(t_eval, values)
+        ends = [piece.ts for piece, _ in sol.pieces]
+        step_t = np.concatenate(ends)
+        step_y = np.concatenate([piece(ts) for (piece, _), ts in zip(sol.pieces, ends)], axis=1)
+        owner = np.concatenate([np.full(ts.size, i) for i, ts in enumerate(ends)])
+        switches = self.switches
+
+        def dense(i):
+            piece, side = sol.pieces[owner[i]]
+
+            def at(t):
+                switches.set_modes(side)  # the switch positions that piece was solved with
+                try:
+                    return piece(t)
+                finally:
+                    switches.set_modes(None)
+
+            return at
+
+        self._look(t_eval, values, step_t, step_y, dense)
+        return sol.y
+
+    def _look(self, t, values, step_t, step_y, dense) -> None:
+        """The lamps look at the samples and the step ends together; a crossing
+        is found on the dense output of its step (``dense(i)``: step ``i``, from
+        ``step_t[i-1]`` to ``step_t[i]``)."""
+        watch = self.watch
+        if not watch.index.size:
+            return
+        at_steps = self.compiled.net_values(step_t, step_y)[watch.index]
+        points = np.concatenate([t, step_t])
+        order = np.argsort(points, kind="stable")
+        nets = self.compiled.nets_point or self.compiled.nets
+        level = watch.lamps.level
+
+        def refine(w, m, t_a, t_b):
+            i = max(1, min(int(np.searchsorted(step_t, t_b, side="left")), step_t.size - 1))
+            y = dense(i)
+            k = watch.index[w]
+            root = crossing(lambda tt: abs(float(nets(tt, y(tt))[k])) - level, t_a, t_b)
+            watch.lamps.at(w, m, root, float(nets(root, y(root))[k]))
+            return root
+
+        watch.look(points[order], np.concatenate([values[watch.index], at_steps], axis=1)[:, order], refine)
 
     def _watched(self, t, states) -> np.ndarray:
         if not len(self.watch.index):

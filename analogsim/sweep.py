@@ -6,9 +6,9 @@ emulator stacks the runs side by side in one state vector (``n`` states ×
 swept param become arrays in the generated right-hand side (see
 ``compile_board(..., sweep=...)``); everything else is shared.
 
-Overloads are found as the solver's events find them -- a sign change of
-``|v| - 1`` between two solver steps, then the root on the dense output --
-for every watched output of every member at once.
+Every member has its own overload lamps (:mod:`analogsim.lamps`): each
+lights at the root of ``|v| = 1`` on the dense output of the step where that
+member's output crossed full scale.
 """
 
 from __future__ import annotations
@@ -18,16 +18,15 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 from .check import SettingResolver, resolve_params
+from .batch import BatchSolve, member_values
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .guard import RunGuard
 from .netlist.ir import Board
 from .result import Overload
-from .run import DEFAULT_SOLVER, OVERLOAD_TOLERANCE
+from .run import DEFAULT_SOLVER
 
 __all__ = ["SweepResult", "sweep_board", "parse_sweep", "Progress"]
 
@@ -116,19 +115,29 @@ def _member_initial_state(compiled: CompiledBoard, board: Board, base: dict, par
     return x
 
 
-def _segments(board: Board, profile, base: dict, param: str, values: np.ndarray, t1: float) -> list[float]:
-    """Breakpoint crossing times; the same for every member unless the time base depends on the param."""
-    probes = {float(values[0]), float(values[-1])}
-    found = []
-    for v in probes:
-        c = compile_board(board, profile=profile, params={**base, param: v})
-        found.append(tuple(c.segment_times(0.0, c.initial_state(), t1)))
-    if len(set(found)) == 1:
-        return list(found[0])
+def _corners(compiled: CompiledBoard, x0: np.ndarray, t1: float) -> list[float]:
+    """The corners of every member (see ``CompiledBoard.segment_times``), from
+    each member's own time base: the same for all unless the time base depends
+    on the swept param, then all of them."""
+    n, m = x0.shape
     times: set[float] = set()
-    for v in values:
-        c = compile_board(board, profile=profile, params={**base, param: float(v)})
-        times.update(c.segment_times(0.0, c.initial_state(), t1))
+    for source in compiled.segment_sources:
+        times.update(float(t) for t in source(0.0, t1))
+    if not compiled.fgen_inputs:
+        return sorted(times)
+    affine = np.array([compiled.net_index(el.output) in compiled.affine_nets for el in compiled.state_elements], dtype=bool)
+    rates = compiled.rhs_batch(0.0, x0.reshape(-1)).reshape(n, m) * affine[:, None]  # constant rates: time bases
+    now, ahead = compiled.nets(0.0, x0), compiled.nets(0.0, x0 + rates)
+    for k, xs in compiled.fgen_inputs:
+        if k not in compiled.affine_nets:
+            continue
+        c0 = np.broadcast_to(np.asarray(now[k], dtype=float), (m,))
+        c1 = np.broadcast_to(np.asarray(ahead[k], dtype=float), (m,)) - c0
+        moving = c1 != 0
+        for xb in xs:
+            t = (xb - c0[moving]) / c1[moving]
+            inside = (t > 1e-12) & (t < t1 - 1e-12)
+            times.update(float(v) for v in np.unique(t[inside]))
     return sorted(times)
 
 
@@ -161,8 +170,9 @@ def sweep_board(
     options = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
     guard = RunGuard.from_options(compiled, options)  # step-count, wall-time, divergence guards (analogsim.guard)
     guard.members = m
-    bounds = [0.0, *_segments(board, profile, base, param, values, until), until]
+    corners = _corners(compiled, x0, until)
     grid = np.linspace(0.0, until, max(int(samples), 2))
+    t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)
     rhs = compiled.rhs_batch
 
@@ -170,84 +180,21 @@ def sweep_board(
         meter.update(t)
         return rhs(t, y)
 
-    ts, ys, steps = [np.array([0.0])], [x0.reshape(-1, 1)], []
-    y = x0.reshape(-1)
-    for ta, tb in zip(bounds, bounds[1:]):
-        inside = grid[(grid > ta) & (grid <= tb)]
-        if inside.size == 0 or inside[-1] != tb:
-            inside = np.append(inside, tb)
-        with guard.solving(ta, tb):
-            sol = solve_ivp(fun, (ta, tb), y, t_eval=inside, dense_output=True, events=guard.events([]), **options)
-        if sol.status < 0:
-            raise RunError(f"the batched solve stopped at t={sol.t[-1] if sol.t.size else ta:g} s: {sol.message}")
-        ts.append(sol.t)
-        ys.append(sol.y)
-        steps.append(sol.sol)
-        y = sol.y[:, -1]
-    meter.done()
-    t = np.concatenate(ts)
-    Y = np.concatenate(ys, axis=1)  # (n*m, S)
-    values_at = _nets_over(compiled, t, Y, n, m)  # (nets, m, S)
-    traces, scales = {}, {}
-    index = {name: k for k, name in enumerate(compiled.net_names)}
     channels = board.channels or [type("C", (), {"name": nm, "net": nm, "scale": 1.0})() for nm in compiled.net_names]
-    for ch in channels:
-        traces[ch.name] = values_at[index[ch.net]]
-        scales[ch.name] = ch.scale
-    overloads = _overloads(compiled, t, values_at, steps, n, m)
+    record = [compiled.net_index(ch.net) for ch in channels]
+    solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record)
+    y0 = x0.reshape(-1)
+    solve.look(np.array([0.0]), y0[:, None])
+    if n:
+        solve.solve(0.0, until, y0, t_eval, corners, fun=fun)
+    else:  # no integrators: the nets follow the time base alone
+        solve.look(t_eval, np.zeros((0, t_eval.size)))
+    meter.done()
+    t, at = solve.recorded()
+    traces = {ch.name: np.ascontiguousarray(at[i].T) for i, ch in enumerate(channels)}  # (members, samples)
+    scales = {ch.name: ch.scale for ch in channels}
+    overloads: list[list[Overload]] = [[] for _ in range(m)]
+    for lamp in solve.lamps.lit():
+        designator, k = compiled.watched[lamp.watched]
+        overloads[lamp.member].append(Overload(designator, compiled.net_names[k], lamp.time, lamp.peak, lamp.peak_time))
     return SweepResult(param, values, t, traces, overloads, scales, board.path)
-
-
-def _nets_over(compiled: CompiledBoard, t: np.ndarray, Y: np.ndarray, n: int, m: int) -> np.ndarray:
-    X = Y.reshape(n, m, -1).transpose(0, 2, 1)  # (n, S, m): per-member constants broadcast on the last axis
-    nets = compiled.nets(t[:, None], X)
-    shape = (t.size, m)
-    return np.array([np.broadcast_to(v, shape) for v in nets], dtype=float).transpose(0, 2, 1)
-
-
-def _overloads(compiled: CompiledBoard, t, values_at, steps, n: int, m: int) -> list[list[Overload]]:
-    level = compiled.profile.overload
-    out: list[list[Overload]] = [[] for _ in range(m)]
-    # the solver's own step points join the samples, so a peak between samples is not missed
-    step_t = np.unique(np.concatenate([s.ts for s in steps]))
-    step_y = np.concatenate([_dense(steps, tt) for tt in np.array_split(step_t, max(1, step_t.size // 2000))], axis=1)
-    at_steps = _nets_over(compiled, step_t, step_y, n, m)
-    both_t = np.concatenate([t, step_t])
-    order = np.argsort(both_t, kind="stable")
-    tt = both_t[order]
-    for designator, k in compiled.watched:
-        vv = np.concatenate([values_at[k], at_steps[k]], axis=1)[:, order]  # (members, points)
-        over = np.abs(vv) > level + OVERLOAD_TOLERANCE
-        for j in np.nonzero(over.any(axis=1))[0]:  # only members whose lamp lit
-            i = int(np.argmax(over[j]))
-            first = float(tt[0]) if i == 0 else _root(compiled, steps, k, j, n, m, tt[i - 1], tt[i], level)
-            p = int(np.argmax(np.abs(vv[j])))
-            out[j].append(Overload(designator, compiled.net_names[k], first, float(vv[j, p]), float(tt[p])))
-    for member in out:
-        member.sort(key=lambda o: o.time)
-    return out
-
-
-def _dense(steps, t: np.ndarray) -> np.ndarray:
-    """The stitched dense output of the segments at times ``t`` (a boundary belongs to the earlier segment)."""
-    ends = np.array([s.ts[-1] for s in steps])
-    which = np.minimum(np.searchsorted(ends, t, side="left"), len(steps) - 1)
-    y = None
-    for i in np.unique(which):
-        mask = which == i
-        vals = steps[i](t[mask])
-        if y is None:
-            y = np.empty((vals.shape[0], t.size))
-        y[:, mask] = vals
-    return y
-
-
-def _root(compiled, steps, k, j, n, m, ta, tb, level) -> float:
-    def g(tt):
-        Y = _dense(steps, np.array([tt]))
-        return abs(_nets_over(compiled, np.array([tt]), Y, n, m)[k, j, 0]) - level
-
-    try:
-        return float(brentq(g, ta, tb, xtol=1e-12))
-    except ValueError:
-        return float(tb)

@@ -148,17 +148,18 @@ class Switches:
         return crossing
 
 
-def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, events, solver: dict, forget=None):
+def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, events, solver: dict):
     """``solve_ivp`` from ``ta`` to ``tb``, restarted at every switching instant.
 
     Returns what ``solve_ivp`` does (``t``, ``y``, ``status``, ``message``, and
-    ``t_events`` of the given ``events``), the pieces joined.  ``forget(te)`` is
-    called at every switching instant: what the other events saw beyond it
-    (the step that overshot it, with the old switch positions) is not the run's."""
+    ``t_events`` of the given ``events``), the pieces joined, and ``pieces``:
+    the dense output of each piece (:class:`scipy.integrate.OdeSolution`,
+    ending at its switching instant, with the switch positions it was solved
+    with), for the overload lamps to look at its steps."""
     rhs = switches.compiled.rhs
     n_watch = len(events)
     t_events: list[list[float]] = [[] for _ in range(n_watch)]
-    ts, ys = [], []
+    ts, ys, pieces = [], [], []
     t, x, remaining = ta, np.asarray(x0, dtype=float), t_eval
     stalled = 0
     try:
@@ -170,7 +171,9 @@ def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_e
             start = switches.values(t, x)
             offset = np.where(np.sign(start) != side, start, 0.0)
             switching = [switches.event(j, -s, offset[j]) for j, s in enumerate(side)]
-            sol = solve_ivp(rhs, (t, tb), x, t_eval=remaining, events=[*events, *switching], **solver)
+            sol = solve_ivp(rhs, (t, tb), x, t_eval=remaining, events=[*events, *switching], dense_output=True, **solver)
+            if sol.sol is not None:
+                pieces.append((sol.sol, side.copy()))
             ts.append(np.asarray(sol.t, dtype=float))  # (solve_ivp gives lists when it stops before t_eval)
             ys.append(np.asarray(sol.y, dtype=float).reshape(x.size, -1))
             for j in range(n_watch):
@@ -182,8 +185,6 @@ def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_e
             first = min(roots, key=roots.get)
             xe = np.asarray(sol.y_events[n_watch + first][0], dtype=float)
             fired = [j for j, r in roots.items() if r - te <= 1e-12 * max(1.0, abs(te))]
-            if forget is not None:
-                forget(te)
             stalled = stalled + 1 if te - t <= STALL * (tb - ta) else 0
             if stalled > MAX_STALLED:
                 _chatter(switches, fired, te)
@@ -202,6 +203,7 @@ def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_e
         status=sol.status if sol.status < 0 else 0,
         message=sol.message,
         t_events=[np.array(v) for v in t_events],
+        pieces=pieces,
     )
 
 

@@ -72,6 +72,9 @@ class NoiseSource:
         self.rms = math.sqrt(self.q / self.dt)
         self._rows = members or 1
         self._blocks: dict[int, np.ndarray] = {}
+        # the last interval of an ensemble's one-instant calls: k, the members' z_k and z_{k+1} - z_k
+        self._k: int | None = None
+        self._z0 = self._dz = None
 
     def for_members(self, members: int) -> "NoiseSource":
         """The same generator in an ensemble of ``members`` independent realizations."""
@@ -109,7 +112,26 @@ class NoiseSource:
         z1 = self._block(b)[0, i + 1] if i + 1 < BLOCK else self._block(b + 1)[0, 0]
         return float(z0 + f * (z1 - z0))
 
+    def _column(self, k: int) -> np.ndarray:
+        b, i = divmod(k, BLOCK)
+        return self._block(b)[:, i]
+
+    def _members_at(self, u: float) -> np.ndarray:
+        """Every member at ``u = t/dt`` (finite): the batch right-hand side of an
+        ensemble asks for one instant at a time, mostly within one sample interval."""
+        if u < 0.0:
+            u = 0.0
+        k = int(u)  # floor, u being >= 0
+        if k != self._k:
+            z0 = self._column(k)
+            self._z0, self._dz, self._k = z0, self._column(k + 1) - z0, k
+        return self._z0 + (u - k) * self._dz
+
     def __call__(self, t):
+        if self.members is not None and isinstance(t, (float, int)):
+            u = t / self.dt
+            if math.isfinite(u):
+                return self._members_at(float(u))
         t = np.asarray(t, dtype=float)
         u = np.maximum(t / self.dt, 0.0)
         k = np.floor(u).astype(np.int64)

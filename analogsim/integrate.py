@@ -1,0 +1,155 @@
+"""The solver loop: one of scipy's ODE solvers stepped from corner to corner.
+
+A run of the machine is smooth between *corners* -- the instants a function
+generator driven by a time base passes a breakpoint, or a noise generator
+takes its next sample -- and its right-hand side is continuous across them
+(the tables and the noise record are straight lines joined end to end).
+So no step may straddle a corner, but nothing needs to start again there:
+the solver runs to the corner as its bound, the bound moves on to the next
+corner, and the solver goes on with the step size and the last derivative
+it had (for the one-step methods; BDF's history and LSODA's bound inside
+its Fortran state are started afresh at each corner instead).  A board with
+a noise generator has a corner every sample: restarting the solver at each
+would cost an initial-step estimate and a fresh start hundreds of times a run.
+
+The loop calls ``on_step(t, y)`` once per accepted step (the run guards:
+:mod:`analogsim.guard`) and keeps what the overload lamps need
+(:mod:`analogsim.lamps`): the state at every step end.  The lamps look at
+those and at the samples after the solve, all at once, and find the instant
+of a crossing on the dense output of its step, recomputed: a step is a
+deterministic function of where it starts and how long it is
+(:meth:`Stepper.dense_between`).  Step ends are handed over in chunks
+(``on_steps``) so that a long run of a large batch (an ensemble) never holds
+all of them.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
+
+__all__ = ["Stepper", "Integration", "METHODS"]
+
+#: The methods solve_ivp knows by name.
+METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+#: Methods that carry on across a corner (one-step methods: their state at a
+#: step end is the solution there and, for the explicit ones, its derivative).
+_CARRY_ON = (RK23, RK45, DOP853, Radau)
+#: Step ends kept before they are handed to ``on_steps`` (values, not bytes: states × steps).
+CHUNK_VALUES = 2_000_000
+
+
+@dataclass
+class Integration:
+    """What one call of :meth:`Stepper.integrate` gives.
+
+    ``t``/``y``: the requested samples (``y`` of shape (n, samples));
+    ``status`` 0 (done) or -1 (the solver failed; ``message`` says why, ``t_failed`` where);
+    ``steps``: accepted steps; ``nfev``: right-hand-side evaluations."""
+
+    t: np.ndarray
+    y: np.ndarray
+    status: int
+    message: str
+    steps: int
+    nfev: int
+    t_failed: float | None = None
+
+
+class Stepper:
+    """A method and its options (``rtol``, ``atol``, ``first_step``, ``max_step``, ...),
+    as :func:`scipy.integrate.solve_ivp` takes them."""
+
+    def __init__(self, method="DOP853", **options):
+        if isinstance(method, str):
+            if method not in METHODS:
+                raise ValueError(f"`method` must be one of {sorted(METHODS)} or an OdeSolver class")
+            method = METHODS[method]
+        elif not (isinstance(method, type) and issubclass(method, OdeSolver)):
+            raise ValueError(f"`method` must be one of {sorted(METHODS)} or an OdeSolver class")
+        self.method = method
+        self.options = {k: v for k, v in options.items() if v is not None}
+        self._carry_on = issubclass(method, _CARRY_ON) and not issubclass(method, LSODA)
+        self.progress: tuple[list, list] = ([], [])
+
+    def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None) -> Integration:
+        """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
+
+        ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
+        increasing times inside ``(t0, t1)``; ``on_step(t, y)`` at the start
+        and after every accepted step; ``on_steps(step_t, step_y, t, y)``
+        with the step ends (times, states (n, k)) in chunks, each chunk
+        starting where the one before ended (the first at ``(t0, y0)``), and
+        the samples taken since the chunk before."""
+        t_eval = np.asarray(t_eval, dtype=float)
+        grid = t_eval.tolist()  # bisect on a list: no numpy call per step
+        bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
+        y0 = np.asarray(y0, dtype=float)
+        chunk = max(2, CHUNK_VALUES // max(y0.size, 1))
+        ts, ys = [], []
+        sent = 0  # pieces of samples handed over with a chunk
+        step_t, step_y = [float(t0)], [y0]
+        self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
+        done = 0  # samples taken
+        steps = nfev = 0
+        solver = self.method(fun, t0, y0, bounds[0], **self.options)
+        if on_step is not None:
+            on_step(float(t0), y0)
+        for b, bound in enumerate(bounds):
+            if b:
+                nfev += solver.nfev if not self._carry_on else 0
+                solver = self._next_segment(solver, fun, bound)
+            while solver.status == "running":
+                message = solver.step()
+                if solver.status == "failed":
+                    if on_steps is not None:
+                        on_steps(np.array(step_t), np.column_stack(step_y), *_joined(ts[sent:], ys[sent:], y0.size))
+                    return Integration(
+                        *_joined(ts, ys, y0.size), status=-1, message=str(message), steps=steps,
+                        nfev=nfev + solver.nfev, t_failed=float(solver.t),
+                    )
+                t, y = solver.t, solver.y
+                steps += 1
+                if on_step is not None:
+                    on_step(t, y)
+                step_t.append(t)
+                step_y.append(y)
+                upto = bisect_right(grid, t)
+                if upto > done:
+                    ts.append(t_eval[done:upto])
+                    ys.append(solver.dense_output()(t_eval[done:upto]))
+                    done = upto
+                if on_steps is not None and len(step_t) >= chunk:
+                    on_steps(np.array(step_t), np.column_stack(step_y), *_joined(ts[sent:], ys[sent:], y0.size))
+                    sent = len(ts)
+                    step_t, step_y = [t], [y]
+                    self.progress = (step_t, step_y)
+        nfev += solver.nfev
+        if on_steps is not None and (len(step_t) > 1 or sent < len(ts)):
+            on_steps(np.array(step_t), np.column_stack(step_y), *_joined(ts[sent:], ys[sent:], y0.size))
+        return Integration(*_joined(ts, ys, y0.size), status=0, message="", steps=steps, nfev=nfev)
+
+    def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
+        if self._carry_on:
+            # the same solver, its bound moved on: it keeps its step size and its last derivative
+            solver.t_bound = bound
+            solver.status = "running"
+            return solver
+        options = {k: v for k, v in self.options.items() if k != "first_step"}
+        return self.method(fun, solver.t, solver.y, bound, **options)
+
+    def dense_between(self, fun, t_old: float, y_old: np.ndarray, t_new: float):
+        """The dense output over one accepted step, recomputed from its start:
+        the same method from the same state over the same length gives the same step."""
+        options = {k: v for k, v in self.options.items() if k != "first_step"}
+        sol = solve_ivp(fun, (t_old, t_new), y_old, method=self.method, first_step=t_new - t_old, dense_output=True, **options)
+        return sol.sol
+
+
+def _joined(ts, ys, n: int):
+    if not ts:
+        return np.zeros(0), np.zeros((n, 0))
+    return np.concatenate(ts), np.concatenate(ys, axis=1)

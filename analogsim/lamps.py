@@ -1,0 +1,127 @@
+"""Overload lamps: which output passed full scale, when, and how far.
+
+Every watched output (amplifiers, multipliers, function generators) of every
+member of a run (one for a plain run; a sweep's or an ensemble's members)
+has a lamp.  The lamps look at the run after the solver has made it, at the
+samples and at every solver step end together: a lamp lights where ``|v|``
+first goes beyond the overload level between two points looked at, at the
+root of ``|v(t)| = level`` on the dense output of that step, found to the
+precision of floating point, as a solver event would find it -- but with no
+event function evaluated at every step for every output.  A lamp's peak is
+the largest ``|v|`` at the points looked at and at its crossings.
+
+A lamp that lit on a value within :data:`OVERLOAD_TOLERANCE` of the level is
+no overload: a variable scaled to reach exactly full scale does not light it
+through rounding.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import brentq
+
+__all__ = ["Lamps", "LitLamp", "OVERLOAD_TOLERANCE", "crossing"]
+
+#: An output must pass the overload level by more than this to count as overloaded.
+OVERLOAD_TOLERANCE = 1e-9
+#: Root tolerance of a crossing instant (solve_ivp's for its events).
+_EPS = np.finfo(float).eps
+
+
+class LitLamp(NamedTuple):
+    """One lamp that lit: which output (its index among the watched), which member, when, how far."""
+
+    watched: int
+    member: int
+    time: float
+    peak: float
+    peak_time: float
+
+
+def crossing(g, ta: float, tb: float) -> float:
+    """The root of ``g`` in ``[ta, tb]`` with ``g(ta) <= 0 < g(tb)`` (``tb`` if there is no sign change)."""
+    ga = g(ta)
+    if ga >= 0:
+        return float(ta)
+    if not g(tb) > 0:
+        return float(tb)
+    return float(brentq(g, ta, tb, xtol=4 * _EPS, rtol=4 * _EPS))
+
+
+class Lamps:
+    """The lamps of ``watched`` outputs in ``members`` members at overload level ``level``."""
+
+    def __init__(self, watched: int, level: float, members: int = 1):
+        self.level = float(level)
+        shape = (watched, members)
+        self.first = np.full(shape, np.inf)
+        self.peak = np.zeros(shape)
+        self.peak_time = np.zeros(shape)
+        self._last_t: float | None = None
+        self._last_v: np.ndarray | None = None  # (watched, members) at the last point looked at
+
+    def look(self, t: np.ndarray, values, refine=None) -> None:
+        """Points in time order: ``t`` (P,); ``values[w]`` the watched output
+        ``w`` there, an array that broadcasts to (P, members).
+
+        ``refine(w, m, ta, tb)`` gives the instant output ``w`` of member ``m``
+        reaches the level between the points ``ta`` and ``tb`` (default ``tb``).
+        Raises ``FloatingPointError`` naming the output index if one is not finite."""
+        t = np.asarray(t, dtype=float)
+        watched, members = self.first.shape
+        if t.size == 0 or watched == 0:
+            return
+        shape = (t.size, members)
+        last = np.empty((watched, members))
+        for w in range(watched):
+            v = np.asarray(values[w], dtype=float)
+            last[w] = np.broadcast_to(v, shape)[-1]
+            top = max(float(np.max(v)), -float(np.min(v)))
+            if not np.isfinite(top):
+                raise FloatingPointError(w)
+            if top <= self.level:
+                continue  # nothing lights here, and nothing beats the peak of a lamp that lit (beyond the level)
+            self._look_one(w, t, np.broadcast_to(v, shape), refine)
+        self._last_t, self._last_v = float(t[-1]), last
+
+    def _look_one(self, w: int, t: np.ndarray, v: np.ndarray, refine) -> None:
+        mag = np.abs(v)
+        j = np.argmax(mag, axis=0)
+        cols = np.arange(v.shape[1])
+        better = mag[j, cols] > np.abs(self.peak[w])
+        self.peak[w] = np.where(better, v[j, cols], self.peak[w])
+        self.peak_time[w] = np.where(better, t[j], self.peak_time[w])
+        over = mag > self.level
+        for m in np.nonzero(~np.isfinite(self.first[w]) & over.any(axis=0))[0]:
+            p = int(np.argmax(over[:, m]))
+            if p > 0:
+                ta, tb = t[p - 1], t[p]
+            elif self._last_t is not None and abs(self._last_v[w, m]) <= self.level:
+                ta, tb = self._last_t, t[0]
+            else:  # beyond the level at the first point of the run
+                self.first[w, m] = t[0]
+                continue
+            self.first[w, m] = refine(w, int(m), float(ta), float(tb)) if refine is not None else float(tb)
+
+    def at(self, w: int, m: int, t: float, value: float) -> None:
+        """A value looked at outside the points (a crossing's root) joins the peak."""
+        if abs(value) > abs(self.peak[w, m]):
+            self.peak[w, m], self.peak_time[w, m] = value, t
+
+    def merge(self, other: "Lamps") -> None:
+        """Fold the lamps of another stretch of the same run (a cycle of repetitive operation)."""
+        better = np.abs(other.peak) > np.abs(self.peak)
+        self.peak = np.where(better, other.peak, self.peak)
+        self.peak_time = np.where(better, other.peak_time, self.peak_time)
+        self.first = np.minimum(self.first, other.first)
+
+    def lit(self) -> list[LitLamp]:
+        """The overloads, in order of their first instants (then member, then output)."""
+        over = np.isfinite(self.first) & (np.abs(self.peak) > self.level + OVERLOAD_TOLERANCE)
+        out = [
+            LitLamp(int(w), int(m), float(self.first[w, m]), float(self.peak[w, m]), float(self.peak_time[w, m]))
+            for w, m in zip(*np.nonzero(over))
+        ]
+        return sorted(out, key=lambda lamp: (lamp.time, lamp.member, lamp.watched))
