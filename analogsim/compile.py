@@ -464,7 +464,8 @@ def _generate_batch(body: list[str], derivs: list[str], net_names: list[str], na
 def _generate(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str]) -> str:
     all_nets = ", ".join(names[n] for n in net_names)
     lines = ["def _nets(t, x):", *body, f"    return ({all_nets},)", ""]
-    lines += ["def _rhs(t, x):", *body, f"    return _array([{', '.join(derivs)}])", ""]
+    # one state: the values as Python floats, whose arithmetic costs a fraction of numpy scalars
+    lines += ["def _rhs(t, x):", "    x = x.tolist()", *body, f"    return _array([{', '.join(derivs)}])", ""]
     lines += ["def _rhs_batch(t, y):", "    x = y.reshape(_N, -1)", *body, "    _d = _empty(x.shape)"]
     lines += [f"    _d[{i}] = {d}" for i, d in enumerate(derivs)]
     lines += ["    return _d.reshape(-1)", ""]

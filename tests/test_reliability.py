@@ -117,7 +117,7 @@ def test_generated_code_holds_no_text_of_the_board():
     source = board.compile().source
     assert "zz" not in source and "zq" not in source
     assert set(re.findall(r"[A-Za-z_]\w*", source)) <= {
-        "def", "return", "t", "x", "y", "_nets", "_rhs", "_rhs_batch", "_array", "_empty", "_d", "reshape",
+        "def", "return", "t", "x", "y", "_nets", "_rhs", "_rhs_batch", "_array", "_empty", "_d", "reshape", "tolist",
         "shape", *(f"n{i}" for i in range(10)),
     } | {w for w in re.findall(r"_\w+", source)}
 
