@@ -16,25 +16,19 @@ from .errors import RunError
 from .integrate import Integration, Stepper
 from .lamps import Lamps, crossing
 
-__all__ = ["BatchSolve", "member_values"]
+__all__ = ["BatchSolve", "BLOCK_VALUES"]
 
 
-def member_values(nets, t: np.ndarray, Y: np.ndarray, n: int, m: int, index) -> list[np.ndarray]:
-    """Nets ``index`` of every member at times ``t``: for each, an array that
-    broadcasts to (len(t), m) (a net every member shares may be (len(t), 1)).
-
-    ``nets`` is a trajectory function ``f(t, x)`` taking ``t`` of shape (P, 1)
-    and ``x`` of shape (n, P, m) (per-member constants broadcast on the last axis)."""
-    t = np.asarray(t, dtype=float)
-    X = Y.reshape(n, m, t.size).transpose(0, 2, 1)
-    values = nets(t[:, None], X)
-    return [np.asarray(values[k], dtype=float) for k in index]
+#: Values per array the nets are evaluated in (instants × members): operands that stay in
+#: the processor's cache and in the allocator's pool cost a third of large ones.
+BLOCK_VALUES = 4_000
 
 
 class BatchSolve:
     """Integrate a batch and keep its lamps.
 
-    ``nets``: the trajectory nets function of the batch (see :func:`member_values`);
+    ``nets``: the batch's nets at many instants, ``f(t, x)`` with ``t`` of shape (P, 1) and
+    ``x`` (n, P, members) (``CompiledBoard.nets_members``);
     ``index``: the watched nets; ``level``: the overload level; ``record``: the
     nets to record at the samples (:meth:`recorded`), evaluated together with
     the lamps' look at them."""
@@ -60,16 +54,70 @@ class BatchSolve:
             return np.zeros(0), np.zeros((self.record.size, 0, self.m))
         return np.concatenate([t for t, _ in self._recorded]), np.concatenate([v for _, v in self._recorded], axis=1)
 
-    def _keep(self, t: np.ndarray, values: list, points: int, columns=None) -> None:
-        """Record the samples ``t``: the recorded nets (after the watched ones in
-        ``values``, evaluated at ``points`` instants) at ``columns`` of them."""
-        rows = values[self.index.size :]
-        out = np.empty((len(rows), t.size, self.m))
-        for i, v in enumerate(rows):
-            full = np.broadcast_to(v, (points, self.m))
-            out[i] = full[columns] if columns is not None else full
-        self._check_finite(t, out)
-        self._recorded.append((t, out))
+    def look(self, t: np.ndarray, y: np.ndarray, record: bool = True) -> None:
+        """Points that are not the solver's (the start of the run): recorded, and the lamps look."""
+        t = np.asarray(t, dtype=float)
+        self._points(t, y, np.full(t.size, record), None)
+
+    def _blocks(self, t: np.ndarray, Y: np.ndarray):
+        """The nets at the points ``t`` (states ``Y``, (n·m, P)), a block of
+        instants at a time (never all at once): yields (start, stop, nets)."""
+        n, m, P = self.n, self.m, t.size
+        X = Y.reshape(n, m, P)
+        step = max(1, BLOCK_VALUES // m)
+        for a in range(0, P, step):
+            b = min(P, a + step)
+            yield a, b, self.nets(t[a:b, None], np.ascontiguousarray(X[:, :, a:b].transpose(0, 2, 1)))
+
+    def _watched(self, values, size: int) -> np.ndarray:
+        out = np.empty((self.index.size, size, self.m))
+        for i, k in enumerate(self.index):
+            out[i] = values[k]  # constants and shared nets broadcast
+        return out
+
+    def _points(self, t: np.ndarray, Y: np.ndarray, sample: np.ndarray, refine) -> None:
+        """The lamps look at the points ``t`` (states ``Y``) in time order; the
+        ones marked ``sample`` are recorded."""
+        C, m = self.record.size, self.m
+        kept = np.empty((C, int(np.count_nonzero(sample)), m))
+        filled = 0
+        for a, b, values in self._blocks(t, Y):
+            if self.index.size:
+                try:
+                    self.lamps.look(t[a:b], self._watched(values, b - a), refine)
+                except FloatingPointError as err:
+                    raise self._watched_finite(err, t[a:b]) from None
+            here = sample[a:b]
+            count = int(np.count_nonzero(here))
+            if C and count:
+                for i, k in enumerate(self.record):
+                    kept[i, filled : filled + count] = np.broadcast_to(values[k], (b - a, m))[here]
+            filled += count
+        self._keep(t[sample], kept)
+
+    def _scan(self, t: np.ndarray, Y: np.ndarray, record: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The largest |v| of every watched output over the points (any order),
+        the watched outputs at the last point, and (``record``) the samples recorded."""
+        W, C, m = self.index.size, self.record.size, self.m
+        top = np.zeros(W)
+        last = np.zeros((W, m))
+        kept = np.empty((C, t.size if record else 0, m))
+        for a, b, values in self._blocks(t, Y):
+            if W:
+                watched = self._watched(values, b - a)
+                top = np.maximum(top, np.maximum(watched.max(axis=(1, 2)), -watched.min(axis=(1, 2))))
+                last = watched[:, -1]
+            if record:
+                for i, k in enumerate(self.record):
+                    kept[i, a:b] = values[k]
+        if record:
+            self._keep(t, kept)
+        return top, last
+
+    def _keep(self, t: np.ndarray, kept: np.ndarray) -> None:
+        self._check_finite(t, kept)
+        if t.size:
+            self._recorded.append((t, kept))
 
     def _watched_finite(self, err: FloatingPointError, t) -> RunError:
         k = int(self.index[err.args[0]])
@@ -78,17 +126,6 @@ class BatchSolve:
         net = self.compiled.net_names[k]
         driver = self.compiled.board.drivers()[net]
         return RunError(f"{driver.designator} (net {net!r}) became non-finite by t={t[-1]:g} s of machine time", driver.location)
-
-    def look(self, t: np.ndarray, y: np.ndarray, record: bool = True) -> None:
-        """Points that are not the solver's (the start of the run): recorded, and the lamps look."""
-        t = np.asarray(t, dtype=float)
-        values = member_values(self.nets, t, y, self.n, self.m, self._rows)
-        try:
-            self.lamps.look(t, values[: self.index.size])
-        except FloatingPointError as err:
-            raise self._watched_finite(err, t) from None
-        if record:
-            self._keep(t, values, t.size)
 
     def _check_finite(self, t: np.ndarray, values: np.ndarray) -> None:
         bad = ~np.isfinite(values)
@@ -118,13 +155,19 @@ class BatchSolve:
         return run
 
     def _chunk(self, step_t, step_y, t, y) -> None:
+        # first a scan of the samples and the step ends as they come: in a run without an
+        # overload no output passes the level, and the lamps need not put the points in order
+        top, _ = self._scan(t, y, record=True)
+        top_steps, last = self._scan(step_t, step_y, record=False)
+        top = np.maximum(top, top_steps)
+        if not np.isfinite(top).all():
+            raise self._watched_finite(FloatingPointError(int(np.argmax(~np.isfinite(top)))), step_t)
+        if not (top > self.level).any():
+            if self.index.size:
+                self.lamps.passed(float(step_t[-1]), last)
+            return
         points = np.concatenate([t, step_t])
         order = np.argsort(points, kind="stable")
-        Y = np.concatenate([y, step_y], axis=1)[:, order]
-        values = member_values(self.nets, points[order], Y, self.n, self.m, self._rows)
-        self._keep(t, values, points.size, np.argsort(order, kind="stable")[: t.size])  # where the samples went
-        if not self.index.size:
-            return
         cache: dict[int, object] = {}
 
         def refine(w, m, ta, tb):
@@ -137,12 +180,9 @@ class BatchSolve:
                 x = dense(tt).reshape(self.n, 1, self.m)
                 return float(np.broadcast_to(self.nets(np.array([[tt]]), x)[k], (1, self.m))[0, m])
 
-
             root = crossing(lambda tt: abs(value(tt)) - self.level, ta, tb)
             self.lamps.at(w, m, root, value(root))
             return root
 
-        try:
-            self.lamps.look(points[order], values[: self.index.size], refine)
-        except FloatingPointError as err:
-            raise self._watched_finite(err, points) from None
+        # (the samples are recorded already)
+        self._points(points[order], np.concatenate([y, step_y], axis=1)[:, order], np.zeros(points.size, bool), refine)

@@ -341,13 +341,14 @@ def compile_board(
     body, state_derivs = body_of(lambda i: f"x[{i}]")
     source = _generate(body, state_derivs, net_names, names)
     namespace = _namespace({**ctx.constants, **ctx.scalar_constants}, clip, batch=False)
-    exec(_code(source, board), namespace)  # generated from validated IR only
+    code = _code(source, board)  # compiled once, run in every namespace below
+    exec(code, namespace)  # generated from validated IR only
     batch_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants}, clip, batch=True)
-    exec(_code(source, board), batch_ns)
+    exec(code, batch_ns)
     nets_ns = batch_ns
     if ctx.ensemble_constants:  # an ensemble: trajectories and single states stay member 0's
         nets_ns = _namespace({**ctx.constants, **ctx.batch_constants}, clip, batch=True)
-        exec(_code(source, board), nets_ns)
+        exec(code, nets_ns)
     rhs_batch, nets_batch, batch_source, shared = batch_ns["_rhs_batch"], batch_ns["_nets"], "", set()
     nets_members = batch_ns["_nets"]
     if sweep or ensemble:  # members of one set-up: what does not depend on the member is computed once

@@ -89,8 +89,8 @@ class Stepper:
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
         y0 = np.asarray(y0, dtype=float)
         chunk = max(2, CHUNK_VALUES // max(y0.size, 1))
-        ts, ys = [], []
-        sent = 0  # pieces of samples handed over with a chunk
+        samples = np.empty((y0.size, t_eval.size))
+        sent = 0  # samples handed over with a chunk
         step_t, step_y = [float(t0)], [y0]
         self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
         done = 0  # samples taken
@@ -106,9 +106,9 @@ class Stepper:
                 message = solver.step()
                 if solver.status == "failed":
                     if on_steps is not None:
-                        on_steps(np.array(step_t), np.column_stack(step_y), *_joined(ts[sent:], ys[sent:], y0.size))
+                        on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
                     return Integration(
-                        *_joined(ts, ys, y0.size), status=-1, message=str(message), steps=steps,
+                        t_eval[:done], samples[:, :done], status=-1, message=str(message), steps=steps,
                         nfev=nfev + solver.nfev, t_failed=float(solver.t),
                     )
                 t, y = solver.t, solver.y
@@ -119,18 +119,17 @@ class Stepper:
                 step_y.append(y)
                 upto = bisect_right(grid, t)
                 if upto > done:
-                    ts.append(t_eval[done:upto])
-                    ys.append(solver.dense_output()(t_eval[done:upto]))
+                    samples[:, done:upto] = solver.dense_output()(t_eval[done:upto])
                     done = upto
                 if on_steps is not None and len(step_t) >= chunk:
-                    on_steps(np.array(step_t), np.column_stack(step_y), *_joined(ts[sent:], ys[sent:], y0.size))
-                    sent = len(ts)
+                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                    sent = done
                     step_t, step_y = [t], [y]
                     self.progress = (step_t, step_y)
         nfev += solver.nfev
-        if on_steps is not None and (len(step_t) > 1 or sent < len(ts)):
-            on_steps(np.array(step_t), np.column_stack(step_y), *_joined(ts[sent:], ys[sent:], y0.size))
-        return Integration(*_joined(ts, ys, y0.size), status=0, message="", steps=steps, nfev=nfev)
+        if on_steps is not None and (len(step_t) > 1 or sent < done):
+            on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+        return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev)
 
     def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
         if self._carry_on:
@@ -147,9 +146,3 @@ class Stepper:
         options = {k: v for k, v in self.options.items() if k != "first_step"}
         sol = solve_ivp(fun, (t_old, t_new), y_old, method=self.method, first_step=t_new - t_old, dense_output=True, **options)
         return sol.sol
-
-
-def _joined(ts, ys, n: int):
-    if not ts:
-        return np.zeros(0), np.zeros((n, 0))
-    return np.concatenate(ts), np.concatenate(ys, axis=1)

@@ -62,29 +62,23 @@ class Lamps:
         self._last_t: float | None = None
         self._last_v: np.ndarray | None = None  # (watched, members) at the last point looked at
 
-    def look(self, t: np.ndarray, values, refine=None) -> None:
-        """Points in time order: ``t`` (P,); ``values[w]`` the watched output
-        ``w`` there, an array that broadcasts to (P, members).
+    def look(self, t: np.ndarray, values: np.ndarray, refine=None) -> None:
+        """Points in time order: ``t`` (P,), ``values`` (watched, P, members).
 
         ``refine(w, m, ta, tb)`` gives the instant output ``w`` of member ``m``
         reaches the level between the points ``ta`` and ``tb`` (default ``tb``).
         Raises ``FloatingPointError`` naming the output index if one is not finite."""
         t = np.asarray(t, dtype=float)
-        watched, members = self.first.shape
-        if t.size == 0 or watched == 0:
+        if t.size == 0 or self.first.shape[0] == 0:
             return
-        shape = (t.size, members)
-        last = np.empty((watched, members))
-        for w in range(watched):
-            v = np.asarray(values[w], dtype=float)
-            last[w] = np.broadcast_to(v, shape)[-1]
-            top = max(float(np.max(v)), -float(np.min(v)))
-            if not np.isfinite(top):
-                raise FloatingPointError(w)
-            if top <= self.level:
-                continue  # nothing lights here, and nothing beats the peak of a lamp that lit (beyond the level)
-            self._look_one(w, t, np.broadcast_to(v, shape), refine)
-        self._last_t, self._last_v = float(t[-1]), last
+        top = np.maximum(values.max(axis=(1, 2)), -values.min(axis=(1, 2)))
+        bad = ~np.isfinite(top)
+        if bad.any():
+            raise FloatingPointError(int(np.argmax(bad)))
+        for w in np.nonzero(top > self.level)[0]:
+            # (below the level nothing lights, and nothing beats the peak of a lamp that lit)
+            self._look_one(int(w), t, values[w], refine)
+        self._last_t, self._last_v = float(t[-1]), values[:, -1, :].copy()
 
     def _look_one(self, w: int, t: np.ndarray, v: np.ndarray, refine) -> None:
         mag = np.abs(v)
@@ -104,6 +98,11 @@ class Lamps:
                 self.first[w, m] = t[0]
                 continue
             self.first[w, m] = refine(w, int(m), float(ta), float(tb)) if refine is not None else float(tb)
+
+    def passed(self, t: float, last: np.ndarray) -> None:
+        """Points up to ``t`` went by with every output within the level; ``last``
+        (watched, members): the outputs at ``t``."""
+        self._last_t, self._last_v = float(t), np.array(last, dtype=float)
 
     def at(self, w: int, m: int, t: float, value: float) -> None:
         """A value looked at outside the points (a crossing's root) joins the peak."""

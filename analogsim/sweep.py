@@ -20,9 +20,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .check import SettingResolver, resolve_params
-from .batch import BatchSolve, member_values
+from .batch import BatchSolve
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
+from .expr import parse_expr
 from .guard import RunGuard
 from .netlist.ir import Board
 from .result import Overload
@@ -99,15 +100,24 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
 
 
 def _member_initial_state(compiled: CompiledBoard, board: Board, base: dict, param: str, values: np.ndarray) -> np.ndarray:
+    """Every member's IC: the board's, except where an IC's formula depends on the swept param."""
     n, m = compiled.n_states, len(values)
-    x = np.zeros((n, m))
+    x = np.repeat(compiled.initial_state()[:, None], m, axis=1) if n else np.zeros((0, m))
+    depends = {param}
+    for p in board.params:  # params computed from the swept one (each sees the ones before)
+        if p.expr.names & depends:
+            depends.add(p.name)
     drivers = set(board.drivers())
-    for j, v in enumerate(values):
+    base_resolver = SettingResolver(board, compiled.params, drivers)
+    swept = [
+        i for i, el in enumerate(compiled.state_elements)
+        if el.param("ic") is not None and base_resolver.net_or_number(el, "ic")[0] is None
+        and parse_expr(el.param("ic"), el.location).names & depends
+    ]
+    for j, v in enumerate(values if swept else ()):
         resolver = SettingResolver(board, resolve_params(board, {**base, param: v}), drivers)
-        for i, el in enumerate(compiled.state_elements):
-            net, number = resolver.net_or_number(el, "ic")
-            if net is None:
-                x[i, j] = number
+        for i in swept:
+            x[i, j] = resolver.net_or_number(compiled.state_elements[i], "ic")[1]
     if compiled.ic_nets:
         nets = compiled.nets(0.0, x)
         for i, k in compiled.ic_nets.items():
@@ -179,6 +189,8 @@ def sweep_board(
     def fun(t, y):
         meter.update(t)
         return rhs(t, y)
+
+    fun = fun if progress else rhs  # (a call less per evaluation when nobody watches)
 
     channels = board.channels or [type("C", (), {"name": nm, "net": nm, "scale": 1.0})() for nm in compiled.net_names]
     record = [compiled.net_index(ch.net) for ch in channels]

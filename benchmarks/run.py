@@ -148,15 +148,18 @@ def bench_c(repeats: int, members: int) -> dict:
 
 
 def bench_d(repeats: int, members: int) -> dict:
-    """The wind filter's forward board driven by its noise generator, every member in one solve."""
+    """The wind filter driven by its noise generator over 0-20 km, every member in one solve."""
     from analogsim.ensemble import run_ensemble
 
-    board = analogsim.load(ROOT / "patchboards" / "wind_filter_forward.board")
+    board = analogsim.load(ROOT / "patchboards" / "wind_filter_0_20km.board")
     run = lambda: run_ensemble(board, members, samples=201, **SOLVER)  # noqa: E731
     result = run()
     return {
         "members": members,
         "machine_seconds": float(result.t[-1]),
+        "km": [board.time.start, board.time.start + float(result.t[-1]) * board.time.per_second],
+        "noise_samples": int(round(float(result.t[-1]) / 0.01)),
+        "overloads": len(result.overloads),
         "ensemble_s": median_time(run, repeats),
         "peak_memory_mb": peak_memory_mb(run),
     }

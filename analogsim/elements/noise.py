@@ -82,10 +82,13 @@ class NoiseSource:
 
     # -- the record ------------------------------------------------------------------
     def _block(self, b: int) -> np.ndarray:
+        """Block ``b`` of the record, (BLOCK, rows): sample by sample, every member's value side by side."""
         block = self._blocks.get(b)
         if block is None:
             rng = np.random.default_rng([self.seed, b])
-            block = self.rms * rng.standard_normal((self._rows, BLOCK))
+            # drawn member by member (row by row), kept sample by sample: an ensemble reads
+            # all members of one sample at a time
+            block = np.ascontiguousarray((self.rms * rng.standard_normal((self._rows, BLOCK))).T)
             self._blocks[b] = block
         return block
 
@@ -97,24 +100,24 @@ class NoiseSource:
         b, i = np.divmod(flat, BLOCK)
         for block in np.unique(b):
             mask = b == block
-            out[:, mask] = self._block(int(block))[:, i[mask]]
+            out[:, mask] = self._block(int(block))[i[mask]].T
         return out.reshape((self._rows,) + k.shape)
 
     def value(self, t: float) -> float:
         """Member 0 at one instant (the fast path of the one-state right-hand side)."""
         u = t / self.dt
         if u <= 0.0:
-            return float(self._block(0)[0, 0])
+            return float(self._block(0)[0, 0])  # (sample 0, member 0)
         k = int(u)
         f = u - k
         b, i = divmod(k, BLOCK)
-        z0 = self._block(b)[0, i]
-        z1 = self._block(b)[0, i + 1] if i + 1 < BLOCK else self._block(b + 1)[0, 0]
+        z0 = self._block(b)[i, 0]
+        z1 = self._block(b)[i + 1, 0] if i + 1 < BLOCK else self._block(b + 1)[0, 0]
         return float(z0 + f * (z1 - z0))
 
     def _column(self, k: int) -> np.ndarray:
         b, i = divmod(k, BLOCK)
-        return self._block(b)[:, i]
+        return self._block(b)[i]
 
     def _members_at(self, u: float) -> np.ndarray:
         """Every member at ``u = t/dt`` (finite): the batch right-hand side of an
