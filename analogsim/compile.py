@@ -125,24 +125,35 @@ class CompiledBoard:
 
     def segment_times(self, t0: float, x0: np.ndarray, t1: float) -> list[float]:
         """Times in (t0, t1) at which a function generator driven by a time base
-        passes one of its breakpoints."""
+        passes one of its breakpoints (and the sources' times: noise samples).
+
+        ``x0`` is one state (n,) or, for a sweep's compile, every member's (n, m):
+        then each member's time base counts (the same times for all unless the
+        time base depends on the swept param)."""
         times: set[float] = set()
         for source in self.segment_sources:
             times.update(float(t) for t in source(t0, t1))
         if not self.fgen_inputs:
             return sorted(times)
-        now = np.asarray(self.net_values(t0, x0))
-        ahead = np.asarray(self.net_values(t0, x0 + self.rates))  # one second later, if affine
+        x0 = np.asarray(x0, dtype=float)
+        if x0.ndim == 1:
+            rates = self.rates
+        else:  # each member's constant rates (time bases), from the batch right-hand side
+            affine = np.array([self.net_index(el.output) in self.affine_nets for el in self.state_elements], dtype=bool)
+            rates = np.asarray(self.rhs_batch(t0, x0.reshape(-1))).reshape(x0.shape) * affine[:, None]
+        now = self.nets(t0, x0)
+        ahead = self.nets(t0, x0 + rates)  # one second later, if affine
         for k, xs in self.fgen_inputs:
             if k not in self.affine_nets:
                 continue
-            c0, c1 = now[k], ahead[k] - now[k]
-            if c1 == 0:
-                continue
+            c0 = np.atleast_1d(np.asarray(now[k], dtype=float))
+            c1 = np.atleast_1d(np.asarray(ahead[k], dtype=float)) - c0
+            c0, c1 = np.broadcast_arrays(c0, c1)
+            moving = c1 != 0
             for xb in xs:
-                t = t0 + (xb - c0) / c1
-                if t0 < t < t1 and not np.isclose(t, t0, rtol=0, atol=1e-12) and not np.isclose(t, t1, rtol=0, atol=1e-12):
-                    times.add(float(t))
+                t = t0 + (xb - c0[moving]) / c1[moving]
+                inside = (t > t0 + 1e-12) & (t < t1 - 1e-12)
+                times.update(float(v) for v in np.unique(t[inside]))
         return sorted(times)
 
 

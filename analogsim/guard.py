@@ -20,9 +20,9 @@ a *run* leaves the range the solver can carry:
   integrating, from when to when, and what the board was doing there: a
   blow-up, a stiff set-up, or the largest state.
 
-The checks run once per accepted solver step, as an event function that never
-fires (solve_ivp calls every event function at the end of each step), so
-the right-hand side itself keeps its straight-line code.  Stops are
+The checks run once per accepted solver step, called by the solver loop
+(:mod:`analogsim.integrate`; on a board with switches, as an event function
+that never fires), so the right-hand side itself keeps its straight-line code.  Stops are
 :class:`~analogsim.errors.RunError` subclasses, one line each.
 """
 

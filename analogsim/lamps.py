@@ -7,8 +7,10 @@ samples and at every solver step end together: a lamp lights where ``|v|``
 first goes beyond the overload level between two points looked at, at the
 root of ``|v(t)| = level`` on the dense output of that step, found to the
 precision of floating point, as a solver event would find it -- but with no
-event function evaluated at every step for every output.  A lamp's peak is
-the largest ``|v|`` at the points looked at and at its crossings.
+event function evaluated at every step for every output.  A lit lamp's peak
+is the largest ``|v|`` at the points looked at and at its crossing; a dark
+lamp reports none (an output that never passed the level is not looked at
+member by member).
 
 A lamp that lit on a value within :data:`OVERLOAD_TOLERANCE` of the level is
 no overload: a variable scaled to reach exactly full scale does not light it

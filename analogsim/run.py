@@ -17,7 +17,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .compile import CompiledBoard, compile_board
 from .errors import RunError

@@ -125,32 +125,6 @@ def _member_initial_state(compiled: CompiledBoard, board: Board, base: dict, par
     return x
 
 
-def _corners(compiled: CompiledBoard, x0: np.ndarray, t1: float) -> list[float]:
-    """The corners of every member (see ``CompiledBoard.segment_times``), from
-    each member's own time base: the same for all unless the time base depends
-    on the swept param, then all of them."""
-    n, m = x0.shape
-    times: set[float] = set()
-    for source in compiled.segment_sources:
-        times.update(float(t) for t in source(0.0, t1))
-    if not compiled.fgen_inputs:
-        return sorted(times)
-    affine = np.array([compiled.net_index(el.output) in compiled.affine_nets for el in compiled.state_elements], dtype=bool)
-    rates = compiled.rhs_batch(0.0, x0.reshape(-1)).reshape(n, m) * affine[:, None]  # constant rates: time bases
-    now, ahead = compiled.nets(0.0, x0), compiled.nets(0.0, x0 + rates)
-    for k, xs in compiled.fgen_inputs:
-        if k not in compiled.affine_nets:
-            continue
-        c0 = np.broadcast_to(np.asarray(now[k], dtype=float), (m,))
-        c1 = np.broadcast_to(np.asarray(ahead[k], dtype=float), (m,)) - c0
-        moving = c1 != 0
-        for xb in xs:
-            t = (xb - c0[moving]) / c1[moving]
-            inside = (t > 1e-12) & (t < t1 - 1e-12)
-            times.update(float(v) for v in np.unique(t[inside]))
-    return sorted(times)
-
-
 def sweep_board(
     board: Board,
     param: str,
@@ -180,7 +154,7 @@ def sweep_board(
     options = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
     guard = RunGuard.from_options(compiled, options)  # step-count, wall-time, divergence guards (analogsim.guard)
     guard.members = m
-    corners = _corners(compiled, x0, until)
+    corners = compiled.segment_times(0.0, x0, until)  # every member's corners
     grid = np.linspace(0.0, until, max(int(samples), 2))
     t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import analogsim
+from analogsim.compile import compile_board
 from analogsim.errors import RunError
 from analogsim.sweep import parse_sweep, sweep_board
 
@@ -66,3 +67,32 @@ def test_cli_sweep_json(cli, tmp_path):
     assert data["values"] == pytest.approx([0.1, 0.3, 0.5])
     np.testing.assert_allclose(data["final"]["x"], 0.1 * np.exp(np.array([0.1, 0.3, 0.5]) * 5), rtol=1e-8)
     assert [o["element"] for o in data["overloads"][2]] == ["A1"]
+
+
+def test_a_swept_time_base_gives_each_member_its_own_corners():
+    # h = rate·t passes the table's corner at h = 0.5, i.e. at t = 0.5/rate: a different instant per member;
+    # y = -∫ f(h) dt with f = 2h up to the corner, 1 beyond it: closed form below
+    board = analogsim.loads(board_text(
+        "param rate = 0.25",
+        "operate 4",
+        "table f",
+        "0 0",
+        "0.5 1",
+        "1 1",
+        "end",
+        "R1 ref r value=-1",
+        "P1 pot hr r k=rate",
+        "A1 int h hr ic=0",
+        "F1 fgen fh h table=f",
+        "A2 int y fh ic=0",
+        "channel y y",
+    ))
+    rates = np.array([0.15, 0.2, 0.25])
+    compiled = compile_board(board, sweep={"rate": rates})
+    x0 = np.zeros((compiled.n_states, rates.size))
+    assert compiled.segment_times(0.0, x0, 4.0) == pytest.approx(sorted(0.5 / rates), abs=1e-12)
+    r = sweep_board(board, "rate", rates)
+    for j, rate in enumerate(rates):
+        tc = 0.5 / rate  # y = -rate t² up to tc, then y(tc) - (t - tc)
+        expected = -rate * tc**2 - (4.0 - tc) if tc < 4 else -rate * 16.0
+        assert r.final["y"][j] == pytest.approx(expected, abs=1e-9)

@@ -52,7 +52,7 @@ __all__ = ["NOISE", "NoiseSource", "BLOCK", "MAX_SAMPLES", "RMS_WARNING"]
 
 #: Samples drawn per block of the record (one seeded generator per block).
 BLOCK = 1024
-#: A run with more noise samples than this is refused by the check: the solver restarts at every sample.
+#: A run with more noise samples than this is refused by the check: every sample is a solver corner.
 MAX_SAMPLES = 1_000_000
 #: Sample rms (machine units) above which the check warns: peaks of 5 rms would overload the output amplifier.
 RMS_WARNING = 0.2
@@ -202,7 +202,7 @@ def _validate_noise(el, resolver, profile):
             out.append((
                 "error",
                 f"noise generator {el.designator}: dt={dt:g} s gives {samples:.3g} samples over the operate time; "
-                f"at most {MAX_SAMPLES} (the solver restarts at every sample)",
+                f"at most {MAX_SAMPLES} (every sample is a corner no solver step may straddle)",
             ))
     for other in board.elements:
         if other.kind == "noise" and other.designator != el.designator and board.elements.index(other) < board.elements.index(el):
