@@ -10,18 +10,46 @@ crossing on the recomputed dense output of its step.
 
 from __future__ import annotations
 
+import sys
+import time
+
 import numpy as np
 
 from .errors import RunError
 from .integrate import Integration, Stepper
 from .lamps import Lamps, crossing
 
-__all__ = ["BatchSolve", "BLOCK_VALUES"]
+__all__ = ["BatchSolve", "BLOCK_VALUES", "Progress"]
 
 
 #: Values per array the nets are evaluated in (instants × members): operands that stay in
 #: the processor's cache and in the allocator's pool cost a third of large ones.
 BLOCK_VALUES = 4_000
+
+
+class Progress:
+    """A progress line on stderr for long runs, at most twice a second."""
+
+    def __init__(self, label: str, total: float, enabled: bool = True, stream=None):
+        self.label, self.total, self.enabled = label, total, enabled
+        self.stream = stream or sys.stderr
+        self.start = self.last = time.monotonic()
+        self.shown = False
+
+    def update(self, t: float) -> None:
+        now = time.monotonic()
+        if not self.enabled or now - self.last < 0.5 or now - self.start < 1.0:
+            return
+        self.last = now
+        self.shown = True
+        pct = 100.0 * min(max(t / self.total, 0.0), 1.0) if self.total > 0 else 100.0
+        self.stream.write(f"\r{self.label}: {pct:5.1f}% of {self.total:g} s machine time")
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self.shown:
+            self.stream.write(f"\r{self.label}: done in {time.monotonic() - self.start:.1f} s{' ' * 20}\n")
+            self.stream.flush()
 
 
 class BatchSolve:
@@ -33,7 +61,8 @@ class BatchSolve:
     nets to record at the samples (:meth:`recorded`), evaluated together with
     the lamps' look at them."""
 
-    def __init__(self, rhs, nets, n: int, members: int, index, level: float, options: dict, guard, record=(), compiled=None):
+    def __init__(self, rhs, nets, n: int, members: int, index, level: float, options: dict, guard, record=(), compiled=None,
+                 meter: "Progress | None" = None):
         try:
             self.stepper = Stepper(**options)
         except (ValueError, TypeError) as err:
@@ -44,6 +73,7 @@ class BatchSolve:
         self.lamps = Lamps(len(self.index), level, members)
         self.guard = guard
         self.compiled = compiled  # to name an element whose output is not finite
+        self.meter = meter
         self.record = np.asarray(record, dtype=int)
         self._rows = np.concatenate([self.index, self.record])  # the nets evaluated at every point
         self._recorded: list[tuple[np.ndarray, np.ndarray]] = []
@@ -142,17 +172,22 @@ class BatchSolve:
             driver.location,
         )
 
-    def solve(self, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), fun=None) -> Integration:
+    def solve(self, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=()) -> Integration:
         """From ``t0`` to ``t1`` (``y0`` raveled); raises :class:`RunError` if the solver fails."""
-        fun = fun or self.rhs
+        fun = self.rhs
         try:
             with self.guard.solving(t0, t1):
-                run = self.stepper.integrate(fun, t0, t1, y0, t_eval, corners, on_step=self.guard.step, on_steps=self._chunk)
+                run = self.stepper.integrate(fun, t0, t1, y0, t_eval, corners, on_step=self._step, on_steps=self._chunk)
         except (ValueError, TypeError) as err:
             raise RunError(f"solver settings rejected: {err}") from None
         if run.status < 0:
             raise RunError(f"the batched solve stopped at t={run.t_failed:g} s: {run.message}")
         return run
+
+    def _step(self, t: float, y: np.ndarray) -> None:
+        self.guard.step(t, y)
+        if self.meter is not None:
+            self.meter.update(t)
 
     def _chunk(self, step_t, step_y, t, y) -> None:
         # first a scan of the samples and the step ends as they come: in a run without an

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import chi2
 
-from .batch import BatchSolve
+from .batch import BatchSolve, Progress
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .guard import RunGuard
@@ -121,6 +121,7 @@ def run_ensemble(
     samples: int | None = None,
     profile=None,
     params: dict | None = None,
+    progress: bool = False,
     **solver,
 ) -> EnsembleResult:
     """IC, then OP for ``until`` machine seconds, for ``members`` noise realizations at once.
@@ -137,6 +138,8 @@ def run_ensemble(
         even points (:data:`DEFAULT_SAMPLES`).
     profile, params
         As :meth:`Board.run`.
+    progress : bool
+        A progress line on stderr (for a long ensemble).
     **solver
         ``solve_ivp`` options (default :data:`analogsim.run.DEFAULT_SOLVER`).
 
@@ -175,13 +178,15 @@ def run_ensemble(
     notes += list(getattr(single, "notes", ()) or ())
     channel_index = _channel_nets(board, batch)
     solve = BatchSolve(batch.rhs_batch, nets, n, members, [k for _, k in batch.watched], batch.profile.overload,
-                       options, guard, record=channel_index, compiled=batch)
+                       options, guard, record=channel_index, compiled=batch,
+                       meter=Progress(f"ensemble of {members} members", until, progress))
     y = np.repeat(x0[:, None], members, axis=1).reshape(-1)
     solve.look(np.array([0.0]), y[:, None], record=bool(grid[0] == 0.0))
     later = grid[grid > 0.0]
     if n:
         # corners: table breakpoints the time base passes, and every noise sample instant
         solve.solve(0.0, until, y, later, single.segment_times(0.0, x0, until))
+        solve.meter.done()
     else:
         solve.look(later, np.zeros((0, later.size)))
     t, values = solve.recorded()

@@ -13,14 +13,12 @@ member's output crossed full scale.
 
 from __future__ import annotations
 
-import sys
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .check import SettingResolver, resolve_params
-from .batch import BatchSolve
+from .batch import BatchSolve, Progress
 from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .expr import parse_expr
@@ -57,31 +55,6 @@ class SweepResult:
             "final": {k: v.tolist() for k, v in self.final.items()},
             "overloads": [[o.to_dict() for o in member] for member in self.overloads],
         }
-
-
-class Progress:
-    """A progress line on stderr for long runs, at most twice a second."""
-
-    def __init__(self, label: str, total: float, enabled: bool = True, stream=None):
-        self.label, self.total, self.enabled = label, total, enabled
-        self.stream = stream or sys.stderr
-        self.start = self.last = time.monotonic()
-        self.shown = False
-
-    def update(self, t: float) -> None:
-        now = time.monotonic()
-        if not self.enabled or now - self.last < 0.5 or now - self.start < 1.0:
-            return
-        self.last = now
-        self.shown = True
-        pct = 100.0 * min(max(t / self.total, 0.0), 1.0) if self.total > 0 else 100.0
-        self.stream.write(f"\r{self.label}: {pct:5.1f}% of {self.total:g} s machine time")
-        self.stream.flush()
-
-    def done(self) -> None:
-        if self.shown:
-            self.stream.write(f"\r{self.label}: done in {time.monotonic() - self.start:.1f} s{' ' * 20}\n")
-            self.stream.flush()
 
 
 def parse_sweep(text: str) -> tuple[str, np.ndarray]:
@@ -160,19 +133,14 @@ def sweep_board(
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)
     rhs = compiled.rhs_batch
 
-    def fun(t, y):
-        meter.update(t)
-        return rhs(t, y)
-
-    fun = fun if progress else rhs  # (a call less per evaluation when nobody watches)
-
     channels = board.channels or [type("C", (), {"name": nm, "net": nm, "scale": 1.0})() for nm in compiled.net_names]
     record = [compiled.net_index(ch.net) for ch in channels]
-    solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record)
+    solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record,
+                       meter=meter)
     y0 = x0.reshape(-1)
     solve.look(np.array([0.0]), y0[:, None])
     if n:
-        solve.solve(0.0, until, y0, t_eval, corners, fun=fun)
+        solve.solve(0.0, until, y0, t_eval, corners)
     else:  # no integrators: the nets follow the time base alone
         solve.look(t_eval, np.zeros((0, t_eval.size)))
     meter.done()

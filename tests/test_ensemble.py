@@ -3,6 +3,8 @@ overloads per member."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -106,3 +108,17 @@ def test_ensemble_records_match_the_noise_source():
 def test_a_stiff_real_machine_set_up_is_refused_not_left_to_run_for_hours():
     with pytest.raises(RunError, match="the reac profile's fast amplifier lags make this set-up stiff"):
         run_ensemble(analogsim.loads(RANDOM_WALK + "A2 inv -y y\nchannel my -y\n"), 100, profile="reac")
+
+
+def test_cli_ensemble_reports_mean_and_spread(cli, tmp_path):
+    path = tmp_path / "walk.board"
+    path.write_text(RANDOM_WALK)
+    status, out, err = cli("run", path, "--ensemble", "400", "--json", "--quiet")
+    assert status == 0, err
+    data = json.loads(out)
+    assert data["members"] == 400 and data["t_end"] == 2.0 and err == ""
+    # Var y(2) = q (T - dt/2) machine units², scale 10 (the random walk above): 10·sqrt(1e-4·1.99)
+    assert data["final"]["y"]["std"] == pytest.approx(10 * np.sqrt(1e-4 * 1.99), rel=0.15)
+    assert data["final"]["y"]["unit"] == "m"
+    status, out, err = cli("run", path, "--ensemble", "1")
+    assert status == 2 and "2 to" in err and "Traceback" not in err

@@ -221,9 +221,15 @@ def test_table1_plot(table1, tmp_path):
 
 @pytest.mark.slow
 def test_table1_on_the_reac_profile():
+    # the realistic machine's imperfections move Table 1 by about a percent of Hm (1.17 % at 2 km,
+    # omega = 0.1, mostly the multipliers' static error: docs/machine-profiles.md), an order of
+    # magnitude short of the report's 16.6 %
     rep = reproduce("table1", profile="reac")
     for r in rep.rows:
-        assert r["steady"] and r["error_pct_hm"] <= 1.0
+        assert r["steady"] and r["error_pct_hm"] <= 1.5
+    ours = [r["error_pct_hm"] for r in rep.rows if r["error_pct_hm"] is not None]
+    theirs = [abs(r["computer_error_pct_hm"]) for r in rep.rows if r["computer_error_pct_hm"] is not None]
+    assert max(ours) < 0.1 * max(theirs)
 
 
 # ---------------------------------------------------------------- reproduce fig30

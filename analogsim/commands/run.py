@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
+
 from ..errors import AnalogsimError
 from ..files import add_allow_outside, write_output
 
@@ -33,6 +35,8 @@ def run(args) -> int:
         return run_repetitive(args, board, args.profile, parse_assignments(args.set, "set"), parse_assignments(args.freeze, "freeze"))
     if args.sweep:
         return _sweep(args, board, parse_assignments(args.set, "set"))
+    if args.ensemble is not None:
+        return _ensemble(args, board, parse_assignments(args.set, "set"))
     result = board.run(
         until=args.until,
         profile=args.profile,
@@ -89,6 +93,39 @@ def _sweep(args, board, params) -> int:
     return 0
 
 
+def _ensemble(args, board, params) -> int:
+    import json
+
+    from ..ensemble import run_ensemble
+
+    result = run_ensemble(
+        board, args.ensemble, until=args.until, profile=args.profile, params=params,
+        samples=args.samples, progress=not args.quiet,
+        method=args.method, rtol=args.rtol, atol=args.atol,
+        max_steps=args.max_steps, timeout=args.timeout, diverge=args.diverge,  # the run guards (analogsim.guard)
+    )
+    final = {
+        name: {"mean": float(result.mean(name)[-1]), "std": float(np.sqrt(result.variance(name)[-1])), "unit": result.units[name]}
+        for name in result.traces
+    }
+    if args.json:
+        print(json.dumps({**result.to_dict(), "final": final}, indent=2))
+        return 0
+    print(f"ensemble of {result.members} members, at t = {result.t[-1]:g} s (problem units):")
+    for name, f in final.items():
+        unit = f" {f['unit']}" if f["unit"] else ""
+        print(f"{name:>12}: mean {f['mean']:+.6g}{unit}, standard deviation {f['std']:.6g}{unit}")
+    lit = sorted({o.member for o in result.overloads})
+    for over in result.overloads[:10]:
+        print(over)
+    if len(result.overloads) > 10:
+        print(f"... {len(result.overloads) - 10} more overloads")
+    print(f"{len(lit)} of {result.members} members overloaded" if lit else "no overloads")
+    for note in result.notes:
+        print(f"note: {note}")
+    return 0
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)")
     p.add_argument("board")
@@ -105,6 +142,7 @@ def add_parser(sub) -> None:
     p.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
+    p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, all in one batched solve")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     # the run guards (docs/reliability.md)
     p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default 100000; 0: no limit)")
