@@ -33,6 +33,7 @@ from .check import SettingResolver, algebraic_graph, check_board, errors_of, res
 from .elements import ELEMENTS
 from .elements.nonlinear import ModeLock
 from .errors import AnalogsimError, BoardError, DiagnosticsError, Location
+from .fold import fold_rhs
 from .machine.profiles import Profile, get_profile
 from .netlist.ir import Board, Element
 
@@ -202,6 +203,11 @@ class _Context:
         self.constants.setdefault(name, float(values[0]))
         return name
 
+    def pot_value(self, el: Element):
+        """The pot's setting as a number, or (in a sweep of a param it depends on) one per member."""
+        swept = self.swept_value(el, "k")
+        return self.pot_setting(el) if swept is None else self.dial(swept)
+
     def swept_value(self, el: Element, key: str):
         """The setting's value for every member of a sweep, or None if it does not depend on one."""
         if not self.swept:
@@ -366,8 +372,13 @@ def compile_board(
         varying = _member_varying(board, drivers, freeze, per_member, set(ctx.swept), resolver)
         shared = {k for k, net in enumerate(net_names) if net not in varying}
         moving = {i for i, el in enumerate(states) if el.output in varying or el.output in freeze}
-        batch_body, batch_derivs = body_of(lambda i: f"x[{i}]" if i in moving else f"_float(x[{i}, 0])")
-        batch_source = _generate_batch(batch_body, batch_derivs, net_names, names)
+        read = lambda i: f"x[{i}]" if i in moving else f"_float(x[{i}, 0])"  # noqa: E731
+        batch_body, batch_derivs = body_of(read)
+        rhs_body, folded_constants = None, {}
+        folded = None if clip else fold_rhs(board, drivers, net_names, names, states, freeze, exprs, read, ctx)
+        if folded is not None and folded[3] < _ops_of(board, drivers, freeze):
+            rhs_body, batch_derivs, folded_constants, _ = folded
+        batch_source = _generate_batch(batch_body, batch_derivs, net_names, names, rhs_body)
         twins = {
             name: ctx.scalar_constants[name]
             for el in board.elements
@@ -375,7 +386,7 @@ def compile_board(
             for name in made.get(el.designator, ())
             if name in ctx.scalar_constants
         }
-        shared_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants, **twins}, clip, batch=True)
+        shared_ns = _namespace({**ctx.constants, **ctx.batch_constants, **ctx.ensemble_constants, **twins, **folded_constants}, clip, batch=True)
         shared_ns["_float"] = float
         if "_lock" in ctx.constants:
             # the batch code is never locked (analogsim.switching locks the one-state code), also
@@ -463,11 +474,12 @@ def _initial_conditions(board, states, resolver, graph):
     return ic_numbers, ic_nets
 
 
-def _generate_batch(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str]) -> str:
-    """``_rhs_batch(t, y)`` and ``_nets_batch(t, x)`` for one instant and a batch of members."""
+def _generate_batch(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str], rhs_body=None) -> str:
+    """``_rhs_batch(t, y)`` and ``_nets_batch(t, x)`` for one instant and a batch of members
+    (``rhs_body``: the right-hand side's own lines, if they are not ``body``: analogsim.fold)."""
     all_nets = ", ".join(names[n] for n in net_names)
     lines = ["def _nets_batch(t, x):", *body, f"    return ({all_nets},)", ""]
-    lines += ["def _rhs_batch(t, y):", "    x = y.reshape(_N, -1)", *body, "    _d = _empty(x.shape)"]
+    lines += ["def _rhs_batch(t, y):", "    x = y.reshape(_N, -1)", *(body if rhs_body is None else rhs_body), "    _d = _empty(x.shape)"]
     lines += [f"    _d[{i}] = {d}" for i, d in enumerate(derivs)]
     lines += ["    return _d.reshape(-1)", ""]
     return "\n".join(lines).replace("_N,", f"{max(len(derivs), 1)},")
@@ -482,6 +494,19 @@ def _generate(body: list[str], derivs: list[str], net_names: list[str], names: d
     lines += [f"    _d[{i}] = {d}" for i, d in enumerate(derivs)]
     lines += ["    return _d.reshape(-1)", ""]
     return "\n".join(lines).replace("_N,", f"{max(len(derivs), 1)},")
+
+
+def _ops_of(board: Board, drivers, freeze) -> int:
+    """Array operations of the element-by-element right-hand side (to compare with a folded one)."""
+    ops = 0
+    for el in board.elements:
+        if el.output in freeze or ELEMENTS[el.kind].linear is None:
+            ops += 0 if ELEMENTS[el.kind].integrates or el.output in freeze else 1
+            continue
+        n = len(el.inputs) if el.kind != "pot" else 1
+        ops += max(n - 1, 0) + sum(1 for i in el.inputs if i.gain != 1.0) + (0 if el.kind in ("pot", "ref") else 1)
+        ops += 1 if el.kind == "pot" else 0
+    return ops
 
 
 def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: set[str], resolver) -> set[str]:

@@ -29,6 +29,14 @@ def _emit_inverter(el, ctx) -> str:
     return f"-({ctx.net(el.inputs[0].net)})"
 
 
+def _linear_sum(el, ctx):
+    return [(inp.net, -float(inp.gain)) for inp in el.inputs], 0.0
+
+
+def _linear_inverter(el, ctx):
+    return [(el.inputs[0].net, -1.0)], 0.0
+
+
 INTEGRATOR = ElementRule(
     kind="int",
     aliases=("integrator",),
@@ -50,6 +58,7 @@ INTEGRATOR = ElementRule(
     doc="integrator; an integrator with no inputs holds its IC",
     integrates=True,
     emit=_emit_integrator,
+    linear=_linear_sum,
 )
 
 SUMMER = ElementRule(
@@ -63,6 +72,7 @@ SUMMER = ElementRule(
     equation="out = -Σ gᵢ·inᵢ",
     doc="summing amplifier",
     emit=_emit_summer,
+    linear=_linear_sum,
 )
 
 INVERTER = ElementRule(
@@ -76,4 +86,5 @@ INVERTER = ElementRule(
     equation="out = -in",
     doc="sign changer (a summer with one gain-1 input)",
     emit=_emit_inverter,
+    linear=_linear_inverter,
 )

@@ -47,6 +47,9 @@ class ElementRule:
     # optional: where the element switches, ``switching(el, resolver) -> [(((net, coef), ...), offset, what)]``;
     # the run stops the solver where a ``Σ coef·net + offset`` changes sign (see analogsim.switching)
     switching: Callable | None = field(default=None, compare=False, repr=False)
+    # optional, for a linear element: ``linear(el, ctx) -> ([(input net, coefficient), ...], constant)``,
+    # its output (an integrator's: its rate) as a linear form of its inputs (see analogsim.fold)
+    linear: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:
         if self.ports:

@@ -11,6 +11,10 @@ def _emit_pot(el, ctx) -> str:
     return f"{ctx.pot_code(el)}*{ctx.net(el.inputs[0].net)}"
 
 
+def _linear_pot(el, ctx):
+    return [(el.inputs[0].net, ctx.pot_value(el))], 0.0
+
+
 POT = ElementRule(
     kind="pot",
     aliases=("potentiometer",),
@@ -32,4 +36,5 @@ POT = ElementRule(
     doc="coefficient potentiometer (grounded, unloaded in the ideal profile)",
     watched=False,
     emit=_emit_pot,
+    linear=_linear_pot,
 )

@@ -11,6 +11,10 @@ def _emit_reference(el, ctx) -> str:
     return repr(ctx.reference_value(el))
 
 
+def _linear_reference(el, ctx):
+    return [], ctx.reference_value(el)
+
+
 REFERENCE = ElementRule(
     kind="ref",
     aliases=("reference",),
@@ -24,4 +28,5 @@ REFERENCE = ElementRule(
     doc="reference voltage, +100 V or -100 V",
     watched=False,
     emit=_emit_reference,
+    linear=_linear_reference,
 )
