@@ -356,7 +356,11 @@ def compile_board(
 
     ic_numbers, ic_nets = _initial_conditions(board, states, resolver, graph)
     body, state_derivs = body_of(lambda i: f"x[{i}]")
-    source = _generate(body, state_derivs, net_names, names)
+    folded = None
+    if not clip and not ctx.swept:  # (a sweep's one-state code is member 0's: its coefficients stay literals)
+        folded = fold_rhs(board, drivers, net_names, names, states, freeze, exprs, lambda i: f"x[{i}]", ctx)
+        folded = folded[:2] if folded is not None and not folded[2] and folded[3] < _ops_of(board, drivers, freeze) else None
+    source = _generate(body, state_derivs, net_names, names, folded)
     namespace = _namespace({**ctx.constants, **ctx.scalar_constants}, clip, batch=False)
     code = _code(source, board)  # compiled once, run in every namespace below
     exec(code, namespace)  # generated from validated IR only
@@ -485,11 +489,13 @@ def _generate_batch(body: list[str], derivs: list[str], net_names: list[str], na
     return "\n".join(lines).replace("_N,", f"{max(len(derivs), 1)},")
 
 
-def _generate(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str]) -> str:
+def _generate(body: list[str], derivs: list[str], net_names: list[str], names: dict[str, str], folded=None) -> str:
+    """``_nets``, ``_rhs`` and ``_rhs_batch``; ``folded``: (lines, rates) of a folded ``_rhs`` (analogsim.fold)."""
     all_nets = ", ".join(names[n] for n in net_names)
     lines = ["def _nets(t, x):", *body, f"    return ({all_nets},)", ""]
+    rhs_body, rates = folded if folded is not None else (body, derivs)
     # one state: the values as Python floats, whose arithmetic costs a fraction of numpy scalars
-    lines += ["def _rhs(t, x):", "    x = x.tolist()", *body, f"    return _array([{', '.join(derivs)}])", ""]
+    lines += ["def _rhs(t, x):", "    x = x.tolist()", *rhs_body, f"    return _array([{', '.join(rates)}])", ""]
     lines += ["def _rhs_batch(t, y):", "    x = y.reshape(_N, -1)", *body, "    _d = _empty(x.shape)"]
     lines += [f"    _d[{i}] = {d}" for i, d in enumerate(derivs)]
     lines += ["    return _d.reshape(-1)", ""]

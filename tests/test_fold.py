@@ -67,3 +67,14 @@ def test_a_clipping_machine_is_not_folded():
     board = load_board(ROOT / "patchboards" / "harmonic_oscillator.board")
     compiled = compile_board(board, profile="reac", ensemble=2)
     assert "_lc" not in compiled.batch_source and "_clip" in compiled.batch_source
+
+
+@pytest.mark.parametrize("path", BOARDS, ids=[p.stem for p in BOARDS])
+def test_the_folded_one_state_rates_are_the_element_by_element_ones(path):
+    compiled = compile_board(load_board(path))  # its rhs_batch: element by element, one column a state
+    x = np.random.default_rng(1).uniform(-0.9, 0.9, (compiled.n_states, 4))
+    t = 0.41 * (compiled.board.operate.value(compiled.params) if compiled.board.operate else 1.0)
+    d = compiled.rhs_batch(t, x.reshape(-1)).reshape(compiled.n_states, 4)
+    for j in range(4):
+        want = d[:, j]
+        np.testing.assert_allclose(compiled.rhs(t, x[:, j]), want, rtol=1e-12, atol=1e-13 * max(1.0, float(np.max(np.abs(want)))))
