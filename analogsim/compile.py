@@ -170,6 +170,8 @@ class _Context:
         self.batch_constants: dict[str, object] = {}  # per-member values in batch mode
         self.scalar_constants: dict[str, object] = {}  # faster twins for one state at a time
         self.swept: dict[str, np.ndarray] = {}
+        self.swept_names: set[str] = set()  # the swept params and the params computed from them
+        self.member_params: list[dict[str, float]] = []  # each member's params
         self.members = 1
         self.segment_sources: list = []  # f(t0, t1) -> times: more solver segment boundaries
         self.ensemble: int | None = None  # members of an ensemble: per-member noise in batch mode
@@ -215,10 +217,10 @@ class _Context:
         from .expr import parse_expr
 
         expr = parse_expr(el.param(key), el.location)
-        if not expr.names & self.swept.keys():
+        if not expr.names & self.swept_names:
             return None
-        env = {**self.resolver.params, **self.swept}
-        return np.broadcast_to(np.asarray(expr.evaluate(env), dtype=float), (self.members,)).copy()
+        # each member's params, those computed from the swept ones included, as a run of that member gets them
+        return np.array([float(expr.evaluate(params)) for params in self.member_params])
 
     def reference_value(self, el: Element) -> float:
         return float(self.resolver.number(el, "value"))
@@ -314,6 +316,19 @@ def compile_board(
     if sweep:
         ctx.swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
         ctx.members = len(next(iter(ctx.swept.values())))
+        ctx.swept_names = _depending(board, ctx.swept)
+        ctx.member_params = [
+            resolve_params(board, {**params, **{k: float(v[j]) for k, v in ctx.swept.items()}}) for j in range(ctx.members)
+        ]
+        for el in board.elements:  # a setting the batch cannot give each member its own value of: said, not ignored
+            for key in _swept_settings(el, resolver, ctx.swept_names):
+                if (el.kind, key) not in SWEPT_SETTINGS:
+                    raise BoardError(
+                        f"{el.designator}: its setting {key}={el.param(key)} depends on the swept param "
+                        f"({', '.join(sorted(ctx.swept))}); a sweep gives each member its own pot settings and "
+                        "integrator ICs only: run these values one at a time (--set)",
+                        el.location,
+                    )
     if ensemble:
         ctx.ensemble = int(ensemble)
 
@@ -515,6 +530,41 @@ def _ops_of(board: Board, drivers, freeze) -> int:
     return ops
 
 
+def _depending(board: Board, swept) -> set[str]:
+    """The swept params and the board params computed from them (in order: each sees the ones before)."""
+    depends = set(swept)
+    for p in board.params:
+        if p.expr.names & depends:
+            depends.add(p.name)
+    return depends
+
+
+def _swept_settings(el: Element, resolver, depends: set[str]) -> list[str]:
+    """The settings of ``el`` whose formula names a param of ``depends`` (a setting that is
+    not a formula counts: it is taken as varying rather than guessed)."""
+    from .expr import parse_expr
+
+    rule = ELEMENTS[el.kind]
+    out = []
+    for key, text in el.params:
+        spec = rule.param_spec(key)
+        if spec is not None and spec.kind in ("table", "name"):
+            continue
+        if spec is not None and spec.kind == "net-or-expr" and text in resolver.nets:
+            continue  # a net: an edge of the signal graph
+        try:
+            if parse_expr(text, el.location).names & depends:
+                out.append(key)
+        except AnalogsimError:
+            out.append(key)
+    return out
+
+
+#: The settings a sweep gives each member its own value of (pots through the batch
+#: right-hand side, integrator ICs through the members' initial state).
+SWEPT_SETTINGS = {("pot", "k"), ("int", "ic")}
+
+
 def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: set[str], resolver) -> set[str]:
     """The nets whose value may differ between the members of a sweep or an ensemble.
 
@@ -526,27 +576,11 @@ def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: 
     if one of its inputs varies, through integrators too (an IC taken from a
     net counts as an input).  A frozen net is one literal: it never varies.
     """
-    from .expr import parse_expr
 
-    depends = set(swept)
-    for p in board.params:  # params computed from a swept one (in order: each sees the ones before)
-        if p.expr.names & depends:
-            depends.add(p.name)
+    depends = _depending(board, swept)
 
     def names_swept(el: Element) -> bool:
-        rule = ELEMENTS[el.kind]
-        for key, text in el.params:
-            spec = rule.param_spec(key)
-            if spec is not None and spec.kind in ("table", "name"):
-                continue
-            if spec is not None and spec.kind == "net-or-expr" and text in resolver.nets:
-                continue  # a net: an edge of the graph below
-            try:
-                if parse_expr(text, el.location).names & depends:
-                    return True
-            except AnalogsimError:
-                return True  # not a formula: take it as varying rather than guess
-        return False
+        return bool(_swept_settings(el, resolver, depends))
 
     root = ("members",)  # not a net name: the common origin of every variation
     graph = nx.DiGraph()

@@ -9,6 +9,7 @@ import pytest
 import analogsim
 from analogsim.compile import compile_board
 from analogsim.elements.noise import BLOCK, NoiseSource
+from analogsim.errors import BoardError
 from analogsim.machine.profiles import get_profile
 from analogsim.sweep import _member_initial_state
 
@@ -122,7 +123,8 @@ SWEPT_IC = board_text(
     "A3 int v p ic=b",  # IC from a param computed from the swept one
     "P2 pot q r k=0.3*a",
     "A4 int u p ic=q",  # IC from a net that depends on the swept param
-    "A5 lim l z lo=-a hi=1",  # a setting naming the swept param
+    "P3 pot k2 r k=b",  # a pot set from a param computed from the swept one
+    "A5 sum l k2",
     "A6 sum w z",
     "A7 sum s y z",
     "channel y y",
@@ -140,16 +142,21 @@ def test_an_integrator_whose_ic_depends_on_the_swept_param_keeps_varying():
         assert np.all(x0[i] == x0[i, 0])
     d = compiled.rhs_batch(0.5, x0.reshape(-1)).reshape(compiled.n_states, -1)
     got = compiled.nets_batch(0.5, x0)
-    # the batch takes a limiter's limits at the board's value of the param (only pot settings
-    # are per member): its net is compared with itself, the others with one compile per member
-    limiter = compiled.net_index("l")
     for j, v in enumerate(values):
         one = compile_board(board, params={"a": float(v)})
         np.testing.assert_array_equal(x0[:, j], one.initial_state())
         np.testing.assert_allclose(d[:, j], one.rhs(0.5, x0[:, j]), rtol=1e-14)
         want = list(one.nets_point(0.5, x0[:, j]))
-        want[limiter] = compiled.nets_point(0.5, x0[:, j])[limiter]
         np.testing.assert_allclose([np.broadcast_to(g, (3,))[j] for g in got], want, rtol=1e-14)
+    # the pot set from b = a/2 takes each member's b
+    assert np.broadcast_to(got[compiled.net_index("k2")], (3,)) == pytest.approx(-values / 2)
+
+
+def test_a_setting_a_sweep_cannot_vary_is_refused_not_ignored():
+    board = analogsim.loads(SWEPT_IC + "A8 lim l2 z lo=-a hi=1\n", "ic.board")
+    with pytest.raises(BoardError, match=r"A8: its setting lo=-a depends on the swept param \(a\).*one at a time"):
+        compile_board(board, sweep={"a": np.array([0.1, 0.4])})
+    compile_board(board)  # (the board itself is fine)
 
 
 def test_clipping_takes_floats_and_rows_in_the_batch_code():

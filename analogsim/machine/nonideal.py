@@ -576,12 +576,14 @@ def _flat_profile(profile: Profile, ni: NonIdeal) -> Profile:
 
 
 def _swept_pots(board: Board, sweep) -> list[str]:
+    from ..compile import _depending
     from ..expr import parse_expr
 
+    depends = _depending(board, sweep)  # (params computed from a swept one count)
     return [
         el.designator
         for el in board.elements
-        if el.kind == "pot" and parse_expr(el.param("k"), el.location).names & set(sweep)
+        if el.kind == "pot" and parse_expr(el.param("k"), el.location).names & depends
     ]
 
 
