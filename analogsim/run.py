@@ -276,13 +276,13 @@ class Machine:
         stepper, fun = running
         step_t = np.array(stepper.progress[0])
         step_y = np.column_stack(stepper.progress[1])
-        saved = copy.deepcopy(self.watch)
+        saved = copy.deepcopy(self.watch.lamps)  # a look ahead of the run's own: put back after
         try:
             self._look(np.zeros(0), np.zeros((len(self.compiled.net_names), 0)), step_t, step_y,
                        lambda i: stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i]))
             return self.watch.overloads()
         finally:
-            self.watch = saved
+            self.watch.lamps = saved
 
     def _stepped(self, fun, ta, tb, x0, t_eval, corners, mode) -> np.ndarray:
         stepper = self._stepper()
