@@ -316,7 +316,7 @@ def compile_board(
     if sweep:
         ctx.swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
         ctx.members = len(next(iter(ctx.swept.values())))
-        ctx.swept_names = _depending(board, ctx.swept)
+        ctx.swept_names = swept_and_derived(board, ctx.swept)
         ctx.member_params = [
             resolve_params(board, {**params, **{k: float(v[j]) for k, v in ctx.swept.items()}}) for j in range(ctx.members)
         ]
@@ -530,7 +530,7 @@ def _ops_of(board: Board, drivers, freeze) -> int:
     return ops
 
 
-def _depending(board: Board, swept) -> set[str]:
+def swept_and_derived(board: Board, swept) -> set[str]:
     """The swept params and the board params computed from them (in order: each sees the ones before)."""
     depends = set(swept)
     for p in board.params:
@@ -577,7 +577,7 @@ def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: 
     net counts as an input).  A frozen net is one literal: it never varies.
     """
 
-    depends = _depending(board, swept)
+    depends = swept_and_derived(board, swept)
 
     def names_swept(el: Element) -> bool:
         return bool(_swept_settings(el, resolver, depends))

@@ -72,7 +72,7 @@ class Stepper:
             raise ValueError(f"`method` must be one of {sorted(METHODS)} or an OdeSolver class")
         self.method = method
         self.options = {k: v for k, v in options.items() if v is not None}
-        self._carry_on = issubclass(method, _CARRY_ON) and not issubclass(method, LSODA)
+        self._carry_on = issubclass(method, _CARRY_ON)
         self.progress: tuple[list, list] = ([], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None) -> Integration:

@@ -121,7 +121,7 @@ def test_second_order_chain_matches_van_loan(tmp_path, output, index):
 
 def test_wind_filter_terms_are_the_state_space_realization():
     system = linear_system(load_problem(BOARDS / wind_filter.FORWARD_PROBLEM), "x", "y")
-    assert system.names == ("y", "s2") and system.output == 0
+    assert system.names == ("y", "s2") and system.output == "y" and system.output_state == 0
     # dλ_y/dT = -a0 λ_s2; dλ_s2/dT = λ_y - a1 λ_s2  (Aᵀ of A = [[0, 1], [-a0, -a1]])
     assert [(t.coefficient, t.factors, t.state) for t in system.adjoint_terms(0)] == [(-1.0, ("a0__call",), 1)]
     assert sorted((t.coefficient, t.factors, t.state) for t in system.adjoint_terms(1)) == [(-1.0, ("a1__call",), 1), (1.0, (), 0)]

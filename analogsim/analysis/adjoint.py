@@ -41,6 +41,7 @@ import ast
 import copy
 import math
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +51,7 @@ from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, prime_name, split_name
 from ..scaling.terms import expand_terms
+from .linear import LinearSystem, LinearTerm, dependencies
 
 __all__ = [
     "LinearTerm",
@@ -58,8 +60,11 @@ __all__ = [
     "AdjointNames",
     "AdjointProblem",
     "adjoint_problem",
+    "adjoint_names",
     "adjoint_text",
     "coefficient_values",
+    "fresh_name",
+    "signed_sum",
     "hinge_terms",
     "HINGES_PER_FUNCTION",
     "ESTIMATE_RUNS",
@@ -69,60 +74,6 @@ __all__ = [
 HINGES_PER_FUNCTION = 24
 #: Output instants the maxima of the adjoint are estimated at (evenly over the forward range).
 ESTIMATE_RUNS = 8
-
-
-@dataclass(frozen=True)
-class LinearTerm:
-    """``coefficient · Π factors · (state or input)``: ``factors`` are call names
-    (``a0__call``) and the independent variable; ``state`` the state's index,
-    None for a term of the input."""
-
-    coefficient: float
-    factors: tuple[str, ...]
-    state: int | None
-
-
-@dataclass(frozen=True)
-class LinearSystem:
-    """``s' = A s + B x`` read off a problem: ``A[i]`` and ``B[i]`` are the terms of row i."""
-
-    problem: Problem
-    input: str
-    output: int
-    keys: tuple[str, ...]  # the state as rewritten names: y, s2, x__d1
-    names: tuple[str, ...]  # as written: y, s2, x'
-    A: tuple[tuple[LinearTerm, ...], ...]
-    B: tuple[tuple[LinearTerm, ...], ...]
-    warnings: tuple[str, ...] = ()
-
-    @property
-    def calls(self) -> list[str]:
-        """The tables and functions the coefficients use (names as declared), in declaration order."""
-        used = {split_name(f)[1] for rows in (self.A, self.B) for row in rows for t in row for f in t.factors
-                if split_name(f)[0] == "call"}
-        used = _with_dependencies(self.problem, used)
-        return [n for n in [*self.problem.tables, *self.problem.functions] if n in used]
-
-    def adjoint_terms(self, j: int) -> list[LinearTerm]:
-        """The terms of dλ_j/dT = Σ_i A_ij λ_i (``state`` = i)."""
-        return [LinearTerm(t.coefficient, t.factors, i) for i, row in enumerate(self.A) for t in row if t.state == j]
-
-    def weighting_terms(self) -> list[LinearTerm]:
-        """The terms of g = Σ_i λ_i B_i (``state`` = i)."""
-        return [LinearTerm(t.coefficient, t.factors, i) for i, row in enumerate(self.B) for t in row]
-
-
-def _with_dependencies(problem: Problem, names: set[str]) -> set[str]:
-    """``names`` and every table or function the functions among them call."""
-    out, todo = set(), list(names)
-    while todo:
-        name = todo.pop()
-        if name in out:
-            continue
-        out.add(name)
-        if name in problem.functions:
-            todo += [split_name(n)[1] for n in problem.functions[name].expr.names if split_name(n)[0] == "call"]
-    return out
 
 
 def linear_system(problem: Problem, input: str, output: str) -> LinearSystem:
@@ -149,7 +100,7 @@ def linear_system(problem: Problem, input: str, output: str) -> LinearSystem:
     if output not in names:
         raise ProblemError(f"--output {output}: not a state of the problem (the state is {', '.join(names)})", problem.location)
     for name, fn in problem.functions.items():
-        if name != input and input in _with_dependencies(problem, {name}) - {name}:
+        if name != input and input in dependencies(problem, {name}) - {name}:
             raise ProblemError(
                 f"function {name} uses the input {input}: write the input only directly in the equations",
                 fn.location,
@@ -195,8 +146,8 @@ def linear_system(problem: Problem, input: str, output: str) -> LinearSystem:
     if not any(rows_b):
         raise ProblemError(f"the input {input} enters no equation of the problem", problem.location)
     return LinearSystem(
-        problem, input, names.index(output), tuple(keys), tuple(names),
-        tuple(tuple(r) for r in rows_a), tuple(tuple(r) for r in rows_b), tuple(warnings),
+        problem, input, output, keys=tuple(keys), names=tuple(names), a_terms=tuple(tuple(r) for r in rows_a),
+        b_terms=tuple(tuple(r) for r in rows_b), warnings=tuple(warnings),
     )
 
 
@@ -226,17 +177,23 @@ class AdjointNames:
     reversed: dict = field(default_factory=dict)  # forward table/function -> its function of T
 
 
-def _names(system: LinearSystem) -> AdjointNames:
+def fresh_name(taken: set[str], base: str) -> str:
+    """The first of ``base``, ``base_2``, ``base_3``, ... not in ``taken``; added to it."""
+    name, i = base, 2
+    while name in taken:
+        name, i = f"{base}_{i}", i + 1
+    taken.add(name)
+    return name
+
+
+def adjoint_names(system: LinearSystem) -> AdjointNames:
+    """Names for the adjoint problem of ``system``, each the first of ``base``, ``base_2``, ... that the
+    forward problem does not declare."""
     p = system.problem
     ind = p.independent.name
     taken = {ind, *p.params, *p.variables, *p.tables, *p.functions}
 
-    def fresh(base: str) -> str:
-        name, i = base, 2
-        while name in taken:
-            name, i = f"{base}_{i}", i + 1
-        taken.add(name)
-        return name
+    fresh = partial(fresh_name, taken)
 
     T, t1, t0 = fresh("T"), fresh(f"{ind}1"), fresh(f"{ind}0")
     q, tau, sigma2 = fresh("q"), fresh("tau"), fresh("sigma2")
@@ -266,7 +223,7 @@ def hinge_sums(xs, ys, argument: str) -> list[str]:
         terms = [(d, f"abs({argument} - {_num(x)})" if x >= 0 else f"abs({argument} + {_num(-x)})") for d, x in chunk]
         if n == 0:
             terms.insert(0, (c, ""))
-        sums.append(_signed_sum(terms))
+        sums.append(signed_sum(terms))
     return sums
 
 
@@ -274,8 +231,9 @@ def _num(x: float) -> str:
     return format_number(float(x))
 
 
-def _signed_sum(parts: list[tuple[float, str]]) -> str:
-    """``c1*t1 + c2*t2 ...`` with the signs written as operators."""
+def signed_sum(parts: list[tuple[float, str]]) -> str:
+    """``c1*t1 + c2*t2 ...`` from ``[(c1, "t1"), ...]``, the signs written as operators (``"2"`` for
+    ``(2, "")``, ``"0"`` for no parts)."""
     out = []
     for c, text in parts:
         mag = abs(c)
@@ -381,6 +339,24 @@ class AdjointProblem:
             g = g + t.coefficient * coefficient_values(self.system, t.factors, tau) * traces[self.names.lam[t.state]]
         return g
 
+    def estimated_maxima(self, margin: float) -> tuple[dict, dict]:
+        """``(maxima, peaks)`` from exact solutions of this adjoint for :data:`ESTIMATE_RUNS` output
+        instants spread evenly over the forward range (its top included): the largest |value| of each
+        variable and of g, times ``margin``, rounded up to 1, 2, 2.5 or 5 × 10ⁿ; the count-down's
+        maximum covers the forward range."""
+        from ..scaling.scaler import nice_ceiling
+
+        names = self.names
+        peaks: dict[str, float] = {}
+        for t1 in np.linspace(self.t0, self.t_top, ESTIMATE_RUNS + 1)[1:]:
+            traces = self.solve(float(t1), 401).traces
+            for name in (*names.lam, names.sigma2):
+                peaks[name] = max(peaks.get(name, 0.0), float(np.max(np.abs(traces[name]))))
+            peaks["g"] = max(peaks.get("g", 0.0), float(np.max(np.abs(self.g_from(traces)))))
+        maxima = {name: nice_ceiling(margin * v) if v > 0 else 1.0 for name, v in peaks.items()}
+        maxima[names.tau] = nice_ceiling(max(abs(self.t0), abs(self.t_top)))
+        return maxima, peaks
+
 
 def coefficient_values(system: LinearSystem, factors: tuple[str, ...], t) -> np.ndarray:
     """``Π factors`` at the forward independent variable ``t``."""
@@ -396,10 +372,8 @@ def adjoint_problem(problem: Problem, input: str, output: str, intensity: float 
                     path: str = "<adjoint>", margin: float | None = None) -> AdjointProblem:
     """The adjoint problem of ``problem`` (see the module doc), with its maxima estimated.
 
-    The maxima come from exact digital solutions of the adjoint for
-    :data:`ESTIMATE_RUNS` output instants spread evenly over the forward range
-    (its top included): the largest |value| of each variable and of g, times
-    ``margin`` (default the scaler's), rounded up to 1, 2, 2.5 or 5 × 10ⁿ.
+    The maxima are :meth:`AdjointProblem.estimated_maxima` with ``margin``
+    (default the scaler's).
 
     Raises
     ------
@@ -407,46 +381,46 @@ def adjoint_problem(problem: Problem, input: str, output: str, intensity: float 
         as :func:`linear_system`, for an intensity that is not a positive
         number, or if the adjoint cannot be solved.
     """
-    from ..scaling.scaler import MARGIN, nice_ceiling
+    from ..scaling.scaler import MARGIN
 
     if not (isinstance(intensity, (int, float)) and math.isfinite(intensity) and intensity > 0):
         raise ProblemError(f"--intensity {intensity!r}: expected a positive number")
     margin = MARGIN if margin is None else float(margin)
     system = linear_system(problem, input, output)
-    names = _names(system)
+    names = adjoint_names(system)
     ind = problem.independent
     draft = AdjointProblem(system, names, float(intensity), "", parse_problem(adjoint_text(system, names, intensity), path),
                            float(ind.start), float(ind.stop))
-    peaks: dict[str, float] = {}
-    for t1 in np.linspace(ind.start, ind.stop, ESTIMATE_RUNS + 1)[1:]:
-        traces = draft.solve(float(t1), 401).traces
-        for name in (*names.lam, names.sigma2):
-            peaks[name] = max(peaks.get(name, 0.0), float(np.max(np.abs(traces[name]))))
-        peaks["g"] = max(peaks.get("g", 0.0), float(np.max(np.abs(draft.g_from(traces)))))
-    maxima = {name: nice_ceiling(margin * v) if v > 0 else 1.0 for name, v in peaks.items()}
-    maxima[names.tau] = nice_ceiling(max(abs(ind.start), abs(ind.stop)))
+    maxima, peaks = draft.estimated_maxima(margin)
     text = adjoint_text(system, names, intensity, maxima)
     return AdjointProblem(system, names, float(intensity), text, parse_problem(text, path), float(ind.start),
                           float(ind.stop), maxima, peaks)
 
 
 def _g_text(system: LinearSystem, names: AdjointNames) -> str:
-    return _signed_sum([_term_text(t, system, names) for t in system.weighting_terms()])
+    return signed_sum([_term_text(t, system, names) for t in system.weighting_terms()])
 
 
-def adjoint_text(system: LinearSystem, names: AdjointNames, intensity: float, maxima: dict | None = None) -> str:
-    """The adjoint problem file (see the module doc); ``maxima`` (by variable name) are written as ``max=``."""
+def adjoint_text(system: LinearSystem, names: AdjointNames, intensity: float, maxima: dict | None = None, *,
+                 header: list[str] | None = None, starts: dict[int, str] | None = None, setup: tuple[str, ...] = ()) -> str:
+    """The adjoint problem file (see the module doc); ``maxima`` (by variable name) are written as ``max=``.
+
+    ``header`` (the comment lines and the title) and ``starts`` (λ(0) by state index, as a number or
+    a param; the other λ start at 0) default to those of the output state, ``λ(0) = e_k``;
+    ``setup`` lines follow the forward params (the params a start uses).
+    """
     p = system.problem
     ind = p.independent
     maxima = maxima or {}
     unit = f" unit={ind.unit}" if ind.unit else ""
+    starts = {system.output_state: "1"} if starts is None else starts
 
     def var(name: str, extra: str = "") -> str:
         m = maxima.get(name)
         return f"var {name}{extra}" + (f" max={_num(m)}" if m else "")
 
-    out_name = system.names[system.output]
-    lines = [
+    out_name = system.output
+    header = header or [
         f"# The adjoint of {Path(p.path).name} for white noise {system.input}({ind.name}) of intensity {names.q}, output {out_name};",
         "# written by analogsim adjoint (analogsim.analysis.adjoint): edit the forward problem, not this file.",
         f"# {names.T} = {names.t1} - tau runs from 0 at the output instant {names.t1} down to {names.t0}; the forward",
@@ -456,6 +430,9 @@ def adjoint_text(system: LinearSystem, names: AdjointNames, intensity: float, ma
         f"#   {names.sigma2}' = {names.q}*g^2, g = lam . B: the weighting function g({names.t1}, tau);",
         f"#   {names.sigma2}({names.t1} - {names.t0}) is the variance of {out_name}({names.t1}).",
         f"title Adjoint of {p.title or out_name}: weighting function and variance of {out_name} at {names.t1}",
+    ]
+    lines = [
+        *header,
         "",
         f"independent {names.T}{unit} from=0 to={names.t1} - {names.t0}",
         "",
@@ -464,12 +441,12 @@ def adjoint_text(system: LinearSystem, names: AdjointNames, intensity: float, ma
         f"param {names.q} = {_num(intensity)}               # white-noise intensity: E[x(t) x(t')] = q delta(t - t')",
     ]
     lines += [f"param {k} = {_num(v)}" for k, v in p.params.items()]
-    lines += ["", *_reversed_functions(system, names), ""]
+    lines += [*setup, "", *_reversed_functions(system, names), ""]
     lines += [var(names.tau, unit), f"init {names.tau} = {names.t1}", f"eq {names.tau}' = -1", ""]
     for j, lam in enumerate(names.lam):
         lines.append(var(lam))
-        if j == system.output:
-            lines.append(f"init {lam} = 1")
-        lines.append(f"eq {lam}' = {_signed_sum([_term_text(t, system, names) for t in system.adjoint_terms(j)])}")
+        if j in starts:
+            lines.append(f"init {lam} = {starts[j]}")
+        lines.append(f"eq {lam}' = {signed_sum([_term_text(t, system, names) for t in system.adjoint_terms(j)])}")
     lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({_g_text(system, names)})**2"]
     return "\n".join(lines) + "\n"

@@ -33,28 +33,17 @@ from __future__ import annotations
 import math
 import textwrap
 from dataclasses import dataclass, field, replace
-
-import numpy as np
+from functools import partial
 
 from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Comment, Param
+from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem
 from ..problem.names import call_name, split_name
 from ..scaling.terms import expand_terms
-from .adjoint import (
-    ESTIMATE_RUNS,
-    AdjointProblem,
-    LinearTerm,
-    _g_text,
-    _num,
-    _names,
-    _reversed_functions,
-    _signed_sum,
-    _term_text,
-    hinge_sums,
-    linear_system,
-)
+from .adjoint import AdjointProblem, adjoint_names, adjoint_text, fresh_name, hinge_sums, linear_system, signed_sum
+from .linear import LinearTerm
 
 __all__ = ["OutputAdjoint", "output_adjoint_problem", "output_adjoint_board", "maxima_of"]
 
@@ -106,12 +95,7 @@ def _start_params(problem: Problem, names, start: dict[int, list[LinearTerm]], k
     t1 = names.t1
     ind = problem.independent.name
 
-    def fresh(base: str) -> str:
-        name, i = base, 2
-        while name in taken:
-            name, i = f"{base}_{i}", i + 1
-        taken.add(name)
-        return name
+    fresh = partial(fresh_name, taken)
 
     lines: list[str] = []
     at_t1: dict[str, str] = {}
@@ -134,7 +118,7 @@ def _start_params(problem: Problem, names, start: dict[int, list[LinearTerm]], k
     for j, terms in sorted(start.items()):
         name = fresh(f"lam0_{keys[j].replace('__d', '_d')}")
         words = [(t.coefficient, "*".join(at_t1[f] if f != ind else t1 for f in t.factors)) for t in terms]
-        lines.append(f"param {name} = {_signed_sum(words)}")
+        lines.append(f"param {name} = {signed_sum(words)}")
         params[j] = name
     return lines, params
 
@@ -142,15 +126,8 @@ def _start_params(problem: Problem, names, start: dict[int, list[LinearTerm]], k
 def _text(system, names, intensity: float, output: str, start_lines, start_params, maxima=None) -> str:
     p = system.problem
     ind = p.independent
-    maxima = maxima or {}
-    unit = f" unit={ind.unit}" if ind.unit else ""
-
-    def var(name: str, extra: str = "") -> str:
-        m = maxima.get(name)
-        return f"var {name}{extra}" + (f" max={_num(m)}" if m else "")
-
     starts = ", ".join(f"{names.lam[j]}(0) = {start_params[j]}" for j in sorted(start_params))
-    lines = [
+    header = [
         f"# The adjoint of {p.path.rsplit('/', 1)[-1]} for white noise {system.input}({ind.name}) of intensity {names.q}, "
         f"output {output} = {p.outputs[output].formula.text};",
         "# written by analogsim.analysis.output_adjoint: edit the forward problem, not this file.",
@@ -162,24 +139,9 @@ def _text(system, names, intensity: float, output: str, start_lines, start_param
         f"#   {names.sigma2}' = {names.q}*g^2, g = lam . B: the weighting function g({names.t1}, tau);",
         f"#   {names.sigma2}({names.t1} - {names.t0}) is the variance of {output}({names.t1}).",
         f"title Adjoint of {p.title or output}: weighting function and variance of {output} at {names.t1}",
-        "",
-        f"independent {names.T}{unit} from=0 to={names.t1} - {names.t0}",
-        "",
-        f"param {names.t1} = {_num(ind.stop)}              # the output instant ({ind.unit or 'units'})",
-        f"param {names.t0} = {_num(ind.start)}              # the noise is switched on here, the state at rest",
-        f"param {names.q} = {_num(intensity)}               # white-noise intensity: E[x(t) x(t')] = q delta(t - t')",
     ]
-    lines += [f"param {k} = {_num(v)}" for k, v in p.params.items()]
-    lines += ["", f"# the output's coefficients at {names.t1}, and lam(0) = C({names.t1})", *start_lines]
-    lines += ["", *_reversed_functions(system, names), ""]
-    lines += [var(names.tau, unit), f"init {names.tau} = {names.t1}", f"eq {names.tau}' = -1", ""]
-    for j, lam in enumerate(names.lam):
-        lines.append(var(lam))
-        if j in start_params:
-            lines.append(f"init {lam} = {start_params[j]}")
-        lines.append(f"eq {lam}' = {_signed_sum([_term_text(t, system, names) for t in system.adjoint_terms(j)])}")
-    lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({_g_text(system, names)})**2"]
-    return "\n".join(lines) + "\n"
+    setup = ("", f"# the output's coefficients at {names.t1}, and lam(0) = C({names.t1})", *start_lines)
+    return adjoint_text(system, names, intensity, maxima, header=header, starts=start_params, setup=setup)
 
 
 def output_adjoint_problem(problem: Problem, input: str, output: str, intensity: float = 1.0,
@@ -201,14 +163,14 @@ def output_adjoint_problem(problem: Problem, input: str, output: str, intensity:
         term of it that is not a coefficient (numbers, params, tables, the
         independent variable) times one state.
     """
-    from ..scaling.scaler import MARGIN, nice_ceiling
+    from ..scaling.scaler import MARGIN
 
     if not (isinstance(intensity, (int, float)) and math.isfinite(intensity) and intensity > 0):
         raise ProblemError(f"--intensity {intensity!r}: expected a positive number")
     margin = MARGIN if margin is None else float(margin)
     start = _output_terms(problem, output)
     system = linear_system(problem, input, problem.state_names()[min(start)])
-    names = _names(system)
+    names = adjoint_names(system)
     taken = {problem.independent.name, *problem.params, *problem.variables, *problem.tables, *problem.functions,
              *problem.outputs, names.T, names.t1, names.t0, names.q, names.tau, names.sigma2, *names.lam,
              *names.reversed.values()}
@@ -228,14 +190,7 @@ def output_adjoint_problem(problem: Problem, input: str, output: str, intensity:
         maxima = {k: float(v) for k, v in maxima.items()}
         return build(_text(system, names, intensity, output, start_lines, start_params, maxima), maxima, {})
     draft = build(_text(system, names, intensity, output, start_lines, start_params))
-    peaks: dict[str, float] = {}
-    for t1 in np.linspace(ind.start, ind.stop, ESTIMATE_RUNS + 1)[1:]:
-        traces = draft.solve(float(t1), 401).traces
-        for name in (*names.lam, names.sigma2):
-            peaks[name] = max(peaks.get(name, 0.0), float(np.max(np.abs(traces[name]))))
-        peaks["g"] = max(peaks.get("g", 0.0), float(np.max(np.abs(draft.g_from(traces)))))
-    maxima = {name: nice_ceiling(margin * v) if v > 0 else 1.0 for name, v in peaks.items()}
-    maxima[names.tau] = nice_ceiling(max(abs(ind.start), abs(ind.stop)))
+    maxima, peaks = draft.estimated_maxima(margin)
     text = _text(system, names, intensity, output, start_lines, start_params, maxima)
     return build(text, maxima, peaks)
 
@@ -264,7 +219,7 @@ def output_adjoint_board(adjoint: OutputAdjoint, *, time_scale: float | None = N
         if el.kind == "int" and base in names.lam:
             j = names.lam.index(base)
             sign = "-" if el.output.startswith("-") else ""
-            ic = f"{sign}{adjoint.start_params[j]}/{_num(lam_m[j])}" if j in adjoint.start_params else "0"
+            ic = f"{sign}{adjoint.start_params[j]}/{format_number(lam_m[j])}" if j in adjoint.start_params else "0"
             el = replace(el, params=tuple((k, ic if k == "ic" else v) for k, v in el.params))
         elements.append(el)
     start_params = []

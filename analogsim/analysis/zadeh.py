@@ -11,7 +11,7 @@ equation a test signal that only makes the file a complete problem), or a
 table or function of the independent variable (then m = 0).
 :func:`linear_system` reads the operators ``A = Σ α_k p^k`` (α_n = 1) and
 ``B = Σ β_k p^k`` out of such a problem; everything else here works on the
-resulting :class:`LinearSystem`:
+resulting :class:`~analogsim.analysis.linear.LinearSystem`:
 
 * :func:`frozen_system_function` -- (30), ``B(jω, t)/A(jω, t)``, any order;
 * :func:`system_function_problem` -- the differential equation (26) of ``H``
@@ -53,12 +53,13 @@ from numpy.polynomial import Chebyshev
 from scipy.integrate import solve_ivp
 
 from ..errors import ProblemError, RunError
-from ..expr import CONSTANTS, Expr, parse_expr
+from ..expr import CONSTANTS, parse_expr
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, demangle_text, derivative_name, prime_name, split_name
 from ..problem.writer import format_statement
 from ..problem.statements import FunctionStatement, ParamStatement, TableStatement
 from . import sysfun as _sysfun
+from .linear import Coefficient, LinearSystem, needs_parentheses
 
 __all__ = [
     "Coefficient",
@@ -88,138 +89,7 @@ _RESOLVED = 1e-13
 # ---------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class Coefficient:
-    """One coefficient ``α_k(t)`` or ``β_k(t)``: an expression of the independent variable.
-
-    ``text`` is written as in a problem file (``a1(h)``, ``1 / (a + t)``);
-    ``expr`` is the parsed expression with rewritten names (``a1__call``).
-    """
-
-    text: str
-    expr: Expr
-
-    @property
-    def calls(self) -> frozenset[str]:
-        """Tables and functions it calls (by name)."""
-        return frozenset(split_name(n)[1] for n in self.expr.names if split_name(n)[0] == "call")
-
-    @property
-    def is_one(self) -> bool:
-        return self.text == "1"
-
-
 _ONE = Coefficient("1", parse_expr("1"))
-
-
-@dataclass(frozen=True, eq=False)
-class LinearSystem:
-    """``A(p, t) y = B(p, t) x`` with ``A = Σ_{k<=n} α_k p^k`` (α_n = 1), ``B = Σ_{k<=m} β_k p^k``.
-
-    ``alpha[k]``/``beta[k]`` are :class:`Coefficient` or None where the
-    problem has no such term.  Values come from the problem's params, tables
-    and functions (:meth:`alpha_value`, :meth:`beta_value`).
-    """
-
-    problem: Problem
-    output: str
-    input: str
-    alpha: tuple
-    beta: tuple
-    input_is_variable: bool = True
-
-    @property
-    def n(self) -> int:
-        """Order of the output's equation."""
-        return len(self.alpha) - 1
-
-    @property
-    def m(self) -> int:
-        """Highest derivative of the input."""
-        return len(self.beta) - 1
-
-    @property
-    def independent(self):
-        return self.problem.independent
-
-    @property
-    def span(self) -> tuple[float, float]:
-        ind = self.problem.independent
-        return float(ind.start), float(ind.stop)
-
-    def corners(self, lo: float | None = None, hi: float | None = None) -> np.ndarray:
-        """Corners of the tables the coefficients use, strictly inside ``(lo, hi)``."""
-        lo = self.span[0] if lo is None else lo
-        hi = self.span[1] if hi is None else hi
-        found = [c for name in self._tables_used() for c in self.problem.tables[name].corners if lo < c < hi]
-        return np.unique(np.array(found, dtype=float))
-
-    def _tables_used(self, coefficients=None) -> set[str]:
-        todo = [n for c in (coefficients or [*self.alpha, *self.beta]) if c is not None for n in c.calls]
-        seen: set[str] = set()
-        tables = set()
-        while todo:
-            name = todo.pop()
-            if name in seen:
-                continue
-            seen.add(name)
-            if name in self.problem.tables:
-                tables.add(name)
-            elif name in self.problem.functions:
-                fn = self.problem.functions[name]
-                todo += [split_name(n)[1] for n in fn.expr.names if split_name(n)[0] == "call"]
-        return tables
-
-    def value(self, coefficient: Coefficient | None, t) -> np.ndarray:
-        """A coefficient at ``t`` (float or array), as a float array of the shape of ``t``."""
-        t_arr = np.asarray(t, dtype=float)
-        if coefficient is None:
-            return np.zeros(t_arr.shape)
-        env = dict(self.problem.params)
-        env[self.problem.independent.name] = t_arr
-        for name in coefficient.calls:
-            env[call_name(name)] = np.asarray(self.problem.coefficient(name, t_arr), dtype=float)
-        with np.errstate(all="ignore"):
-            out = np.broadcast_to(np.asarray(coefficient.expr.evaluate(env), dtype=float), t_arr.shape)
-        return np.array(out, dtype=float)
-
-    def alpha_value(self, k: int, t) -> np.ndarray:
-        return self.value(self.alpha[k], t)
-
-    def beta_value(self, k: int, t) -> np.ndarray:
-        return self.value(self.beta[k], t) if k <= self.m else np.zeros(np.shape(t))
-
-    def A(self, s, t):
-        """``A(s, t) = Σ α_k(t) s^k`` (complex ``s``, broadcast against ``t``)."""
-        return sum(self.alpha_value(k, t) * np.asarray(s) ** k for k in range(self.n + 1))
-
-    def B(self, s, t):
-        """``B(s, t) = Σ β_k(t) s^k``."""
-        return sum(self.beta_value(k, t) * np.asarray(s) ** k for k in range(self.m + 1))
-
-    def describe(self) -> str:
-        """The equation as ``A(p, t) y = B(p, t) x``, in the problem's own spelling."""
-        ind = self.problem.independent.name
-
-        def side(coefs, var):
-            parts = []
-            for k in range(len(coefs) - 1, -1, -1):
-                c = coefs[k]
-                if c is None:
-                    continue
-                name = prime_name(var, k)
-                parts.append(name if c.is_one else f"({c.text})*{name}" if _needs_parens(c.text) else f"{c.text}*{name}")
-            return " + ".join(parts) or "0"
-
-        return f"{side(self.alpha, self.output)} = {side(self.beta, self.input)}  ({ind} the independent variable)"
-
-
-def _needs_parens(text: str) -> bool:
-    try:
-        node = ast.parse(text, mode="eval").body
-    except SyntaxError:
-        return True
-    return not isinstance(node, (ast.Name, ast.Call, ast.Constant))
 
 
 def linear_system(problem: Problem, input: str | None = None, output: str | None = None) -> LinearSystem:
@@ -302,7 +172,7 @@ def linear_system(problem: Problem, input: str | None = None, output: str | None
             loc,
         )
     beta = [(_coefficient(x_terms[k], ind) if k in x_terms else None) for k in range(m + 1)]
-    return LinearSystem(problem, output, input, tuple(alpha), tuple(beta), input_is_variable)
+    return LinearSystem(problem, input, output, alpha=tuple(alpha), beta=tuple(beta), input_is_variable=input_is_variable)
 
 
 def _choose_output(problem: Problem, output, input) -> str:
@@ -765,7 +635,7 @@ def system_function_problem(
         if coef.is_one:
             return ""
         if _patchable(coef, problem):
-            return coef.text if not _needs_parens(coef.text) else f"({coef.text})"
+            return coef.text if not needs_parentheses(coef.text) else f"({coef.text})"
         name = _fresh(f"{kind}{k}", taken)
         wrapped[name] = coef.text
         functions.append(f"function {name}({ind.name}) = {coef.text}")
@@ -973,7 +843,7 @@ def _check_weighting(system: LinearSystem, lo: float, hi: float) -> None:
         for k, c in enumerate(coefs):
             if c is None or k < 2:
                 continue
-            tables = system._tables_used([c])
+            tables = system.tables_used([c])
             corners = [x for name in tables for x in system.problem.tables[name].corners if lo < x < hi]
             if corners:
                 raise ProblemError(

@@ -576,10 +576,10 @@ def _flat_profile(profile: Profile, ni: NonIdeal) -> Profile:
 
 
 def _swept_pots(board: Board, sweep) -> list[str]:
-    from ..compile import _depending
+    from ..compile import swept_and_derived
     from ..expr import parse_expr
 
-    depends = _depending(board, sweep)  # (params computed from a swept one count)
+    depends = swept_and_derived(board, sweep)  # (params computed from a swept one count)
     return [
         el.designator
         for el in board.elements

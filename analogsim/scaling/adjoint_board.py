@@ -255,7 +255,7 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
             need = _Need(-signs[j] * _sgn(t.coefficient), t.state, tuple(sorted(t.factors)))
             g = abs(beta * scale(t) * lam_m[t.state] / lam_m[j])
             inputs.append(coefficient_input(source(need), g, describe(t, f"{names.lam[j]}'")))
-        ic = signs[j] * (1.0 if j == system.output else 0.0) / lam_m[j]
+        ic = signs[j] * (1.0 if j == system.output_state else 0.0) / lam_m[j]
         sign_text = "-" if signs[j] < 0 else ""
         b.add("A", "int", lam_net(j, signs[j]), inputs, [("ic", _setting(ic))],
               f"{sign_text}{names.lam[j]}/{_g(lam_m[j])}: d{names.lam[j]}/d{names.T} = (A^T lam)_{system.names[j]}")
@@ -294,7 +294,7 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
         Param(names.t0, parse_expr(_setting(adjoint.t0)), "the noise is switched on here, the state at rest"),
     )
     operate = f"{names.t1}-{names.t0}" if beta == 1 else f"({names.t1}-{names.t0})/{_setting(beta)}"  # one word
-    out_name = system.names[system.output]
+    out_name = system.output
     header = textwrap.wrap(
         f"The adjoint of {p.title or p.path}, written by analogsim adjoint (edit the forward problem, not this "
         f"board).  One run gives the weighting function and the variance at one output instant: the count-down "
