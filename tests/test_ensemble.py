@@ -122,3 +122,12 @@ def test_cli_ensemble_reports_mean_and_spread(cli, tmp_path):
     assert data["final"]["y"]["unit"] == "m"
     status, out, err = cli("run", path, "--ensemble", "1")
     assert status == 2 and "2 to" in err and "Traceback" not in err
+
+
+def test_cli_batches_refuse_single_run_options(cli, tmp_path):
+    path = tmp_path / "walk.board"
+    path.write_text(RANDOM_WALK)
+    status, _, err = cli("run", path, "--ensemble", "4", "--csv", tmp_path / "e.csv")
+    assert status == 2 and "--ensemble and --csv do not go together" in err and not (tmp_path / "e.csv").exists()
+    status, _, err = cli("run", path, "--ensemble", "4", "--sweep", "seed=1:2:2")
+    assert status == 2 and "a sweep or an ensemble" in err

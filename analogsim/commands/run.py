@@ -31,6 +31,15 @@ def run(args) -> int:
 
     board = _load_any(args.board)
     args.profile = profile_of(args, board)  # with --nonideal: the real machine changed (commands/_machine.py)
+    batch = [flag for flag, on in (("--sweep", args.sweep), ("--ensemble", args.ensemble is not None)) if on]
+    single = [flag for flag, on in (("--csv", args.csv), ("--plot", args.plot), ("--hold", args.hold), ("--freeze", args.freeze), ("--rep", args.rep)) if on]
+    if len(batch) > 1:
+        raise AnalogsimError("--sweep and --ensemble do not go together: a batched run is a sweep or an ensemble")
+    if batch and single:
+        raise AnalogsimError(
+            f"{batch[0]} and {', '.join(single)} do not go together: {', '.join(single)} "
+            f"{'are' if len(single) > 1 else 'is'} for a single run (a batch prints its table, or gives --json)"
+        )
     if args.rep:  # repetitive operation
         return run_repetitive(args, board, args.profile, parse_assignments(args.set, "set"), parse_assignments(args.freeze, "freeze"))
     if args.sweep:
