@@ -40,7 +40,7 @@ from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
 from ..problem.names import split_name
-from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, ScaledBoard, _setting, nice_ceiling, nice_floor
+from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, ScaledBoard, setting_text, nice_ceiling, nice_floor
 
 __all__ = ["AdjointBoard", "adjoint_board"]
 
@@ -119,7 +119,7 @@ class _Extension:
         gain = 1.0 if g <= 1 else 10.0
         self.pots += 1
         k = g / gain
-        out = self.add("P", "pot", f"p{self.tag}{self.pots}", [Input(source)], [("k", _setting(k))],
+        out = self.add("P", "pot", f"p{self.tag}{self.pots}", [Input(source)], [("k", setting_text(k))],
                        f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
         if k < SMALL_POT:
             self.warnings.append(f"pot {self.elements[-1].designator} setting {k:.4g} is below {SMALL_POT:g}: "
@@ -244,7 +244,7 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
 
     b.add("R", "ref", "+ref", (), [("value", "+1")], "+100 V")
     b.add("A", "int", "tau", [coefficient_input("+ref", beta / tau_m, f"count-down {names.tau}/{_g(tau_m)}")],
-          [("ic", f"{names.t1}/{_setting(tau_m)}")], f"count-down time base: {names.tau}/{_g(tau_m)} = ({names.t1} - {names.T})/{_g(tau_m)}")
+          [("ic", f"{names.t1}/{setting_text(tau_m)}")], f"count-down time base: {names.tau}/{_g(tau_m)} = ({names.t1} - {names.T})/{_g(tau_m)}")
     for f in direct:
         if f in tables:
             base = split_name(f)[1]
@@ -257,7 +257,7 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
             inputs.append(coefficient_input(source(need), g, describe(t, f"{names.lam[j]}'")))
         ic = signs[j] * (1.0 if j == system.output_state else 0.0) / lam_m[j]
         sign_text = "-" if signs[j] < 0 else ""
-        b.add("A", "int", lam_net(j, signs[j]), inputs, [("ic", _setting(ic))],
+        b.add("A", "int", lam_net(j, signs[j]), inputs, [("ic", setting_text(ic))],
               f"{sign_text}{names.lam[j]}/{_g(lam_m[j])}: d{names.lam[j]}/d{names.T} = (A^T lam)_{system.names[j]}")
     g_inputs = []
     for t in system.weighting_terms():
@@ -290,10 +290,10 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
         Channel(names.sigma2, f"-{names.sigma2}", -s_m, "", names.sigma2),
     ]
     params = (
-        Param(names.t1, parse_expr(_setting(adjoint.t_top)), f"the output instant, {ind.unit or 'units'} (--set {names.t1}=...)"),
-        Param(names.t0, parse_expr(_setting(adjoint.t0)), "the noise is switched on here, the state at rest"),
+        Param(names.t1, parse_expr(setting_text(adjoint.t_top)), f"the output instant, {ind.unit or 'units'} (--set {names.t1}=...)"),
+        Param(names.t0, parse_expr(setting_text(adjoint.t0)), "the noise is switched on here, the state at rest"),
     )
-    operate = f"{names.t1}-{names.t0}" if beta == 1 else f"({names.t1}-{names.t0})/{_setting(beta)}"  # one word
+    operate = f"{names.t1}-{names.t0}" if beta == 1 else f"({names.t1}-{names.t0})/{setting_text(beta)}"  # one word
     out_name = system.output
     header = textwrap.wrap(
         f"The adjoint of {p.title or p.path}, written by analogsim adjoint (edit the forward problem, not this "

@@ -61,7 +61,7 @@ def patch_outputs(problem, terms: dict[str, dict], factors: dict, plan, builder,
     scaler places them afterwards) and each output's maximum to ``maxima``.
     """
     from ..problem.names import display_name
-    from .scaler import MAX_COEFFICIENT, _term_source, nice_ceiling
+    from .scaler import MAX_COEFFICIENT, term_source, nice_ceiling
 
     ind = problem.independent.name
     channels = []
@@ -108,7 +108,7 @@ def patch_outputs(problem, terms: dict[str, dict], factors: dict, plan, builder,
             _, need = _needed_inverters(key, sigma, plan, plan.inverters)
             if need is not None:
                 plan.inverters.add(need)
-            source = _term_source(key, sigma, plan, builder, factors, refs_needed)
+            source = term_source(key, sigma, plan, builder, factors, refs_needed)
             inputs.append(coefficient_input(source, g, f"{c:.6g} {shown} in output {name}"))
         net = name if s > 0 else f"-{name}"
         builder.add("A", "sum", net, inputs, (), f"{'-' if s < 0 else ''}{name}/{m:g}: the output {name} = "

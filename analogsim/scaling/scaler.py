@@ -235,7 +235,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
             raise ProblemError(f"coefficient {g:.4g} of {what} is above {MAX_COEFFICIENT:g}")
         b.pot_nets += 1
         out = f"p{b.pot_nets}"
-        des = b.add("P", "pot", out, [Input(source)], [("k", _setting(k))], f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
+        des = b.add("P", "pot", out, [Input(source)], [("k", setting_text(k))], f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
         if k < SMALL_POT * (1 - 1e-9):
             warnings.append(f"pot {des} setting {k:.4g} is below {SMALL_POT:g}: {what} loses precision (rescale)")
         return Input(out, gain)
@@ -247,7 +247,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
         tb_net = factors[ind.name].net
         rate = beta / t_max
         b.add("A", "int", tb_net, [coefficient_input("-ref", rate, f"time base {ind.name}/{t_max:g}")],
-              [("ic", _setting(ind.start / t_max))], f"time base: {ind.name}/{t_max:g} {ind.unit}")
+              [("ic", setting_text(ind.start / t_max))], f"time base: {ind.name}/{t_max:g} {ind.unit}")
         for key in sorted(used_calls):
             f = factors[key]
             if key == ind.name:
@@ -274,7 +274,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
                 for term_key, c in terms[v.name].items():
                     g = beta * c * math.prod(factors[f].maximum for f in term_key) / maxima[top]
                     sigma = -int(np.sign(plan.state_sign[key] * g))
-                    source = _term_source(term_key, sigma, plan, b, factors, refs_needed)
+                    source = term_source(term_key, sigma, plan, b, factors, refs_needed)
                     inputs.append(coefficient_input(source, abs(g), _describe(term_key, c, prime_name, v, n)))
                 comment = f"{prime_name(v.name, k)} = ∫ {prime_name(v.name, n)} (the eq), over {maxima[top]:g}"
             else:
@@ -283,7 +283,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
                 inputs = [coefficient_input(net_of[(above, plan.state_sign[above])], g, f"{prime_name(v.name, k + 1)} -> {prime_name(v.name, k)}")]
                 comment = f"{prime_name(v.name, k)} = ∫ {prime_name(v.name, k + 1)}, over {maxima[prime_name(v.name, k)]:g}"
             sign_text = "-" if plan.state_sign[key] < 0 else ""
-            b.add("A", "int", out, inputs, [("ic", _setting(ic))], f"{sign_text}{comment}")
+            b.add("A", "int", out, inputs, [("ic", setting_text(ic))], f"{sign_text}{comment}")
             if abs(ic) > 1:
                 warnings.append(f"initial {prime_name(v.name, k)} is {abs(ic):.4g} machine units: beyond full scale")
     output_channels: list[Channel] = []
@@ -328,7 +328,8 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
     return ScaledBoard(board, beta, maxima, warnings)
 
 
-def _setting(x: float) -> str:
+def setting_text(x: float) -> str:
+    """A setting as a board writes it: twelve significant digits, the shortest text."""
     return format_number(float(f"{x:.12g}"))
 
 
@@ -394,7 +395,7 @@ def _best_signs(variables, terms, factors, beta, maxima, prime_name, derivative_
     return _Plan(state_sign, inverters, choices, net_of)
 
 
-def _term_source(key, sigma, plan: _Plan, b: _Builder, factors, refs_needed) -> str:
+def term_source(key, sigma, plan: _Plan, b: _Builder, factors, refs_needed) -> str:
     """The net carrying ``sigma`` times the term's product of factors."""
     if not key:
         ref = "+ref" if sigma > 0 else "-ref"
