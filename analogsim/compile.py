@@ -304,6 +304,14 @@ def compile_board(
     for name in freeze:
         if name not in drivers:
             raise BoardError(f"--freeze {name}: no such net (nets: {', '.join(sorted(drivers))})", Location(board.path))
+    # a swept name that is a net, not a param, is held at each member's value (a frozen altitude)
+    known = {p.name for p in board.params}
+    held = {k: np.asarray(v, dtype=float) for k, v in (sweep or {}).items() if k not in known}
+    for name in held:
+        if name not in drivers:
+            raise BoardError(f"--sweep {name}: neither a param nor a net of the board", Location(board.path))
+    sweep = {k: v for k, v in (sweep or {}).items() if k in known}
+    freeze.update({k: float(v[0]) for k, v in held.items()})  # member 0's, for the one-state code
     resolver = SettingResolver(board, values, set(drivers))
 
     graph = algebraic_graph(board)
@@ -313,6 +321,8 @@ def compile_board(
     states = [el for el in board.elements if ELEMENTS[el.kind].integrates]
     state_of = {el.designator: i for i, el in enumerate(states)}
     ctx = _Context(names, resolver, prof, board)
+    if held:
+        ctx.members = len(next(iter(held.values())))
     if sweep:
         ctx.swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
         ctx.members = len(next(iter(ctx.swept.values())))
@@ -349,7 +359,12 @@ def compile_board(
     for net in net_names:
         el = drivers[net]
         rule = ELEMENTS[el.kind]
-        if net in freeze:
+        if net in held:  # one value per member: a per-member constant, member 0's in the one-state code
+            name = f"_fz{len(ctx.batch_constants)}"
+            ctx.constants[name], ctx.batch_constants[name] = float(held[net][0]), held[net]
+            exprs[net] = name
+            per_member.add(el.designator)
+        elif net in freeze:
             exprs[net] = repr(float(freeze[net]))
         elif not rule.integrates:
             expr = emit(el)
@@ -372,7 +387,7 @@ def compile_board(
     ic_numbers, ic_nets = _initial_conditions(board, states, resolver, graph)
     body, state_derivs = body_of(lambda i: f"x[{i}]")
     folded = None
-    if not clip and not ctx.swept:  # (a sweep's one-state code is member 0's: its coefficients stay literals)
+    if not clip and not ctx.swept and not held:  # (a sweep's one-state code is member 0's: its coefficients stay literals)
         folded = fold_rhs(board, drivers, net_names, names, states, freeze, exprs, lambda i: f"x[{i}]", ctx)
         folded = folded[:2] if folded is not None and not folded[2] and folded[3] < _ops_of(board, drivers, freeze) else None
     source = _generate(body, state_derivs, net_names, names, folded)
@@ -387,14 +402,14 @@ def compile_board(
         exec(code, nets_ns)
     rhs_batch, nets_batch, batch_source, shared = batch_ns["_rhs_batch"], batch_ns["_nets"], "", set()
     nets_members = batch_ns["_nets"]
-    if sweep or ensemble:  # members of one set-up: what does not depend on the member is computed once
+    if sweep or held or ensemble:  # members of one set-up: what does not depend on the member is computed once
         varying = _member_varying(board, drivers, freeze, per_member, set(ctx.swept), resolver)
         shared = {k for k, net in enumerate(net_names) if net not in varying}
         moving = {i for i, el in enumerate(states) if el.output in varying or el.output in freeze}
         read = lambda i: f"x[{i}]" if i in moving else f"_float(x[{i}, 0])"  # noqa: E731
         batch_body, batch_derivs = body_of(read)
         rhs_body, folded_constants = None, {}
-        folded = None if clip else fold_rhs(board, drivers, net_names, names, states, freeze, exprs, read, ctx)
+        folded = None if clip else fold_rhs(board, drivers, net_names, names, states, {**freeze, **held}, exprs, read, ctx)
         if folded is not None and folded[3] < _ops_of(board, drivers, freeze):
             rhs_body, batch_derivs, folded_constants, _ = folded
         batch_source = _generate_batch(batch_body, batch_derivs, net_names, names, rhs_body)
@@ -574,7 +589,7 @@ def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: 
     the board params computed from it: an integrator's IC, which the sweep
     gives each member, and any other setting, however the code uses it) -- or
     if one of its inputs varies, through integrators too (an IC taken from a
-    net counts as an input).  A frozen net is one literal: it never varies.
+    net counts as an input).  A frozen net varies only if it is held at one value per member (a sweep of it).
     """
 
     depends = swept_and_derived(board, swept)
@@ -588,6 +603,8 @@ def _member_varying(board: Board, drivers, freeze, per_member: set[str], swept: 
     for el in board.elements:
         graph.add_node(el.output)
         if el.output in freeze:
+            if el.designator in per_member:  # held at one value per member
+                graph.add_edge(root, el.output)
             continue
         for inp in el.inputs:
             graph.add_edge(inp.net, el.output)

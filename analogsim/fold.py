@@ -61,8 +61,9 @@ def fold_rhs(board, drivers, net_names, names, states, freeze, exprs, read, ctx)
     for net in net_names:
         el = drivers[net]
         rule = ELEMENTS[el.kind]
-        if net in freeze:
-            forms[net] = {ONE: float(freeze[net])}
+        if net in freeze:  # (held at one value per member in a sweep of it: an array)
+            value = freeze[net]
+            forms[net] = {ONE: float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)}
         elif rule.integrates or rule.linear is None:
             forms[net] = {net: 1.0}  # an atom
             if not rule.integrates:

@@ -109,11 +109,18 @@ def sweep_board(
     progress: bool = False,
     **solver,
 ) -> SweepResult:
-    """Run ``board`` once for every value of ``param``, all members in one solve."""
+    """Run ``board`` once for every value of ``param``, all members in one solve.
+
+    ``param`` is a board param, or a net: then each member holds that net at
+    its value, as ``--freeze`` does for one run (the report froze the time
+    input of its function generators to check the frozen system function)."""
     values = np.atleast_1d(np.asarray(values, dtype=float))
     base = dict(params or {})
-    if param not in {p.name for p in board.params}:
-        raise RunError(f"--sweep {param}: the board has no param {param!r} (params: {', '.join(p.name for p in board.params) or 'none'})")
+    if param not in {p.name for p in board.params} and param not in board.drivers():
+        raise RunError(
+            f"--sweep {param}: the board has no param or net {param!r} "
+            f"(params: {', '.join(p.name for p in board.params) or 'none'}; a net is held at each value)"
+        )
     compiled = compile_board(board, profile=profile, params=base, sweep={param: values})
     if until is None:
         if board.operate is None:

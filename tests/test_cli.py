@@ -76,3 +76,21 @@ def test_bad_input_is_one_line_and_exit_2(cli, args, message):
     assert message in err
     assert len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
+
+
+def test_a_reader_that_stops_reading_gets_no_traceback(tmp_path):
+    # `analogsim run ... | head -1`: the pipe closes under the writer
+    import subprocess
+    import sys
+
+    board = BOARDS / "sysfun_sweep.board"
+    code = "import sys; from analogsim.cli import main; sys.exit(main(sys.argv[1:]))"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, "run", str(board), "--sweep", "omega=0.01:1:3000", "--quiet", "--samples", "11"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path,
+    )
+    first = proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0 and first.startswith(b"omega=")
+    assert "Traceback" not in err and "BrokenPipe" not in err

@@ -13,7 +13,7 @@ from analogsim.compile import compile_board
 from analogsim.errors import RunError
 from analogsim.sweep import parse_sweep, sweep_board
 
-from .conftest import board_text
+from .conftest import ROOT, board_text
 
 GROWTH = board_text(
     "param k = 0.5",
@@ -54,7 +54,7 @@ def test_parse_sweep_and_errors():
     assert name == "k" and values.tolist() == [0, 0.25, 0.5, 0.75, 1]
     with pytest.raises(RunError, match=r"--sweep 'k=0:1': expected NAME=START:STOP:N"):
         parse_sweep("k=0:1")
-    with pytest.raises(RunError, match=r"the board has no param 'zz'"):
+    with pytest.raises(RunError, match=r"the board has no param or net 'zz'"):
         sweep_board(analogsim.loads(GROWTH), "zz", [1.0])
 
 
@@ -96,3 +96,25 @@ def test_a_swept_time_base_gives_each_member_its_own_corners():
         tc = 0.5 / rate  # y = -rate t² up to tc, then y(tc) - (t - tc)
         expected = -rate * tc**2 - (4.0 - tc) if tc < 4 else -rate * 16.0
         assert r.final["y"][j] == pytest.approx(expected, abs=1e-9)
+
+
+def test_a_sweep_of_a_frozen_altitude_settles_on_the_frozen_system_function():
+    # Table 1 in one batch: the fig25 board's time base h held at each usable altitude (h = km / 20);
+    # at rest Hr + j Hi is the frozen system function (30) of that altitude's coefficients (closed form)
+    import csv
+
+    rows = {}
+    with open(ROOT / "patchboards" / "wind_coefficients.csv", encoding="utf-8") as stream:
+        for r in csv.DictReader(line for line in stream if line.strip() and not line.startswith("#")):
+            rows[float(r["altitude_km"])] = tuple(float(r[k]) for k in ("a0", "a1", "b0", "b1"))
+    altitudes = np.array(sorted(rows))
+    board = analogsim.load(ROOT / "patchboards" / "fig25_system_function_w0p1.board")
+    r = sweep_board(board, "h", altitudes / 20, until=4000.0, samples=101)
+    for j, km in enumerate(altitudes):
+        a0, a1, b0, b1 = rows[km]
+        expected = (b0 + 0.1j * b1) / (a0 - 0.01 + 0.1j * a1)
+        got = 0.2 * (r.final["Hr"][j] + 1j * r.final["Hi"][j])  # channel scales: Hm = 0.2
+        assert abs(got - expected) < 1e-6 * 0.2, km
+    # the record's one overload of the set-up: at 2 km the amplifiers of Hr' and Hi' pass full scale
+    assert sorted(o.element for o in r.overloads[0]) == ["A8", "A9"]
+    assert not any(r.overloads[1:])
