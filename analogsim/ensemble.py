@@ -34,7 +34,7 @@ from .compile import CompiledBoard, compile_board
 from .errors import RunError
 from .guard import RunGuard
 from .netlist.ir import Board
-from .result import Record
+from .result import Record, channels_of, record_fields
 from .run import DEFAULT_SOLVER
 
 __all__ = ["MemberOverload", "EnsembleResult", "run_ensemble", "DEFAULT_SAMPLES", "MAX_MEMBERS"]
@@ -176,7 +176,8 @@ def run_ensemble(
     guard = RunGuard.from_options(single, options)  # step-count, wall-time, divergence guards (analogsim.guard)
     guard.members = members
     notes += list(getattr(single, "notes", ()) or ())
-    channel_index = _channel_nets(board, batch)
+    channels = channels_of(board, batch.net_names)
+    channel_index = [batch.net_index(c.net) for c in channels]
     solve = BatchSolve(batch.rhs_batch, nets, n, members, [k for _, k in batch.watched], batch.profile.overload,
                        options, guard, record=channel_index, compiled=batch,
                        meter=Progress(f"ensemble of {members} members", until, progress))
@@ -190,8 +191,7 @@ def run_ensemble(
     else:
         solve.look(later, np.zeros((0, later.size)))
     t, values = solve.recorded()
-    names, scales, units, variables = _channel_meta(board, batch)
-    traces = {name: np.ascontiguousarray(values[i].T) for i, name in enumerate(names)}  # (members, samples)
+    traces = {c.name: np.ascontiguousarray(values[i].T) for i, c in enumerate(channels)}  # (members, samples)
     overloads = []
     for lamp in solve.lamps.lit():
         designator, k = batch.watched[lamp.watched]
@@ -201,16 +201,10 @@ def run_ensemble(
         t=t,
         traces=traces,
         overloads=overloads,
-        scales=scales,
-        units=units,
-        variables=variables,
-        time_unit=board.time.unit,
-        time_per_second=board.time.per_second,
-        time_start=board.time.start,
-        board_path=board.path,
         profile=batch.profile.name,
         solver=options,
         notes=notes,
+        **record_fields(board, channels),
     )
 
 
@@ -234,17 +228,3 @@ def _grid(t_eval, samples, until: float) -> np.ndarray:
     if grid[0] < 0 or grid[-1] > until * (1 + 1e-12):
         raise RunError(f"t_eval runs from {grid[0]:g} to {grid[-1]:g} s, outside the run (0 to {until:g} s)")
     return np.minimum(grid, until)
-
-
-def _channel_nets(board: Board, compiled: CompiledBoard) -> list[int]:
-    nets = [ch.net for ch in board.channels] if board.channels else compiled.net_names
-    return [compiled.net_index(net) for net in nets]
-
-
-def _channel_meta(board: Board, compiled: CompiledBoard):
-    if board.channels:
-        chans = board.channels
-        return ([c.name for c in chans], {c.name: c.scale for c in chans}, {c.name: c.unit for c in chans},
-                {c.name: c.variable for c in chans})
-    names = list(compiled.net_names)
-    return names, {n: 1.0 for n in names}, {n: "" for n in names}, {n: n for n in names}

@@ -44,6 +44,26 @@ class Overload:
         )
 
 
+def channels_of(board, net_names) -> list:
+    """The board's recorder channels; every net (one machine unit a unit) if it declares none."""
+    from .netlist.ir import Channel
+
+    return list(board.channels) or [Channel(name=n, net=n) for n in net_names]
+
+
+def record_fields(board, channels) -> dict:
+    """The :class:`Record` fields that come from the board: how channels and time map to problem units."""
+    return {
+        "scales": {c.name: c.scale for c in channels},
+        "units": {c.name: c.unit for c in channels},
+        "variables": {c.name: c.variable for c in channels},
+        "time_unit": board.time.unit,
+        "time_per_second": board.time.per_second,
+        "time_start": board.time.start,
+        "board_path": board.path,
+    }
+
+
 @dataclass(kw_only=True)
 class Record:
     """What every record of runs has: samples ``t`` (machine seconds), ``traces``
@@ -86,31 +106,16 @@ class Result(Record):
         values = compiled.net_values(t, x)
         nets = {name: values[k] for k, name in enumerate(compiled.net_names)}
         board = compiled.board
-        if board.channels:
-            traces = {ch.name: nets[ch.net] for ch in board.channels}
-            scales = {ch.name: ch.scale for ch in board.channels}
-            units = {ch.name: ch.unit for ch in board.channels}
-            variables = {ch.name: ch.variable for ch in board.channels}
-        else:
-            traces = dict(nets)
-            scales = {n: 1.0 for n in nets}
-            units = {n: "" for n in nets}
-            variables = {n: n for n in nets}
+        channels = channels_of(board, compiled.net_names)
         return cls(
             t=t,
-            traces=traces,
+            traces={c.name: nets[c.net] for c in channels},
             overloads=overloads,
             modes=modes,
             nets=nets,
-            scales=scales,
-            units=units,
-            variables=variables,
-            time_unit=board.time.unit,
-            time_per_second=board.time.per_second,
-            time_start=board.time.start,
-            board_path=board.path,
             profile=compiled.profile.name,
             solver=solver,
+            **record_fields(board, channels),
         )
 
     # -- views -------------------------------------------------------------------------

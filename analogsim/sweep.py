@@ -24,7 +24,7 @@ from .errors import RunError
 from .expr import parse_expr
 from .guard import RunGuard
 from .netlist.ir import Board
-from .result import Overload
+from .result import Overload, channels_of
 from .run import DEFAULT_SOLVER
 
 __all__ = ["SweepResult", "sweep_board", "parse_sweep", "Progress"]
@@ -140,7 +140,7 @@ def sweep_board(
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)
     rhs = compiled.rhs_batch
 
-    channels = board.channels or [type("C", (), {"name": nm, "net": nm, "scale": 1.0})() for nm in compiled.net_names]
+    channels = channels_of(board, compiled.net_names)
     record = [compiled.net_index(ch.net) for ch in channels]
     solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record,
                        meter=meter)
