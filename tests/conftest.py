@@ -34,6 +34,17 @@ def board_text(*lines: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def run_json(cli, folder, text: str, *args: str):
+    """``analogsim run`` on a board written from ``text``, with ``--json --quiet``; its JSON and stderr."""
+    import json
+
+    path = folder / "cli.board"
+    path.write_text(text)
+    status, out, err = cli("run", path, *args, "--json", "--quiet")
+    assert status == 0, err
+    return json.loads(out), err
+
+
 def pytest_terminal_summary(terminalreporter):
     """The size of the fuzz run (tests/test_fuzz.py), whatever the output capture."""
     import sys

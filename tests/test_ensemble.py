@@ -3,8 +3,6 @@ overloads per member."""
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
@@ -13,7 +11,7 @@ from analogsim.elements.noise import NoiseSource
 from analogsim.ensemble import run_ensemble
 from analogsim.errors import RunError
 
-from .conftest import board_text
+from .conftest import board_text, run_json
 
 # y = -∫ x dt of a straight-line noise record: Var y(T) = q (T - dt/2) when T is a sample instant
 # (the trapezoid weights of the samples: dt²·σ²·(n - 1/2) with σ² = q/dt, n = T/dt)
@@ -111,11 +109,8 @@ def test_a_stiff_real_machine_set_up_is_refused_not_left_to_run_for_hours():
 
 
 def test_cli_ensemble_reports_mean_and_spread(cli, tmp_path):
-    path = tmp_path / "walk.board"
-    path.write_text(RANDOM_WALK)
-    status, out, err = cli("run", path, "--ensemble", "400", "--json", "--quiet")
-    assert status == 0, err
-    data = json.loads(out)
+    data, err = run_json(cli, tmp_path, RANDOM_WALK, "--ensemble", "400")
+    path = tmp_path / "cli.board"
     assert data["members"] == 400 and data["t_end"] == 2.0 and err == ""
     # Var y(2) = q (T - dt/2) machine units², scale 10 (the random walk above): 10·sqrt(1e-4·1.99)
     assert data["final"]["y"]["std"] == pytest.approx(10 * np.sqrt(1e-4 * 1.99), rel=0.15)

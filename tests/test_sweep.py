@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -13,7 +12,7 @@ from analogsim.compile import compile_board
 from analogsim.errors import RunError
 from analogsim.sweep import parse_sweep, sweep_board
 
-from .conftest import ROOT, board_text
+from .conftest import ROOT, board_text, run_json
 
 GROWTH = board_text(
     "param k = 0.5",
@@ -59,11 +58,7 @@ def test_parse_sweep_and_errors():
 
 
 def test_cli_sweep_json(cli, tmp_path):
-    path = tmp_path / "g.board"
-    path.write_text(GROWTH)
-    status, out, err = cli("run", path, "--sweep", "k=0.1:0.5:3", "--json", "--quiet")
-    assert status == 0, err
-    data = json.loads(out)
+    data, _ = run_json(cli, tmp_path, GROWTH, "--sweep", "k=0.1:0.5:3")
     assert data["values"] == pytest.approx([0.1, 0.3, 0.5])
     np.testing.assert_allclose(data["final"]["x"], 0.1 * np.exp(np.array([0.1, 0.3, 0.5]) * 5), rtol=1e-8)
     assert [o["element"] for o in data["overloads"][2]] == ["A1"]
