@@ -70,7 +70,7 @@ class BatchSolve:
         self.rhs, self.nets, self.n, self.m = rhs, nets, n, members
         self.index = np.asarray(index, dtype=int)
         self.level = float(level)
-        self.lamps = Lamps(len(self.index), level, members)
+        self.lamps = Lamps(len(self.index), level, members, defer=True)
         self.guard = guard
         self.compiled = compiled  # to name an element whose output is not finite
         self.meter = meter

@@ -172,6 +172,7 @@ class _Context:
         self.swept: dict[str, np.ndarray] = {}
         self.swept_names: set[str] = set()  # the swept params and the params computed from them
         self.member_params: list[dict[str, float]] = []  # each member's params
+        self._member_env: dict[str, np.ndarray] | None = None  # the same, one array per param
         self.members = 1
         self.segment_sources: list = []  # f(t0, t1) -> times: more solver segment boundaries
         self.ensemble: int | None = None  # members of an ensemble: per-member noise in batch mode
@@ -219,8 +220,11 @@ class _Context:
         expr = parse_expr(el.param(key), el.location)
         if not expr.names & self.swept_names:
             return None
-        # each member's params, those computed from the swept ones included, as a run of that member gets them
-        return np.array([float(expr.evaluate(params)) for params in self.member_params])
+        # each member's params, those computed from the swept ones included, as a run of that member
+        # gets them, evaluated once over all members (the evaluator takes arrays)
+        if self._member_env is None:
+            self._member_env = {k: np.array([p[k] for p in self.member_params], dtype=float) for k in self.member_params[0]}
+        return np.array(np.broadcast_to(expr.evaluate(self._member_env), (len(self.member_params),)), dtype=float)
 
     def reference_value(self, el: Element) -> float:
         return float(self.resolver.number(el, "value"))

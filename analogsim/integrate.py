@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
+from scipy.integrate._ivp.rk import RkDenseOutput
 
 __all__ = ["Stepper", "Integration", "METHODS"]
 
@@ -40,6 +41,53 @@ METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": 
 _CARRY_ON = (RK23, RK45, DOP853, Radau)
 #: Step ends kept before they are handed to ``on_steps`` (values, not bytes: states × steps).
 CHUNK_VALUES = 2_000_000
+#: Sample values (states × samples) whose interpolation waits to be done all at once.
+SAMPLE_VALUES = 200_000
+
+
+class _Samples:
+    """The samples of a run, interpolated on the dense output of the step each lies in.
+
+    One interpolation per step costs more than the step itself on a small
+    board (a dense-output call is a dozen numpy operations on a handful of
+    numbers), so the polynomials of RK23's and RK45's steps are kept and
+    evaluated together, the same polynomials scipy's
+    :class:`~scipy.integrate.DenseOutput` evaluates; any other method's dense
+    output is called as it comes."""
+
+    def __init__(self, t_eval: np.ndarray, n: int):
+        self.t_eval = t_eval
+        self.values = np.empty((n, t_eval.size))
+        self._held: list[tuple[RkDenseOutput, int, int]] = []
+        self._count = 0
+        self._limit = max(1, SAMPLE_VALUES // max(n, 1))
+
+    def take(self, dense, a: int, b: int) -> None:
+        """Samples ``a`` to ``b`` (exclusive) lie in the step of ``dense``."""
+        if type(dense) is not RkDenseOutput:
+            self.values[:, a:b] = dense(self.t_eval[a:b])
+            return
+        self._held.append((dense, a, b))
+        self._count += b - a
+        if self._count >= self._limit:
+            self.flush()
+
+    def flush(self) -> None:
+        """Interpolate every sample held."""
+        held, self._held, self._count = self._held, [], 0
+        if not held:
+            return
+        counts = np.array([b - a for _, a, b in held])
+        step = np.repeat(np.arange(len(held)), counts)
+        where = np.concatenate([np.arange(a, b) for _, a, b in held])
+        t_old = np.array([d.t_old for d, _, _ in held])[step]
+        h = np.array([d.h for d, _, _ in held])[step]
+        x = (self.t_eval[where] - t_old) / h
+        order = held[0][0].order
+        p = np.cumprod(np.repeat(x[:, None], order + 1, axis=1), axis=1)  # x, x^2, ... as scipy forms them
+        Q = np.stack([d.Q for d, _, _ in held])  # (steps, n, order + 1)
+        y_old = np.stack([d.y_old for d, _, _ in held])  # (steps, n)
+        self.values[:, where] = (h[:, None] * np.einsum("snk,sk->sn", Q[step], p) + y_old[step]).T
 
 
 @dataclass
@@ -89,7 +137,8 @@ class Stepper:
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
         y0 = np.asarray(y0, dtype=float)
         chunk = max(2, CHUNK_VALUES // max(y0.size, 1))
-        samples = np.empty((y0.size, t_eval.size))
+        sampler = _Samples(t_eval, y0.size)
+        samples = sampler.values
         sent = 0  # samples handed over with a chunk
         step_t, step_y = [float(t0)], [y0]
         self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
@@ -105,6 +154,7 @@ class Stepper:
             while solver.status == "running":
                 message = solver.step()
                 if solver.status == "failed":
+                    sampler.flush()
                     if on_steps is not None:
                         on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
                     return Integration(
@@ -119,14 +169,16 @@ class Stepper:
                 step_y.append(y)
                 upto = bisect_right(grid, t)
                 if upto > done:
-                    samples[:, done:upto] = solver.dense_output()(t_eval[done:upto])
+                    sampler.take(solver.dense_output(), done, upto)
                     done = upto
                 if on_steps is not None and len(step_t) >= chunk:
+                    sampler.flush()
                     on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
                     sent = done
                     step_t, step_y = [t], [y]
                     self.progress = (step_t, step_y)
         nfev += solver.nfev
+        sampler.flush()
         if on_steps is not None and (len(step_t) > 1 or sent < done):
             on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
         return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev)

@@ -14,7 +14,10 @@ member by member).
 
 A lamp that lit on a value within :data:`OVERLOAD_TOLERANCE` of the level is
 no overload: a variable scaled to reach exactly full scale does not light it
-through rounding.
+through rounding.  Its crossing is found only if a later point confirms the
+overload (a sweep whose every member ends at exactly full scale would
+otherwise search a root per member for lamps that never show); only batches
+defer (``defer=True``), whose right-hand side does not change after the solve.
 """
 
 from __future__ import annotations
@@ -55,14 +58,18 @@ def crossing(g, ta: float, tb: float) -> float:
 class Lamps:
     """The lamps of ``watched`` outputs in ``members`` members at overload level ``level``."""
 
-    def __init__(self, watched: int, level: float, members: int = 1):
+    def __init__(self, watched: int, level: float, members: int = 1, defer: bool = False):
         self.level = float(level)
+        self.defer = defer  # a batch's lamps: refine closures stay valid after the solve
         shape = (watched, members)
         self.first = np.full(shape, np.inf)
         self.peak = np.zeros(shape)
         self.peak_time = np.zeros(shape)
         self._last_t: float | None = None
         self._last_v: np.ndarray | None = None  # (watched, members) at the last point looked at
+        # crossings not yet searched: (watched, member) -> (refine, ta, tb), for lamps
+        # that so far passed the level by no more than the tolerance
+        self._pending: dict[tuple[int, int], tuple] = {}
 
     def look(self, t: np.ndarray, values: np.ndarray, refine=None) -> None:
         """Points in time order: ``t`` (P,), ``values`` (watched, P, members).
@@ -99,6 +106,10 @@ class Lamps:
             else:  # beyond the level at the first point of the run
                 self.first[w, m] = t[0]
                 continue
+            if self.defer and refine is not None and mag[:, m].max() <= self.level + OVERLOAD_TOLERANCE:
+                self._pending[(w, int(m))] = (refine, float(ta), float(tb))
+                self.first[w, m] = float(tb)
+                continue
             self.first[w, m] = refine(w, int(m), float(ta), float(tb)) if refine is not None else float(tb)
 
     def passed(self, t: float, last: np.ndarray) -> None:
@@ -113,6 +124,9 @@ class Lamps:
 
     def merge(self, other: "Lamps") -> None:
         """Fold the lamps of another stretch of the same run (a cycle of repetitive operation)."""
+        earlier = other.first < self.first
+        self._pending = {key: p for key, p in self._pending.items() if not earlier[key]}
+        self._pending.update({key: p for key, p in other._pending.items() if earlier[key]})
         better = np.abs(other.peak) > np.abs(self.peak)
         self.peak = np.where(better, other.peak, self.peak)
         self.peak_time = np.where(better, other.peak_time, self.peak_time)
@@ -121,6 +135,11 @@ class Lamps:
     def lit(self) -> list[LitLamp]:
         """The overloads, in order of their first instants (then member, then output)."""
         over = np.isfinite(self.first) & (np.abs(self.peak) > self.level + OVERLOAD_TOLERANCE)
+        for w, m in zip(*np.nonzero(over)):
+            pending = self._pending.pop((int(w), int(m)), None)
+            if pending is not None:  # confirmed since: its crossing is searched now
+                refine, ta, tb = pending
+                self.first[w, m] = refine(int(w), int(m), ta, tb)
         out = [
             LitLamp(int(w), int(m), float(self.first[w, m]), float(self.peak[w, m]), float(self.peak_time[w, m]))
             for w, m in zip(*np.nonzero(over))

@@ -85,3 +85,16 @@ def test_unknown_methods_and_failures_are_reported():
     run = Stepper("RK45", rtol=1e-8, atol=1e-10).integrate(blow_up, 0.0, 2.0, np.array([1.0]), np.array([0.5, 2.0]))
     assert run.status == -1 and run.message and 0.99 < run.t_failed < 1.01
     assert run.t.tolist() == [0.5] and run.y[0, 0] == pytest.approx(2.0, rel=1e-7)
+
+
+@pytest.mark.parametrize("method", ["RK45", "RK23", "DOP853", "Radau"])
+@pytest.mark.parametrize("held", [200_000, 7])  # all samples at the end, or a few at a time
+def test_the_samples_are_scipy_s_dense_output_wherever_they_are_interpolated(method, held, monkeypatch):
+    monkeypatch.setattr(integ, "SAMPLE_VALUES", held)
+    fun = lambda t, y: np.array([y[1], -math.sin(y[0]) - 0.1 * y[1], 0.3 * y[0]])  # noqa: E731
+    t_eval = np.linspace(0.0, 12.0, 301)
+    y0 = np.array([2.0, 0.0, 0.0])
+    run = Stepper(method, rtol=1e-9, atol=1e-12).integrate(fun, 0.0, 12.0, y0, t_eval)
+    ref = solve_ivp(fun, (0.0, 12.0), y0, method=method, t_eval=t_eval, rtol=1e-9, atol=1e-12)
+    assert run.nfev == ref.nfev  # the same steps ...
+    assert np.max(np.abs(run.y - ref.y)) <= 1e-13 * np.max(np.abs(ref.y))  # ... and the same polynomials

@@ -109,3 +109,50 @@ def test_every_member_of_an_ensemble_lights_at_its_own_closed_form_crossing():
     assert len(lit) > 5
     for m, t in lit.items():
         assert t == pytest.approx(expected[m], abs=1e-9)
+
+
+def test_a_batch_searches_a_crossing_only_once_the_overload_is_confirmed():
+    calls = []
+
+    def counted(f):
+        exact = _exact_refine(f)
+
+        def refine(w, m, ta, tb):
+            calls.append((w, m))
+            return exact(w, m, ta, tb)
+
+        return refine
+
+    # member 0 ends at full scale within the tolerance (no overload): no search;
+    # member 1 first passes the level by less than the tolerance, then by more: the
+    # search happens when it is confirmed, and finds the first crossing
+    touch = lambda t: 1.0 + OVERLOAD_TOLERANCE * t / 4  # noqa: E731
+    rise = lambda t: t  # noqa: E731
+    lamps = Lamps(1, 1.0, members=2, defer=True)
+    t1 = np.array([0.0, 0.5, 1.0 + OVERLOAD_TOLERANCE / 2])
+    lamps.look(t1, np.stack([np.minimum(touch(t1), 1.0 + OVERLOAD_TOLERANCE / 8), rise(t1)], axis=-1)[None], counted(rise))
+    assert calls == []
+    t2 = np.array([1.1, 1.5])
+    lamps.look(t2, np.stack([np.full(2, 1.0), rise(t2)], axis=-1)[None], counted(rise))
+    assert calls == []  # (confirmed, but searched only when the lamps are read)
+    (lamp,) = lamps.lit()
+    assert calls == [(0, 1)] and lamp.member == 1 and lamp.time == pytest.approx(1.0, abs=1e-14) and lamp.peak == 1.5
+    undeferred = Lamps(1, 1.0, members=2)
+    undeferred.look(t1, np.stack([np.full(3, 1.0), rise(t1)], axis=-1)[None], _exact_refine(rise))
+    undeferred.look(t2, np.stack([np.full(2, 1.0), rise(t2)], axis=-1)[None], _exact_refine(rise))
+    assert undeferred.lit() == [lamp]
+
+
+def test_a_sweep_whose_members_end_at_full_scale_lights_nothing():
+    board = analogsim.loads(board_text(
+        "param k = 0.5",
+        "R1 ref r value=-1",
+        "P1 pot p r k=0.05",
+        "A1 int h p ic=0",  # reaches exactly full scale at t = 20
+        "P2 pot q r k=k",
+        "A2 int y q ic=0",
+        "operate 20",
+    ), "full.board")
+    r = board.sweep("k", np.linspace(0.01, 0.04, 5))
+    assert r.overloads == [[] for _ in range(5)]
+    assert np.allclose(r.final["h"], 1.0, atol=1e-12)

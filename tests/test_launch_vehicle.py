@@ -290,6 +290,17 @@ def test_shipped_files_are_up_to_date(tmp_path):
     assert files.stale_files(scratch=tmp_path) == []
 
 
+def test_up_to_date_means_same_words_and_numbers_within_a_line_tolerance():
+    line = "param a61_t1_2 = 32.64436568738893*abs(t1 - 57.8573712207803) + 215.79268083610805*abs(t1 - 58)\n"
+    assert files.texts_agree(line, line.replace("32.64436568738893", "32.64436348743038"))  # machine noise (seen)
+    assert not files.texts_agree(line, line.replace("215.79268083610805", "215.8"))  # 9e-5 of the line's largest
+    assert not files.texts_agree(line, line.replace("a61_t1_2", "a62_t1_2"))  # digits of a name are words
+    assert not files.texts_agree(line, line.replace("+ 215", "- 215"))
+    assert not files.texts_agree(line, line + "pot P1 set=0.5\n")
+    pot = "pot P12 in=A3 set=0.1234\n"
+    assert not files.texts_agree(pot, pot.replace("0.1234", "0.1235"))
+
+
 def test_coefficient_file_holds_the_jumps(data, ascent, model):
     rows = files.coefficient_rows(data, ascent, model)
     t = np.array([r["t_s"] for r in rows])

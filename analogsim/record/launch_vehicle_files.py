@@ -30,6 +30,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +54,7 @@ from ..resources import patchboards_dir
 __all__ = [
     "COEFFICIENTS_FILE", "FORWARD_PROBLEM", "FORWARD_BOARD", "COMBINED_PROBLEM", "ADJOINT_PROBLEM", "ADJOINT_BOARD",
     "STEP", "JUMP", "COLUMNS", "coefficient_rows", "coefficients_text", "forward_problem_text",
-    "combined_problem_text", "generate", "write_files", "stale_files", "shipped_adjoint_maxima",
+    "combined_problem_text", "generate", "write_files", "stale_files", "texts_agree", "LINE_TOLERANCE", "shipped_adjoint_maxima",
 ]
 
 COEFFICIENTS_FILE = "launch_vehicle_coefficients.csv"
@@ -332,12 +333,48 @@ def shipped_adjoint_maxima(folder: str | Path | None = None) -> dict[str, float]
     return maxima_of(load_problem(folder / ADJOINT_PROBLEM), g)
 
 
+#: How far a number of a shipped file may lie from the regenerated one, as a
+#: fraction of the largest number on its line.  The reconstruction is solved
+#: to ~1e-13, but floating-point library code differs between processors in
+#: the last digits, and the hinge sums amplify that: each :data:`JUMP` is a
+#: slope over 1 us, so its two hinge coefficients carry the last digits of
+#: the table values times 1e6 (seen between two machines: 2.3e-4 of one
+#: coefficient, 1.2e-6 of the largest number on its line; the params they
+#: sum to agreed within 5e-11).  1e-5 is ten times finer than a REAC pot can
+#: be set, so a change anyone could see in a run still counts as stale.
+LINE_TOLERANCE = 1e-5
+
+# A number standing alone: not the digits inside a name such as ``a61_t1``.
+_NUMBER = re.compile(r"(?<![\w.])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\w.])")
+
+
+def texts_agree(shipped: str, fresh: str, tolerance: float = LINE_TOLERANCE) -> bool:
+    """Whether two generated texts say the same: identical words, and each
+    number within ``tolerance`` of the largest number on its line."""
+    old_lines, new_lines = shipped.splitlines(), fresh.splitlines()
+    if len(old_lines) != len(new_lines):
+        return False
+    for old, new in zip(old_lines, new_lines):
+        if old == new:
+            continue
+        if _NUMBER.sub("#", old) != _NUMBER.sub("#", new):
+            return False
+        a = np.array([float(x) for x in _NUMBER.findall(old)])
+        b = np.array([float(x) for x in _NUMBER.findall(new)])
+        scale = max(np.max(np.abs(a)), np.max(np.abs(b)))
+        if np.max(np.abs(a - b)) > tolerance * scale:
+            return False
+    return True
+
+
 def stale_files(folder: str | Path | None = None, scratch: str | Path | None = None,
                 estimate: bool = False) -> list[str]:
     """Names of the shipped files that differ from what the reconstruction generates now.
 
-    Without ``estimate`` the adjoint keeps the shipped maxima (the check then
-    takes seconds, not minutes); with it they are estimated afresh."""
+    Differ means other words, or a number further than :data:`LINE_TOLERANCE`
+    from the regenerated one (see there for why not byte for byte).  Without
+    ``estimate`` the adjoint keeps the shipped maxima (the check then takes
+    seconds, not minutes); with it they are estimated afresh."""
     import tempfile
 
     folder = Path(folder or patchboards_dir())
@@ -345,7 +382,7 @@ def stale_files(folder: str | Path | None = None, scratch: str | Path | None = N
     with tempfile.TemporaryDirectory(dir=scratch) as tmp:
         fresh = generate(tmp, adjoint_maxima=maxima)
     return [name for name, text in fresh.items()
-            if not (folder / name).is_file() or (folder / name).read_text(encoding="utf-8") != text]
+            if not (folder / name).is_file() or not texts_agree((folder / name).read_text(encoding="utf-8"), text)]
 
 
 if __name__ == "__main__":  # regenerate the files beside the boards
