@@ -17,6 +17,7 @@ from __future__ import annotations
 import ast
 import functools
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -24,7 +25,7 @@ import numpy as np
 
 from .errors import ExpressionError, Location
 
-__all__ = ["Expr", "parse_expr", "FUNCTIONS", "CONSTANTS", "MAX_LENGTH", "MAX_DEPTH"]
+__all__ = ["Expr", "parse_expr", "parse_source", "FUNCTIONS", "CONSTANTS", "MAX_LENGTH", "MAX_DEPTH"]
 
 #: Functions an expression may call, with their arity.
 FUNCTIONS: dict[str, tuple[Callable, int]] = {
@@ -127,6 +128,17 @@ class Expr:
         return self.text
 
 
+def parse_source(text: str, mode: str = "exec", filename: str = "<unknown>") -> ast.AST:
+    """:func:`ast.parse`, without Python's own warnings about the text.
+
+    Python warns on some text it then refuses or that the whitelist refuses
+    (``2else``: "invalid decimal literal"); the warning would be a second line
+    beside analogsim's one message, and name Python rather than the file."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SyntaxWarning)
+        return ast.parse(text, filename=filename, mode=mode)
+
+
 def parse_expr(text: str, location: Location | None = None) -> Expr:
     """Parse ``text`` into an :class:`Expr`, refusing anything off the whitelist.
 
@@ -156,7 +168,7 @@ def _parse(text: str, loc: Location) -> Expr:
         where = Location(loc.path, loc.line, (loc.col or 1) + at - (len(text) - len(text.lstrip())) if loc.col else None)
         raise ExpressionError(f"character {text[at]!r} in an expression: expressions are ASCII", where)
     try:
-        tree = ast.parse(text.strip(), mode="eval").body
+        tree = parse_source(text.strip(), mode="eval").body
     except (SyntaxError, ValueError, RecursionError, MemoryError) as err:
         col = getattr(err, "offset", None)
         where = Location(loc.path, loc.line, (loc.col or 1) + (col - 1) if col else loc.col)

@@ -94,3 +94,16 @@ def test_a_reader_that_stops_reading_gets_no_traceback(tmp_path):
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 0 and first.startswith(b"omega=")
     assert "Traceback" not in err and "BrokenPipe" not in err
+
+
+@pytest.mark.parametrize("setting", ["ic=2else", "ic=1if 1 else 0", "ic=0x1for"])
+def test_text_python_warns_about_is_still_one_line(cli, tmp_path, setting):
+    import warnings
+
+    path = tmp_path / "w.board"
+    path.write_text(f"title w\noperate 1\nR1 ref r value=-1\nP1 pot p r k=0.5\nA1 int x p {setting}\n")
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        status, _, err = cli("run", path)
+    assert status == 2 and "w.board:5:" in err and "cannot read expression" in err
+    assert len(err.strip().splitlines()) == 1 and seen == []

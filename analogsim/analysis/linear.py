@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..expr import Expr
+from ..expr import Expr, parse_source
 from ..problem import Problem
 from ..problem.names import call_name, prime_name, split_name
 
@@ -78,7 +78,7 @@ def dependencies(problem: Problem, names) -> set[str]:
 def needs_parentheses(text: str) -> bool:
     """Whether the expression ``text`` must be parenthesized to stand as a factor of a product."""
     try:
-        node = ast.parse(text, mode="eval").body
+        node = parse_source(text, mode="eval").body
     except SyntaxError:
         return True
     return not isinstance(node, (ast.Name, ast.Call, ast.Constant))

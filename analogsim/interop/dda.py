@@ -50,7 +50,7 @@ from ..errors import (
     Location,
     ParseError,
 )
-from ..expr import parse_expr
+from ..expr import parse_expr, parse_source
 from ..netlist import grammar as g
 from ..netlist.ir import Board
 from ..netlist.parser import read_text, split_words
@@ -102,7 +102,7 @@ class _Program:
 def looks_like_dda(text: str) -> bool:
     """Whether ``text`` reads as a DDA program (assignments of element calls)."""
     try:
-        tree = ast.parse(text)
+        tree = parse_source(text)
     except (SyntaxError, ValueError, RecursionError, MemoryError):
         return False
     return bool(tree.body) and all(
@@ -126,7 +126,7 @@ def _parse(text: str, path: str) -> _Program:
     if len(lines) > g.MAX_STATEMENTS * 4:
         raise ParseError(f"more than {g.MAX_STATEMENTS * 4} lines", Location(path, 1))
     try:
-        tree = ast.parse(text, filename=path)
+        tree = parse_source(text, filename=path)
     except SyntaxError as err:
         raise ParseError(
             f"cannot read DDA: {err.msg}; expected lines `name = element(arguments)`",

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from ..errors import ExpressionError, Location
-from ..expr import FUNCTIONS, MAX_LENGTH, Expr, parse_expr
+from ..expr import FUNCTIONS, MAX_LENGTH, Expr, parse_expr, parse_source
 from .names import MAX_ORDER, call_name, demangle_text, derivative_name, prime_name, split_name
 
 __all__ = ["Formula", "Call", "parse_formula"]
@@ -171,7 +171,7 @@ def _rewrite_calls(
 ) -> _Rewrite:
     """Replace every call of a name that is not a built-in function by its call name."""
     try:
-        tree = ast.parse(text, mode="eval").body
+        tree = parse_source(text, mode="eval").body
     except (SyntaxError, ValueError, RecursionError, MemoryError):
         return _Rewrite(text, [])  # parse_expr reports it, with its column
     edits: list[tuple[int, int, str]] = []
