@@ -30,7 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
-from scipy.integrate._ivp.rk import RkDenseOutput
+
+try:  # the dense output of RK23 and RK45 (scipy's own module; without it, no shortcut)
+    from scipy.integrate._ivp.rk import RkDenseOutput
+except ImportError:  # pragma: no cover - every scipy since 1.0 has it
+    RkDenseOutput = None
 
 __all__ = ["Stepper", "Integration", "METHODS"]
 
@@ -64,7 +68,7 @@ class _Samples:
 
     def take(self, dense, a: int, b: int) -> None:
         """Samples ``a`` to ``b`` (exclusive) lie in the step of ``dense``."""
-        if type(dense) is not RkDenseOutput:
+        if RkDenseOutput is None or type(dense) is not RkDenseOutput:
             self.values[:, a:b] = dense(self.t_eval[a:b])
             return
         self._held.append((dense, a, b))

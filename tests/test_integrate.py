@@ -98,3 +98,11 @@ def test_the_samples_are_scipy_s_dense_output_wherever_they_are_interpolated(met
     ref = solve_ivp(fun, (0.0, 12.0), y0, method=method, t_eval=t_eval, rtol=1e-9, atol=1e-12)
     assert run.nfev == ref.nfev  # the same steps ...
     assert np.max(np.abs(run.y - ref.y)) <= 1e-13 * np.max(np.abs(ref.y))  # ... and the same polynomials
+
+
+def test_without_scipy_s_rk_dense_output_class_every_sample_is_interpolated_as_it_comes(monkeypatch):
+    monkeypatch.setattr(integ, "RkDenseOutput", None)
+    fun = lambda t, y: np.array([y[1], -y[0]])  # noqa: E731
+    t_eval = np.linspace(0.0, 10.0, 101)
+    run = Stepper("RK45", rtol=1e-10, atol=1e-12).integrate(fun, 0.0, 10.0, np.array([1.0, 0.0]), t_eval)
+    assert np.max(np.abs(run.y[0] - np.cos(t_eval))) < 1e-8
