@@ -171,8 +171,7 @@ class _Context:
         self.scalar_constants: dict[str, object] = {}  # faster twins for one state at a time
         self.swept: dict[str, np.ndarray] = {}
         self.swept_names: set[str] = set()  # the swept params and the params computed from them
-        self.member_params: list[dict[str, float]] = []  # each member's params
-        self._member_env: dict[str, np.ndarray] | None = None  # the same, one array per param
+        self.member_params: dict[str, np.ndarray] = {}  # each param, one value per member
         self.members = 1
         self.segment_sources: list = []  # f(t0, t1) -> times: more solver segment boundaries
         self.ensemble: int | None = None  # members of an ensemble: per-member noise in batch mode
@@ -222,9 +221,7 @@ class _Context:
             return None
         # each member's params, those computed from the swept ones included, as a run of that member
         # gets them, evaluated once over all members (the evaluator takes arrays)
-        if self._member_env is None:
-            self._member_env = {k: np.array([p[k] for p in self.member_params], dtype=float) for k in self.member_params[0]}
-        return np.array(np.broadcast_to(expr.evaluate(self._member_env), (len(self.member_params),)), dtype=float)
+        return np.array(np.broadcast_to(expr.evaluate(self.member_params), (self.members,)), dtype=float)
 
     def reference_value(self, el: Element) -> float:
         return float(self.resolver.number(el, "value"))
@@ -331,9 +328,10 @@ def compile_board(
         ctx.swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
         ctx.members = len(next(iter(ctx.swept.values())))
         ctx.swept_names = swept_and_derived(board, ctx.swept)
-        ctx.member_params = [
+        members = [
             resolve_params(board, {**params, **{k: float(v[j]) for k, v in ctx.swept.items()}}) for j in range(ctx.members)
         ]
+        ctx.member_params = {k: np.array([p[k] for p in members], dtype=float) for k in members[0]}
         for el in board.elements:  # a setting the batch cannot give each member its own value of: said, not ignored
             for key in _swept_settings(el, resolver, ctx.swept_names):
                 if (el.kind, key) not in SWEPT_SETTINGS:
