@@ -115,6 +115,8 @@ def sweep_board(
     its value, as ``--freeze`` does for one run (the report froze the time
     input of its function generators to check the frozen system function)."""
     values = np.atleast_1d(np.asarray(values, dtype=float))
+    if values.ndim != 1 or values.size == 0 or not np.isfinite(values).all():
+        raise RunError(f"sweep of {param}: expected a list of one or more finite values, got {values.tolist()!r}")
     base = dict(params or {})
     if param not in {p.name for p in board.params} and param not in board.drivers():
         raise RunError(

@@ -55,6 +55,9 @@ def test_parse_sweep_and_errors():
         parse_sweep("k=0:1")
     with pytest.raises(RunError, match=r"the board has no param or net 'zz'"):
         sweep_board(analogsim.loads(GROWTH), "zz", [1.0])
+    for bad in ([], [0.1, float("nan")], [[0.1, 0.2]]):
+        with pytest.raises(RunError, match=r"sweep of k: expected a list of one or more finite values"):
+            sweep_board(analogsim.loads(GROWTH), "k", bad)
 
 
 def test_cli_sweep_json(cli, tmp_path):
