@@ -59,6 +59,32 @@ def test_shipped_boards_lint_clean(cli):
             assert (status, out) == (0, ""), f"{path.name}: {out}"
 
 
+def test_the_data_tables_and_problems_beside_the_boards_lint_clean(cli):
+    files = sorted(BOARDS.glob("*.csv")) + sorted(BOARDS.glob("*.problem"))
+    assert len(files) > 20
+    status, out, err = cli("lint", *files)
+    assert (status, out, err) == (0, "", "")
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("# a\nx,y\n1,2\n2,3,4\n", "t.csv:4: error: table 't': 3 column(s) on this line, expected 2 (as the header has)"),
+        ("1,2\n2\n", "t.csv:2: error: table 't': 1 column(s) on this line, expected 2 (as the first row has)"),
+        ("x,y\n1,2\n2,abc\n", "t.csv:3:3: error: table 't': column 'y' is 'abc', expected a number"),
+        ("1,2\nnan,3\n", "t.csv:2:1: error: table 't': column 1 is 'nan': NaN and infinite values are not allowed in tables"),
+        ("x,y\n", "t.csv: error: table 't': 't.csv' has a header but no rows of numbers"),
+        ("# nothing\n", "t.csv: error: table 't': 't.csv' has no rows"),
+    ],
+)
+def test_a_bad_csv_table_is_one_line_and_exit_2(cli, tmp_path, text, message):
+    path = tmp_path / "t.csv"
+    path.write_text(text)
+    status, out, _ = cli("lint", path)
+    assert status == 2
+    assert out.strip() == str(tmp_path / message)
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

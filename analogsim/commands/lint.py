@@ -25,7 +25,13 @@ def run(args) -> int:
 
 def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
     if str(path).endswith(".problem"):
-        return _lint_problem(path)
+        from ..problem import load_problem
+
+        return _errors_of(load_problem, path)
+    if str(path).endswith(".csv"):  # a data table beside the boards
+        from ..problem.tables import check_csv_file
+
+        return _errors_of(check_csv_file, path)
     try:
         board = _load_any(path)
         return board.lint(profile=profile)
@@ -35,18 +41,17 @@ def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
         return [Diagnostic("error", err.message, err.location)]
 
 
-def _lint_problem(path: str) -> list[Diagnostic]:
-    from ..problem import load_problem
-
+def _errors_of(read, path: str) -> list[Diagnostic]:
+    """The one error of reading ``path`` with ``read`` (files with no warnings of their own)."""
     try:
-        load_problem(path)
+        read(path)
     except AnalogsimError as err:
         return [Diagnostic("error", err.message, err.location)]
     return []
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("lint", help="check boards; exit 0 clean, 1 warnings, 2 errors")
+    p = sub.add_parser("lint", help="check boards, problem files and CSV tables; exit 0 clean, 1 warnings, 2 errors")
     p.add_argument("files", nargs="+")
     p.add_argument("--profile", help="check against this profile instead of the board's")
     add_allow_outside(p)

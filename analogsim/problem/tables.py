@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import Location, ParseError
 from ..files import outside_allowed
 
-__all__ = ["Table", "read_csv_table", "read_inline_table", "check_points", "MAX_TABLE_BYTES", "MAX_TABLE_POINTS"]
+__all__ = ["Table", "read_csv_table", "check_csv_file", "read_inline_table", "check_points", "MAX_TABLE_BYTES", "MAX_TABLE_POINTS"]
 
 MAX_TABLE_BYTES = 1_000_000
 MAX_TABLE_POINTS = 10_000
@@ -141,41 +141,7 @@ def read_csv_table(name: str, file: str, x_col: str | None, y_col: str | None, b
     """
     path = resolve_table_path(file, base_dir, where)
     shown = str(Path(where.path).parent / file) if where.path and not where.path.startswith("<") else file
-    try:
-        if not path.is_file():
-            raise ParseError(f"table {name!r}: file {file!r} not found (looked for {str(path)!r})", where)
-        size = path.stat().st_size
-        if size > MAX_TABLE_BYTES:
-            raise ParseError(f"table {name!r}: file {file!r} is {size} bytes, more than the {MAX_TABLE_BYTES} allowed", where)
-        data = path.read_bytes()
-    except OSError as err:
-        raise ParseError(f"table {name!r}: cannot read {file!r}: {err.strerror or err}", where) from None
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        raise ParseError(f"table {name!r}: {file!r} is not UTF-8 text (byte {data[err.start]:#04x})", Location(shown, line)) from None
-    if "\x00" in text:
-        raise ParseError(f"table {name!r}: {file!r} contains NUL bytes; expected CSV text", Location(shown))
-
-    rows: list[tuple[int, list[str]]] = []
-    for number, line in enumerate(text.split("\n"), start=1):
-        line = line.rstrip("\r")
-        if not line.strip() or line.lstrip().startswith("#"):
-            continue
-        try:
-            cells = next(csv.reader(io.StringIO(line)))
-        except (csv.Error, StopIteration) as err:
-            raise ParseError(f"table {name!r}: cannot read CSV line: {err}", Location(shown, number)) from None
-        rows.append((number, cells))
-    if not rows:
-        raise ParseError(f"table {name!r}: {file!r} has no rows", Location(shown))
-
-    header = None
-    first_cells = rows[0][1]
-    if not all(_NUMBER.match(c.strip()) or _NONFINITE.match(c.strip()) for c in first_cells):
-        header = [c.strip() for c in first_cells]
-        rows = rows[1:]
+    header, rows = _csv_rows(_csv_text(path, name, file, shown, where), name, file, shown)
     xi = _column(x_col, 0, header, name, file, where, "x")
     yi = _column(y_col, 1, header, name, file, where, "y")
 
@@ -192,6 +158,70 @@ def read_csv_table(name: str, file: str, x_col: str | None, y_col: str | None, b
     # too few or too many points: the CSV's last line read
     check_points(name, xs, ys, locs, Location(shown, locs[-1].line if locs else 1))
     return tuple(xs), tuple(ys), str(path)
+
+
+def check_csv_file(path: str | Path) -> None:
+    """A CSV data file as a table reads it, every column a candidate: the same
+    number of cells on every row as in the header (or the first row), and
+    every cell a finite number.  Raises :class:`ParseError` at the first fault."""
+    path = Path(path)
+    shown, name = str(path), path.stem
+    header, rows = _csv_rows(_csv_text(path, name, path.name, shown, Location(shown)), name, path.name, shown)
+    if not rows:
+        raise ParseError(f"table {name!r}: {path.name!r} has a header but no rows of numbers", Location(shown))
+    width = len(header) if header is not None else len(rows[0][1])
+    for number, cells in rows:
+        if len(cells) != width:
+            raise ParseError(
+                f"table {name!r}: {len(cells)} column(s) on this line, expected {width} "
+                f"(as {'the header' if header is not None else 'the first row'} has)",
+                Location(shown, number),
+            )
+        for i, cell in enumerate(cells):
+            column = repr(header[i]) if header is not None else str(i + 1)
+            _number(cell, f"table {name!r}: column {column}", _cell(shown, number, cells, i))
+
+
+def _csv_text(path: Path, name: str, file: str, shown: str, where: Location) -> str:
+    """The text of a CSV file: an existing regular file, within the size limit, UTF-8, no NUL."""
+    try:
+        if not path.is_file():
+            raise ParseError(f"table {name!r}: file {file!r} not found (looked for {str(path)!r})", where)
+        size = path.stat().st_size
+        if size > MAX_TABLE_BYTES:
+            raise ParseError(f"table {name!r}: file {file!r} is {size} bytes, more than the {MAX_TABLE_BYTES} allowed", where)
+        data = path.read_bytes()
+    except OSError as err:
+        raise ParseError(f"table {name!r}: cannot read {file!r}: {err.strerror or err}", where) from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        raise ParseError(f"table {name!r}: {file!r} is not UTF-8 text (byte {data[err.start]:#04x})", Location(shown, line)) from None
+    if "\x00" in text:
+        raise ParseError(f"table {name!r}: {file!r} contains NUL bytes; expected CSV text", Location(shown))
+    return text
+
+
+def _csv_rows(text: str, name: str, file: str, shown: str) -> tuple[list[str] | None, list[tuple[int, list[str]]]]:
+    """The header (None if the first row is numeric) and the other rows, each with its line number;
+    lines starting with ``#`` and blank lines are skipped."""
+    rows: list[tuple[int, list[str]]] = []
+    for number, line in enumerate(text.split("\n"), start=1):
+        line = line.rstrip("\r")
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        try:
+            cells = next(csv.reader(io.StringIO(line)))
+        except (csv.Error, StopIteration) as err:
+            raise ParseError(f"table {name!r}: cannot read CSV line: {err}", Location(shown, number)) from None
+        rows.append((number, cells))
+    if not rows:
+        raise ParseError(f"table {name!r}: {file!r} has no rows", Location(shown))
+    first_cells = rows[0][1]
+    if all(_NUMBER.match(c.strip()) or _NONFINITE.match(c.strip()) for c in first_cells):
+        return None, rows
+    return [c.strip() for c in first_cells], rows[1:]
 
 
 def _cell(path: str, line: int, cells: list[str], index: int) -> Location:
