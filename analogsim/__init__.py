@@ -9,7 +9,7 @@
 
 from .errors import AnalogsimError
 from .netlist import Board, load_board, parse_board
-from .result import Overload, Result
+from .runtime.result import Overload, Result
 
 __all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads"]
 

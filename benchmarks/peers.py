@@ -72,7 +72,7 @@ if str(ROOT) not in sys.path:
 import analogsim  # noqa: E402
 from analogsim.check import SettingResolver  # noqa: E402
 from analogsim.compile import compile_board  # noqa: E402
-from analogsim.run import Machine  # noqa: E402
+from analogsim.runtime.run import Machine  # noqa: E402
 
 __all__ = ["bdsim_fig25", "pathsim_fig25", "lucipy_lorenz", "PeerMismatch", "GUARD"]
 

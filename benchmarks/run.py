@@ -38,7 +38,7 @@ sys.path.insert(0, str(HERE))
 import analogsim  # noqa: E402
 from analogsim.analysis.wind import WindModel  # noqa: E402
 from analogsim.compile import compile_board  # noqa: E402
-from analogsim.sweep import sweep_board  # noqa: E402
+from analogsim.runtime.sweep import sweep_board  # noqa: E402
 
 SOLVER = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
 SAMPLES = 2001
@@ -110,7 +110,7 @@ def bench_a(repeats: int) -> dict:
     hand = fig25_handwritten()
 
     def emulated():
-        m = analogsim.run.Machine(compiled, samples=SAMPLES, **SOLVER)
+        m = analogsim.runtime.run.Machine(compiled, samples=SAMPLES, **SOLVER)
         m.op(18.0)
         return m.result()
 
@@ -149,7 +149,7 @@ def bench_c(repeats: int, members: int) -> dict:
 
 def bench_d(repeats: int, members: int) -> dict:
     """The wind filter driven by its noise generator over 0-20 km, every member in one solve."""
-    from analogsim.ensemble import run_ensemble
+    from analogsim.runtime.ensemble import run_ensemble
 
     board = analogsim.load(ROOT / "patchboards" / "wind_filter_0_20km.board")
     run = lambda: run_ensemble(board, members, samples=201, **SOLVER)  # noqa: E731

@@ -3,7 +3,7 @@ the rule every outcome must follow.
 
 Seeds are the files of the project's input folders (``patchboards/``,
 ``examples/``, ``benchmarks/``) whose suffix a loader of
-:data:`analogsim.loaders.LOADERS` reads, plus the CSV tables they name; the
+:data:`analogsim.io.loaders.LOADERS` reads, plus the CSV tables they name; the
 corpus is built when the tests run, so new boards, problems and formats join
 it by existing.  Each mutant is written into a copy of the seed's folder (so
 its tables, blocks and problem resolve as the seed's do) and handed to
@@ -34,7 +34,7 @@ from pathlib import Path
 
 from analogsim.cli import main
 from analogsim.errors import AnalogsimError, DiagnosticsError
-from analogsim.loaders import Loader, loader_for
+from analogsim.io.loaders import Loader, loader_for
 
 ROOT = Path(__file__).resolve().parent.parent
 SEED_FOLDERS = ("patchboards", "examples", "benchmarks")

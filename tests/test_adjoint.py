@@ -13,14 +13,14 @@ import analogsim
 from analogsim.analysis.adjoint import adjoint_problem, hinge_terms, linear_system
 from analogsim.analysis.variance import lyapunov_covariance, weighting_function
 from analogsim.analysis.wind import WindModel
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.errors import ProblemError
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem, parse_problem
 from analogsim.record import wind_filter
 from analogsim.scaling.adjoint_board import adjoint_board, with_playback, with_transform
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 
 def _generate(tmp_path, text: str, input="x", output="y", **kw):

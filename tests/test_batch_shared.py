@@ -11,9 +11,9 @@ from analogsim.compile import compile_board
 from analogsim.elements.noise import BLOCK, NoiseSource
 from analogsim.errors import BoardError
 from analogsim.machine.profiles import get_profile
-from analogsim.sweep import _member_initial_state
+from analogsim.runtime.sweep import _member_initial_state
 
-from .conftest import BOARDS, board_text
+from tests.conftest import BOARDS, board_text
 
 
 def _shared_states(compiled) -> list[int]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib.util
 import json
 
-from .conftest import ROOT
+from tests.conftest import ROOT
 
 
 def test_benchmark_smoke(capsys):

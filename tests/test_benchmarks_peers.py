@@ -13,7 +13,7 @@ from scipy.integrate import solve_ivp
 
 import analogsim
 
-from .conftest import BOARDS, ROOT
+from tests.conftest import BOARDS, ROOT
 
 
 @pytest.fixture(scope="module")

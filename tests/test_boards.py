@@ -9,7 +9,7 @@ import pytest
 
 import analogsim
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 
 def test_harmonic_oscillator_ten_periods_within_1e_6():

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 
 def test_run_json_harmonic_oscillator(cli):

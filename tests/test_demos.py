@@ -14,7 +14,7 @@ from analogsim.netlist import load_board
 from analogsim.problem import load_problem
 from analogsim.scaling.scaler import scale_problem
 
-from .conftest import BOARDS, ROOT
+from tests.conftest import BOARDS, ROOT
 
 
 def test_demo_list_shows_every_demo(cli):

@@ -7,7 +7,7 @@ import pytest
 import analogsim
 from analogsim.errors import AnalogsimError, DiagnosticsError, ExpressionError, ParseError
 
-from .conftest import BOARDS, board_text
+from tests.conftest import BOARDS, board_text
 
 OK = ["R1 ref one value=+1", "P1 pot a one k=0.5", "A1 int y a", "channel y y"]
 

@@ -16,7 +16,7 @@ from analogsim.diagram.layout import _connections
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
 
-from .conftest import BOARDS, board_text
+from tests.conftest import BOARDS, board_text
 
 SVG = "{http://www.w3.org/2000/svg}"
 BOARD_FILES = sorted(BOARDS.glob("*.board"))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from analogsim.netlist.reference import BEGIN, END, grammar_markdown
 
-from .conftest import ROOT
+from tests.conftest import ROOT
 
 
 def test_patchboard_format_doc_shows_the_parsers_table():
@@ -16,7 +16,7 @@ def test_patchboard_format_doc_shows_the_parsers_table():
 def test_shipped_files_are_found_outside_a_checkout(tmp_path, monkeypatch):
     """Installed, the boards live in the package (analogsim/patchboards); inside a
     checkout (the package's parent, or the current folder) the checkout's are used."""
-    from analogsim import resources
+    from analogsim.io import resources
 
     installed = tmp_path / "site" / "analogsim"
     (installed / "patchboards").mkdir(parents=True)

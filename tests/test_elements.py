@@ -8,7 +8,7 @@ import pytest
 import analogsim
 from analogsim.errors import DiagnosticsError
 
-from .conftest import board_text
+from tests.conftest import board_text
 
 
 def run(text: str, until: float, **kw):

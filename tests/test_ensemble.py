@@ -8,10 +8,10 @@ import pytest
 
 import analogsim
 from analogsim.elements.noise import NoiseSource
-from analogsim.ensemble import run_ensemble
+from analogsim.runtime.ensemble import run_ensemble
 from analogsim.errors import RunError
 
-from .conftest import board_text, run_json
+from tests.conftest import board_text, run_json
 
 # y = -∫ x dt of a straight-line noise record: Var y(T) = q (T - dt/2) when T is a sample instant
 # (the trapezoid weights of the samples: dt²·σ²·(n - 1/2) with σ² = q/dt, n = T/dt)

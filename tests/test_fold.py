@@ -1,4 +1,4 @@
-"""Linear folding of the batch right-hand side (analogsim.fold): the same rates
+"""Linear folding of the batch right-hand side (analogsim.compile.fold): the same rates
 as the element-by-element code, member by member, on every shipped board and
 on random linear ones; fewer operations; never on a clipping machine."""
 
@@ -11,8 +11,8 @@ import analogsim
 from analogsim.compile import compile_board
 from analogsim.netlist import load_board
 
-from .conftest import ROOT
-from .test_property import random_board
+from tests.conftest import ROOT
+from tests.test_property import random_board
 
 BOARDS = sorted((ROOT / "patchboards").glob("*.board"))
 

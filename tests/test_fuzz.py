@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from analogsim.loaders import LOADERS, loader_for
+from analogsim.io.loaders import LOADERS, loader_for
 
 from . import fuzzing as fz
 

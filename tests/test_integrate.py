@@ -1,4 +1,4 @@
-"""The solver loop (analogsim.integrate): corners move the solver's bound, the
+"""The solver loop (analogsim.runtime.integrate): corners move the solver's bound, the
 samples come from the dense output, a recomputed step is the step it was."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import analogsim.integrate as integ
-from analogsim.integrate import Stepper
+import analogsim.runtime.integrate as integ
+from analogsim.runtime.integrate import Stepper
 
 
 def _kinked(t, y):

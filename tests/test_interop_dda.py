@@ -15,7 +15,7 @@ from analogsim.errors import AnalogsimError, DiagnosticsError, ParseError
 from analogsim.interop import detect_format, load_any
 from analogsim.interop.dda import MARK, load_dda, looks_like_dda, read_dda, write_dda
 
-from .conftest import BOARDS, ROOT
+from tests.conftest import BOARDS, ROOT
 
 EXAMPLES = ROOT / "examples" / "interop"
 

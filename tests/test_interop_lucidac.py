@@ -16,7 +16,7 @@ from analogsim.interop import load_any
 from analogsim.interop.dda import read_dda, write_dda
 from analogsim.interop.lucidac import load_lucidac, looks_like_lucidac, read_lucidac
 
-from .conftest import ROOT
+from tests.conftest import ROOT
 
 EXAMPLES = ROOT / "examples" / "interop"
 

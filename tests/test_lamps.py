@@ -1,4 +1,4 @@
-"""Overload lamps (analogsim.lamps): the crossing instant on the dense output,
+"""Overload lamps (analogsim.runtime.lamps): the crossing instant on the dense output,
 the peak, the tolerance, continuity between looks; and the lamps of every
 member of an ensemble against the closed form of its own record."""
 
@@ -11,9 +11,9 @@ import pytest
 
 import analogsim
 from analogsim.elements.noise import NoiseSource
-from analogsim.lamps import OVERLOAD_TOLERANCE, Lamps, crossing
+from analogsim.runtime.lamps import OVERLOAD_TOLERANCE, Lamps, crossing
 
-from .conftest import board_text
+from tests.conftest import board_text
 
 
 def _exact_refine(f):

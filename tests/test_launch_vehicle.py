@@ -27,12 +27,12 @@ from analogsim.analysis.launch_vehicle import (
 )
 from analogsim.analysis.variance import lyapunov_variance
 from analogsim.analysis.wind import WindModel
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.errors import ProblemError
 from analogsim.netlist import load_board
 from analogsim.record import launch_vehicle_files as files
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 
 @pytest.fixture(scope="module")

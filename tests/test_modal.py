@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp, trapezoid
 
 from analogsim.errors import ParseError, ProblemError
 from analogsim.analysis import modal as md
-from analogsim.resources import data_path
+from analogsim.io.resources import data_path
 
 TABLE_I = dict(l1=75 * 0.3048, l2=15 * 0.3048, m1=135 * 0.45359237, m2=375 * 0.45359237, g=9.80665)
 

@@ -11,7 +11,7 @@ import analogsim
 from analogsim.elements.noise import BLOCK, NoiseSource
 from analogsim.errors import DiagnosticsError, ParseError
 
-from .conftest import board_text
+from tests.conftest import board_text
 
 
 def _board(*lines: str, operate: float = 2.0):

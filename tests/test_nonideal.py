@@ -11,22 +11,22 @@ import pytest
 from scipy.optimize import brentq
 
 import analogsim
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.errors import AnalogsimError, BoardError, ProfileError
-from analogsim.machine.budget import error_budget
+from analogsim.verify.budget import error_budget
 from analogsim.machine.effects import EFFECTS, REAC_NONIDEAL, NonIdeal, parse_nonideal
-from analogsim.machine.nonideal import (
+from analogsim.compile.real import (
     dial_under_load,
     loaded_pot,
     realize,
     refit_table,
     stiff_method,
 )
-from analogsim.machine.potset import potset
+from analogsim.runtime.potset import potset
 from analogsim.machine.profiles import IDEAL, REAC
 from analogsim.netlist.grammar import DESIGNATOR_RE
 
-from .conftest import BOARDS, board_text
+from tests.conftest import BOARDS, board_text
 
 HO = BOARDS / "harmonic_oscillator.board"
 
@@ -240,7 +240,7 @@ def test_refit_table_is_the_minimax_choice_of_breakpoints():
     assert len(xs) == 11 and dev == pytest.approx(np.max(np.abs(np.interp(big, xs, ys) - np.sin(3 * big))))
     even = np.linspace(0, 1, 11)
     assert dev <= np.max(np.abs(np.interp(big, even, np.sin(3 * even)) - np.sin(3 * big))) + 1e-15
-    from analogsim.machine.nonideal import _split_breakpoints
+    from analogsim.compile.real import _split_breakpoints
 
     split = big[_split_breakpoints(big, np.sin(3 * big), 10)]
     assert dev <= np.max(np.abs(np.interp(big, split, np.sin(3 * split)) - np.sin(3 * big))) + 1e-15
@@ -334,7 +334,7 @@ def test_swept_loaded_pots_are_refused():
 def test_every_imperfection_is_documented():
     from analogsim.machine.effects import effect_fields
 
-    from .conftest import ROOT
+    from tests.conftest import ROOT
 
     text = (ROOT / "docs" / "machine-profiles.md").read_text()
     for name in effect_fields():

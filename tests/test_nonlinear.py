@@ -13,7 +13,7 @@ from analogsim import loads
 from analogsim.errors import ParseError, RunError
 from analogsim.netlist import load_board
 
-from .conftest import BOARDS, board_text
+from tests.conftest import BOARDS, board_text
 
 
 def test_a_limiter_inverts_and_holds_its_output_between_lo_and_hi():

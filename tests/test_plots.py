@@ -1,4 +1,4 @@
-"""The recorder-style pictures of analogsim.plot: X-Y plotter, Bode family,
+"""The recorder-style pictures of analogsim.draw.plot: X-Y plotter, Bode family,
 3-D surface (the strip chart is exercised by `run --plot`)."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ import pytest
 
 from analogsim.errors import AnalogsimError
 from analogsim.netlist import load_board
-from analogsim.plot import bode_plot, strip_chart, surface_plot, xy_plot
+from analogsim.draw.plot import bode_plot, strip_chart, surface_plot, xy_plot
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 
 def test_xy_plot_draws_one_channel_against_another_and_marks_the_overload(tmp_path):

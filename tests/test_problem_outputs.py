@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.errors import AnalogsimError, ExpressionError, ParseError, ProblemError
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem, parse_problem, solve_exact

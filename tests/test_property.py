@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.netlist import load_board
 
-from .conftest import ROOT
+from tests.conftest import ROOT
 
 BOARDS = 200
 TOLERANCE_PCT = 0.1

@@ -10,12 +10,12 @@ import pytest
 import scipy.linalg
 
 import analogsim
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.problem import load_problem
 from analogsim.record import balloon
-from analogsim.resources import data_path
+from analogsim.io.resources import data_path
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 # Table I in SI, typed in here (exact conversions, standard gravity)
 FT, LBM, G = 0.3048, 0.45359237, 9.80665

@@ -10,7 +10,7 @@ import pytest
 
 from analogsim.netlist import load_board
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 
 def closed_24(omega, t, a=1.0):
@@ -106,7 +106,7 @@ def test_reproduce_euler_writes_its_pictures(cli, tmp_path):
 
 @pytest.mark.parametrize("suffix", [".png", ".svg"])
 def test_bode_family_and_surface_are_drawn(tmp_path, suffix):
-    from analogsim.plot_sysfun import bode_family, system_function_surface
+    from analogsim.draw.sysfun import bode_family, system_function_surface
 
     omegas = np.geomspace(0.1, 10.0, 5)
     times = (0.0, 5.0)
@@ -120,7 +120,7 @@ def test_bode_family_and_surface_are_drawn(tmp_path, suffix):
 
 
 def test_decay_and_altitude_pictures_are_drawn(tmp_path):
-    from analogsim.plot_sysfun import altitude_response, decibels, phase_degrees, start_error_decay
+    from analogsim.draw.sysfun import altitude_response, decibels, phase_degrees, start_error_decay
 
     t = np.linspace(0, 10, 50)
     err = np.sqrt(2) / (1 + t)

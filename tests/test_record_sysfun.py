@@ -18,13 +18,13 @@ import analogsim
 from analogsim.analysis.sysfun import solve_system_function
 from analogsim.analysis.wind import WindModel, load_wind_coefficients
 from analogsim.check import check_board as lint_board
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.problem import load_problem
 from analogsim.record import REGISTRY, reproduce
 from analogsim.record.sysfun_boards import frozen_run
 from analogsim.record.table1 import read_table1
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 HM = 0.2
 BOARD = {0.1: BOARDS / "fig25_system_function_w0p1.board", 0.01: BOARDS / "fig26_system_function_w0p01.board"}

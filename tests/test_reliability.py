@@ -13,15 +13,15 @@ import numpy as np
 import pytest
 
 import analogsim
-from analogsim import files
+from analogsim.io import files
 from analogsim.errors import AnalogsimError, ExpressionError, ParseError, RunError
 from analogsim.expr import MAX_DEPTH, MAX_LENGTH, MAX_LITERAL, parse_expr
-from analogsim.guard import MAX_SAMPLES, DivergenceError, NonFiniteError, SolverFailure, StepLimitError, WallTimeError
+from analogsim.runtime.guard import MAX_SAMPLES, DivergenceError, NonFiniteError, SolverFailure, StepLimitError, WallTimeError
 from analogsim.netlist import grammar as g
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem, parse_problem
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 # -- safe expressions ------------------------------------------------------------------------------
 
@@ -264,7 +264,7 @@ def test_nan_and_inf_name_the_element_and_time():
 def test_a_non_finite_derivative_in_a_trial_step_is_kept_for_the_diagnosis():
     from types import SimpleNamespace
 
-    from analogsim.guard import RunGuard
+    from analogsim.runtime.guard import RunGuard
 
     compiled = analogsim.loads("A1 int x m ic=1\nA2 inv m x\nM1 mul p x x\nA3 sum s p*1e300\nA4 int z s\n", "n.board").compile()
     guard = RunGuard(compiled)
@@ -391,7 +391,7 @@ def test_cli_run_reports_guard_stops_in_one_line(tmp_path, cli):
 
 
 def test_batched_sweeps_have_the_same_guards():
-    from analogsim.sweep import sweep_board
+    from analogsim.runtime.sweep import sweep_board
 
     text = "param k = 1\nA1 int x p*1000000 ic=1\nR1 ref r\nP1 pot kk r k=k\nM1 mul p x kk\n"
     board = analogsim.loads(text, "s.board")  # x' = -1e6 k x: stiff for an explicit method
@@ -403,7 +403,7 @@ def test_batched_sweeps_have_the_same_guards():
 
 
 def test_ensembles_have_the_same_guards():
-    from analogsim.ensemble import run_ensemble
+    from analogsim.runtime.ensemble import run_ensemble
 
     grow = analogsim.loads("A1 int x m ic=1\nA2 inv m x\n", "e.board")  # x' = x
     with pytest.raises(DivergenceError, match=r"A1 \(net 'x'\) diverged"):

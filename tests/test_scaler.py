@@ -9,14 +9,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import analogsim
-from analogsim.compare import check_board
+from analogsim.verify.compare import check_board
 from analogsim.errors import ProblemError
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem, parse_problem
 from analogsim.scaling import scaling_table
 from analogsim.scaling.scaler import nice_ceiling, nice_floor, scale_problem
 
-from .conftest import BOARDS, ROOT
+from tests.conftest import BOARDS, ROOT
 
 
 def test_nice_numbers():

@@ -11,7 +11,7 @@ import analogsim
 from analogsim.errors import AnalogsimError, ParseError
 from analogsim.netlist import grammar as g
 
-from .conftest import ROOT
+from tests.conftest import ROOT
 
 EXAMPLE = ROOT / "examples" / "subcircuits" / "two_oscillators.board"
 

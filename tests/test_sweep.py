@@ -10,9 +10,9 @@ import pytest
 import analogsim
 from analogsim.compile import compile_board
 from analogsim.errors import RunError
-from analogsim.sweep import parse_sweep, sweep_board
+from analogsim.runtime.sweep import parse_sweep, sweep_board
 
-from .conftest import ROOT, board_text, run_json
+from tests.conftest import ROOT, board_text, run_json
 
 GROWTH = board_text(
     "param k = 0.5",

@@ -11,7 +11,7 @@ import pytest
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 WIND = BOARDS / "wind_shaping_filter.problem"
 HAND_WIRED = {0.1: "fig25_system_function_w0p1.board", 0.01: "fig26_system_function_w0p01.board"}

@@ -7,7 +7,7 @@ import shutil
 from analogsim.netlist import load_board
 from analogsim.scaling import scaling_table
 
-from .conftest import BOARDS, ROOT
+from tests.conftest import BOARDS, ROOT
 
 
 def test_tables_check_passes_on_main(cli):

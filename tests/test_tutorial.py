@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 
 from analogsim.demos.tutorial import TutorialError, replay, steps
 
-from .conftest import ROOT
+from tests.conftest import ROOT
 
 TUTORIAL = ROOT / "docs" / "tutorial.md"
 

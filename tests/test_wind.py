@@ -19,7 +19,7 @@ from analogsim.analysis.wind import (
     write_wind_coefficients,
 )
 from analogsim.errors import ProblemError
-from analogsim.resources import data_path
+from analogsim.io.resources import data_path
 
 SHARED_TABLE = Path("/work/shared/reference/table1_frozen_system_function.csv")
 USABLE = [2.0, 3.0, 4.0, 5.0, 7.0, 8.0, 9.0]

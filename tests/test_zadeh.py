@@ -18,7 +18,7 @@ from analogsim.analysis.wind import WindModel
 from analogsim.errors import ProblemError
 from analogsim.problem import load_problem, parse_problem
 
-from .conftest import BOARDS
+from tests.conftest import BOARDS
 
 WIND = BOARDS / "wind_shaping_filter.problem"
 EULER = BOARDS / "euler_equation.problem"

@@ -46,7 +46,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import Location, ProblemError
-from ..resources import data_path
+from ..io.resources import data_path
 from .wind import WindModel
 
 __all__ = [

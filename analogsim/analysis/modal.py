@@ -45,7 +45,7 @@ import scipy.signal
 from scipy.integrate import solve_ivp
 
 from ..errors import Location, ParseError, ProblemError, RunError
-from ..resources import data_path
+from ..io.resources import data_path
 
 __all__ = [
     "FT_TO_M",

@@ -32,7 +32,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import Location, ProblemError
-from ..resources import data_path
+from ..io.resources import data_path
 
 __all__ = [
     "COEFFICIENT_NAMES",

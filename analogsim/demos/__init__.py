@@ -107,7 +107,7 @@ DEMOS: dict[str, Demo] = {
 def demo_board(name: str):
     """The board of the demo called ``name``."""
     from ..netlist import load_board
-    from ..resources import patchboards_dir
+    from ..io.resources import patchboards_dir
 
     return load_board(patchboards_dir() / _demo(name).board)
 
@@ -123,7 +123,7 @@ def _demo(name: str) -> Demo:
 @dataclass
 class DemoOutcome:
     demo: Demo
-    report: object  # analogsim.compare.CheckReport
+    report: object  # analogsim.verify.compare.CheckReport
     files: list[str] = field(default_factory=list)
 
     @property
@@ -139,7 +139,7 @@ class DemoOutcome:
 def run_demo(name: str, plot_dir=None, profile: str | None = None) -> DemoOutcome:
     """Check the demo's board against its problem; with ``plot_dir``, also draw
     its computer diagram (SVG) and its picture (PNG) there."""
-    from ..compare import check_board
+    from ..verify.compare import check_board
 
     demo = _demo(name)
     board = demo_board(name)
@@ -152,7 +152,7 @@ def run_demo(name: str, plot_dir=None, profile: str | None = None) -> DemoOutcom
 def draw_demo(demo: Demo, board, folder: Path, profile: str | None = None) -> list[Path]:
     """The demo's diagram and picture, written into ``folder``."""
     from ..diagram import draw_board
-    from ..plot import strip_chart, xy_plot
+    from ..draw.plot import strip_chart, xy_plot
 
     folder.mkdir(parents=True, exist_ok=True)
     diagram, picture = demo.files(folder)

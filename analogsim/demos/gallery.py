@@ -92,7 +92,7 @@ def write_gallery(docs: Path) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..resources import repo_root
+    from ..io.resources import repo_root
 
     args = sys.argv[1:] if argv is None else argv
     root = repo_root()

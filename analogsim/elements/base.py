@@ -45,10 +45,10 @@ class ElementRule:
     # optional: findings on the settings, ``validate(el, resolver, profile) -> [(severity, message)]``
     validate: Callable | None = field(default=None, compare=False, repr=False)
     # optional: where the element switches, ``switching(el, resolver) -> [(((net, coef), ...), offset, what)]``;
-    # the run stops the solver where a ``Σ coef·net + offset`` changes sign (see analogsim.switching)
+    # the run stops the solver where a ``Σ coef·net + offset`` changes sign (see analogsim.runtime.switching)
     switching: Callable | None = field(default=None, compare=False, repr=False)
     # optional, for a linear element: ``linear(el, ctx) -> ([(input net, coefficient), ...], constant)``,
-    # its output (an integrator's: its rate) as a linear form of its inputs (see analogsim.fold)
+    # its output (an integrator's: its rate) as a linear form of its inputs (see analogsim.compile.fold)
     linear: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:

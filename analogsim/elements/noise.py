@@ -31,7 +31,7 @@ how it follows from the problem (see ``patchboards/wind_filter_forward.board``).
 The samples come from :func:`numpy.random.default_rng` seeded with
 ``[seed, block]`` in blocks of :data:`BLOCK` samples, so any stretch of the
 record is the same whatever the length of the run.  In an ensemble
-(:mod:`analogsim.ensemble`) member ``m`` takes row ``m`` of each block:
+(:mod:`analogsim.runtime.ensemble`) member ``m`` takes row ``m`` of each block:
 member 0 is the realization a single run of the board gives.
 
 The sample instants ``k·dt`` are solver segment boundaries (the

@@ -7,7 +7,7 @@ batch of states (``numpy.where`` / ``numpy.clip``, element-wise).  The run
 stops the solver at every switching instant (a solver event on the
 element's switching function) and integrates between them with the switch
 positions locked, so no step straddles a relay change-over or a limiter
-corner (see :mod:`analogsim.switching`).
+corner (see :mod:`analogsim.runtime.switching`).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ class ModeLock:
 
     Free (``modes is None``) each element decides from its input, as the
     hardware does.  While the solver integrates between two switching
-    instants, :mod:`analogsim.switching` locks every position (``modes[k]``
+    instants, :mod:`analogsim.runtime.switching` locks every position (``modes[k]``
     for the element registered as ``k``: a comparator's sign of x, a
     limiter's -2 held at lo, 0 linear, +2 held at hi), so that no stage of a
     step evaluates the right-hand side of the other side of a switch.

@@ -201,25 +201,25 @@ class Board:
 
     def machine(self, profile: str | None = None, params=None, freeze=None, **solver):
         """A machine patched with this board, in IC mode, ready for OP/HOLD."""
-        from ..run import Machine
+        from ..runtime.run import Machine
 
         return Machine(self.compile(profile, params, freeze), **solver)
 
     def run(self, until=None, profile: str | None = None, params=None, freeze=None, **solver):
         """IC, then OP for ``until`` machine seconds (default: the board's operate time)."""
-        from ..run import run_board
+        from ..runtime.run import run_board
 
         return run_board(self, until=until, profile=profile, params=params, freeze=freeze, **solver)
 
     def sweep(self, param: str, values, until=None, profile: str | None = None, params=None, **solver):
-        """Run once per value of ``param``, all members in one batched solve (see :mod:`analogsim.sweep`)."""
-        from ..sweep import sweep_board
+        """Run once per value of ``param``, all members in one batched solve (see :mod:`analogsim.runtime.sweep`)."""
+        from ..runtime.sweep import sweep_board
 
         return sweep_board(self, param, values, until=until, profile=profile, params=params, **solver)
 
     def ensemble(self, members: int, until=None, t_eval=None, profile: str | None = None, params=None, **solver):
-        """``members`` runs with independent noise records, in one batched solve (see :mod:`analogsim.ensemble`)."""
-        from ..ensemble import run_ensemble
+        """``members`` runs with independent noise records, in one batched solve (see :mod:`analogsim.runtime.ensemble`)."""
+        from ..runtime.ensemble import run_ensemble
 
         return run_ensemble(self, members, until=until, t_eval=t_eval, profile=profile, params=params, **solver)
 

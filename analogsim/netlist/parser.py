@@ -21,7 +21,7 @@ from pathlib import Path
 from ..elements import ELEMENTS, element_rule
 from ..errors import AnalogsimError, Location, ParseError
 from ..expr import parse_expr
-from ..files import outside_allowed
+from ..io.files import outside_allowed
 from . import grammar as g
 from .ir import Board, Channel, Comment, Element, Include, Input, Param, Table, TimeBase
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Location, ParseError
-from ..files import outside_allowed
+from ..io.files import outside_allowed
 
 __all__ = ["Table", "read_csv_table", "check_csv_file", "read_inline_table", "check_points", "MAX_TABLE_BYTES", "MAX_TABLE_POINTS"]
 
@@ -120,7 +120,7 @@ def resolve_table_path(file: str, base_dir: Path, where: Location) -> Path:
     if not file or "\x00" in file:
         raise ParseError("empty or invalid file name in file=", where)
     candidate = Path(file)
-    allowed = outside_allowed()  # the user's --allow-outside (analogsim.files)
+    allowed = outside_allowed()  # the user's --allow-outside (analogsim.io.files)
     if candidate.is_absolute() and not allowed:
         raise ParseError(f"file={file}: absolute paths are not allowed; give a path relative to the problem file", where)
     try:

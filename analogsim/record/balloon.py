@@ -48,7 +48,7 @@ from ..analysis.modal import (
 from ..errors import RunError
 from ..machine.profiles import get_profile
 from ..netlist import load_board
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 from . import Reproduction
 
 __all__ = [

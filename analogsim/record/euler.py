@@ -27,7 +27,7 @@ import numpy as np
 from ..analysis.sysfun import euler_system_function
 from ..netlist import load_board
 from ..problem import load_problem
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 from ..scaling.sysfun import system_function_board
 from . import Reproduction
 from .zadeh_runs import run_traces, values_at
@@ -163,7 +163,7 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
 def _pictures(plot_dir, source, runs: dict, decay: dict, a: float, profile: str) -> list:
     from pathlib import Path
 
-    from ..plot_sysfun import bode_family, start_error_decay, system_function_surface
+    from ..draw.sysfun import bode_family, start_error_decay, system_function_surface
 
     folder = Path(plot_dir)
     grid = {}

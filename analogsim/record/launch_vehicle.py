@@ -30,9 +30,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.launch_vehicle import bending_moment_variance, fly_ascent, load_vehicle_data, mean_response
-from ..compare import check_board
+from ..verify.compare import check_board
 from ..netlist import load_board
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 from . import Reproduction
 from .launch_vehicle_files import ADJOINT_BOARD, FORWARD_BOARD
 

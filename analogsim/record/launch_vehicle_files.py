@@ -49,7 +49,7 @@ from ..analysis.launch_vehicle import (
 )
 from ..analysis.wind import WindModel
 from ..netlist.writer import format_number
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 
 __all__ = [
     "COEFFICIENTS_FILE", "FORWARD_PROBLEM", "FORWARD_BOARD", "COMBINED_PROBLEM", "ADJOINT_PROBLEM", "ADJOINT_BOARD",

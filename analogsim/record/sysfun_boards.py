@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import RunError
 from ..netlist import load_board
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 
 __all__ = [
     "BOARD_FILES",

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..analysis.sysfun import frozen_system_function
 from ..analysis.wind import TABLE1_FILE, WindModel, recover_coefficients
-from ..resources import data_path
+from ..io.resources import data_path
 from . import Reproduction
 from .sysfun_boards import BOARD_FILES, HM, MAX_TIME, frozen_run, load_sysfun_board, overload_dicts
 

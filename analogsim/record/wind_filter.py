@@ -32,7 +32,7 @@ import numpy as np
 from ..analysis.wind import WindModel
 from ..elements.noise import NoiseSource
 from ..netlist.writer import format_number
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 
 __all__ = [
     "FORWARD_BOARD",

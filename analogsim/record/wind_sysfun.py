@@ -20,7 +20,7 @@ import numpy as np
 from ..analysis.zadeh import frozen_system_function, system_function_from_weighting
 from ..netlist import load_board
 from ..problem import load_problem, solve_exact
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 from ..scaling.sysfun import system_function_board
 from . import Reproduction
 from .zadeh_runs import run_traces, values_at
@@ -149,7 +149,7 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
     if plot_dir is not None:
         from pathlib import Path
 
-        from ..plot_sysfun import altitude_response
+        from ..draw.sysfun import altitude_response
 
         h = curves[OMEGAS[0]]["zero"][0]
         tv = {w: {k: np.interp(h, t, H.real) + 1j * np.interp(h, t, H.imag) for k, (t, H) in c.items()}

@@ -33,9 +33,9 @@ import numpy as np
 from ..analysis.variance import adjoint_covariance, adjoint_variance, lyapunov_covariance, lyapunov_variance
 from ..analysis.wind import WindModel
 from ..compile import compile_board
-from ..ensemble import run_ensemble
+from ..runtime.ensemble import run_ensemble
 from ..netlist import load_board
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 from ..scaling.adjoint_board import with_playback
 from . import Reproduction
 from .wind_filter import ADJOINT_BOARD, DT, FORWARD_BOARD, H0, SEED, XM
@@ -87,7 +87,7 @@ def monte_carlo(forward, h1_values, members: int, profile: str = "ideal"):
     """Ensemble of the forward board sampled at the output altitudes; (variance, lower, upper, result, profile).
 
     A profile whose amplifier lags make the set-up stiff (``reac``) is out of
-    reach for an ensemble (see :func:`analogsim.ensemble.run_ensemble`): the
+    reach for an ensemble (see :func:`analogsim.runtime.ensemble.run_ensemble`): the
     ensemble then runs on the ideal profile, and the profile used is returned.
     """
     tb = forward.time

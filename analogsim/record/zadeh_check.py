@@ -27,7 +27,7 @@ import numpy as np
 from ..analysis.sysfun import solve_system_function
 from ..analysis.wind import WindModel
 from ..netlist import load_board
-from ..resources import patchboards_dir
+from ..io.resources import patchboards_dir
 from ..scaling.adjoint_board import with_transform
 from ..scaling.scaler import MARGIN, nice_ceiling
 from . import Reproduction

@@ -1,0 +1,59 @@
+"""The command line: a thin layer over the library (one module per command
+in :mod:`analogsim.cli.commands`).
+
+Exit status: 0 success, 1 a finding (lint warnings, a failed check), 2 bad
+input (one line per error, never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from ..errors import AnalogsimError, DiagnosticsError
+from ..io.files import allow_outside
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .commands import add_all
+
+    parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    add_all(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        # the user's --allow-outside (analogsim.io.files); numpy's overflow warnings silenced:
+        # every non-finite value that matters is reported by the checks and run guards
+        with allow_outside(getattr(args, "allow_outside", False)), np.errstate(all="ignore"):
+            return args.func(args)
+    except DiagnosticsError as err:
+        for d in err.diagnostics:
+            if d.severity == "error":
+                print(d, file=sys.stderr)
+        return 2
+    except AnalogsimError as err:
+        print(err, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        # the reader stopped reading (`analogsim run ... | head`): nothing more to say; the
+        # interpreter's own flush at exit must not fail on the closed pipe either
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

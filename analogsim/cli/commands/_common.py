@@ -1,0 +1,11 @@
+"""Helpers shared by the commands."""
+
+from __future__ import annotations
+
+
+def load_any(path: str):
+    """A board from a file: a ``.board``, a DDA program or a LUCIDAC configuration
+    (by extension, else by content; see analogsim.interop)."""
+    from ...interop import load_any as load
+
+    return load(path)

@@ -1,0 +1,40 @@
+"""`analogsim reproduce`."""
+
+from __future__ import annotations
+
+
+def run(args) -> int:
+    import json
+
+    from ... import record
+
+    if args.name == "list":
+        for name, (_, description) in record.REGISTRY.items():
+            print(f"{name:<20} {description}")
+        return 0
+    if args.plot:
+        from pathlib import Path
+
+        Path(args.plot).mkdir(parents=True, exist_ok=True)
+    rep = record.reproduce(args.name, plot_dir=args.plot, profile=args.profile or "ideal")
+    print(json.dumps(rep.to_dict(), indent=2, default=_json_default) if args.json else rep.to_text())
+    return 0
+
+
+def _json_default(value):
+    import numpy as np
+
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("reproduce", help="reproduce a historical result beside the record (`reproduce list`)")
+    p.add_argument("name", help="a result name, or `list`")
+    p.add_argument("--json", action="store_true", help="print one JSON object (its `rows` a list of objects)")
+    p.add_argument("--plot", metavar="DIR", help="write the result's plots into DIR")
+    p.add_argument("--profile", help="machine profile for the emulated runs (default ideal)")
+    p.set_defaults(func=run)

@@ -1,0 +1,164 @@
+"""`analogsim run`."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from ...errors import AnalogsimError
+from ...io.files import add_allow_outside, write_output
+
+from ._common import load_any as _load_any
+from ._machine import add_nonideal, profile_of, run_repetitive
+
+
+def _parse_holds(items) -> list[tuple[float, float]]:
+    holds = []
+    for item in items or ():
+        at, sep, dur = item.partition(":")
+        try:
+            holds.append((float(at), float(dur)))
+        except ValueError:
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds") from None
+        if not sep:
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds")
+    return holds
+
+
+def run(args) -> int:
+    from ...compile import parse_assignments
+
+    board = _load_any(args.board)
+    args.profile = profile_of(args, board)  # with --nonideal: the real machine changed (commands/_machine.py)
+    batch = [flag for flag, on in (("--sweep", args.sweep), ("--ensemble", args.ensemble is not None)) if on]
+    single = [flag for flag, on in (("--csv", args.csv), ("--plot", args.plot), ("--hold", args.hold), ("--freeze", args.freeze), ("--rep", args.rep)) if on]
+    if len(batch) > 1:
+        raise AnalogsimError("--sweep and --ensemble do not go together: a batched run is a sweep or an ensemble")
+    if batch and single:
+        raise AnalogsimError(
+            f"{batch[0]} and {', '.join(single)} do not go together: {', '.join(single)} "
+            f"{'are' if len(single) > 1 else 'is'} for a single run (a batch prints its table, or gives --json)"
+        )
+    if args.rep:  # repetitive operation
+        return run_repetitive(args, board, args.profile, parse_assignments(args.set, "set"), parse_assignments(args.freeze, "freeze"))
+    if args.sweep:
+        return _sweep(args, board, parse_assignments(args.set, "set"))
+    if args.ensemble is not None:
+        return _ensemble(args, board, parse_assignments(args.set, "set"))
+    result = board.run(
+        until=args.until,
+        profile=args.profile,
+        params=parse_assignments(args.set, "set"),
+        freeze=parse_assignments(args.freeze, "freeze"),
+        samples=args.samples,
+        holds=_parse_holds(args.hold),
+        method=args.method,
+        rtol=args.rtol,
+        atol=args.atol,
+        max_steps=args.max_steps,  # the run guards (analogsim.runtime.guard)
+        timeout=args.timeout,
+        diverge=args.diverge,
+    )
+    if args.csv:  # outputs only where the user said, failures as one line (analogsim.io.files)
+        write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv), reading=[args.board])
+    if args.plot:
+        write_output(args.plot, "plot", lambda: result.plot(args.plot), reading=[args.board])
+    if args.json:
+        print(result.to_json())
+    else:
+        for name, value in result.final.items():
+            print(f"{name:>12} = {value:+.9f}  (machine units, t = {result.t_end:g} s)")
+        for over in result.overloads:
+            print(over)
+        if not result.overloads:
+            print("no overloads")
+        for note in result.notes:
+            print(f"note: {note}")
+    for over in result.overloads if args.json else ():
+        print(over, file=sys.stderr)
+    return 0
+
+
+def _sweep(args, board, params) -> int:
+    import json
+
+    from ...runtime.sweep import parse_sweep, sweep_board
+
+    name, values = parse_sweep(args.sweep)
+    result = sweep_board(
+        board, name, values, until=args.until, profile=args.profile, params=params,
+        samples=args.samples or 1001, progress=not args.quiet,
+        method=args.method, rtol=args.rtol, atol=args.atol,
+        max_steps=args.max_steps, timeout=args.timeout, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
+    )
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        for j, v in enumerate(result.values):
+            finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.traces)
+            lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads[j]) or "no overloads"
+            print(f"{name}={v:<12g} {finals}  {lamps}")
+    return 0
+
+
+def _ensemble(args, board, params) -> int:
+    import json
+
+    from ...runtime.ensemble import run_ensemble
+
+    result = run_ensemble(
+        board, args.ensemble, until=args.until, profile=args.profile, params=params,
+        samples=args.samples, progress=not args.quiet,
+        method=args.method, rtol=args.rtol, atol=args.atol,
+        max_steps=args.max_steps, timeout=args.timeout, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
+    )
+    final = {
+        name: {"mean": float(result.mean(name)[-1]), "std": float(np.sqrt(result.variance(name)[-1])), "unit": result.units[name]}
+        for name in result.traces
+    }
+    if args.json:
+        print(json.dumps({**result.to_dict(), "final": final}, indent=2))
+        return 0
+    print(f"ensemble of {result.members} members, at t = {result.t[-1]:g} s (problem units):")
+    for name, f in final.items():
+        unit = f" {f['unit']}" if f["unit"] else ""
+        print(f"{name:>12}: mean {f['mean']:+.6g}{unit}, standard deviation {f['std']:.6g}{unit}")
+    lit = sorted({o.member for o in result.overloads})
+    for over in result.overloads[:10]:
+        print(over)
+    if len(result.overloads) > 10:
+        print(f"... {len(result.overloads) - 10} more overloads")
+    print(f"{len(lit)} of {result.members} members overloaded" if lit else "no overloads")
+    for note in result.notes:
+        print(f"note: {note}")
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)")
+    p.add_argument("board")
+    p.add_argument("--until", type=float, help="machine seconds of OP (default: the board's operate time)")
+    p.add_argument("--profile", help="machine profile: ideal, reac (default: the board's)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param")
+    p.add_argument("--freeze", action="append", metavar="NET=VALUE", help="hold a net at a value")
+    p.add_argument("--hold", action="append", metavar="AT:DURATION", help="HOLD mode at machine time AT for DURATION s")
+    p.add_argument("--samples", type=int, help="samples over the run (default 1001)")
+    p.add_argument("--method", help="solve_ivp method (default DOP853)")
+    p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-10)")
+    p.add_argument("--atol", type=float, help="absolute tolerance, machine units (default 1e-12)")
+    p.add_argument("--csv", help="write the channels to a CSV file")
+    p.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
+    p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, all in one batched solve")
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    # the run guards (docs/reliability.md)
+    p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default 100000; 0: no limit)")
+    p.add_argument("--timeout", type=float, metavar="SECONDS", help="wall-time limit of the run (default: none)")
+    p.add_argument("--diverge", type=float, metavar="LEVEL", help="machine units at which an integrator has diverged (default 1e6; 0: never)")
+    # the real machine (docs/machine-profiles.md)
+    add_nonideal(p)
+    p.add_argument("--rep", metavar="PERIOD[:CYCLES[:RESET]]", help="repetitive operation: CYCLES (default 10) of IC for RESET s (default 0), then OP to PERIOD s")
+    add_allow_outside(p)
+    p.set_defaults(func=run)

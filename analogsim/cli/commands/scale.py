@@ -1,0 +1,38 @@
+"""`analogsim scale`."""
+
+from __future__ import annotations
+
+from ...io.files import write_output
+
+import sys
+
+from ...errors import AnalogsimError
+
+def run(args) -> int:
+    import os
+    from pathlib import Path
+
+    from ...problem import load_problem
+    from ...scaling.scaler import scale_problem
+
+    problem = load_problem(args.problem)
+    out = Path(args.output)
+    if out.suffix != ".board":
+        raise AnalogsimError(f"-o {out}: a board file ends in .board")
+    ref = os.path.relpath(Path(args.problem).resolve(), out.resolve().parent)
+    scaled = scale_problem(problem, time_scale=args.time_scale, problem_ref=ref)
+    write_output(out, "board", lambda: out.write_text(scaled.text), reading=[args.problem])  # one-line errors (analogsim.io.files)
+    for w in scaled.warnings:
+        print(f"{args.problem}: warning: {w}", file=sys.stderr)
+    if ref.startswith(".."):
+        print(f"{out}: warning: its problem {ref} lies outside the board's folder; `check` needs it beside the board", file=sys.stderr)
+    print(f"wrote {out} (time scale {scaled.time_scale:g} {problem.independent.unit or 'units'} per machine second)")
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("scale", help="scale a problem into a runnable board")
+    p.add_argument("problem", help="a .problem file")
+    p.add_argument("-o", "--output", required=True, help="the board to write (.board)")
+    p.add_argument("--time-scale", type=float, help="problem units per machine second (default: chosen)")
+    p.set_defaults(func=run)

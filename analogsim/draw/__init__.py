@@ -1,0 +1,1 @@
+"""Plots of results: strip charts, X-Y plots, the oscilloscope, system-function families."""

@@ -1,0 +1,204 @@
+"""The solver loop: one of scipy's ODE solvers stepped from corner to corner.
+
+A run of the machine is smooth between *corners* -- the instants a function
+generator driven by a time base passes a breakpoint, or a noise generator
+takes its next sample -- and its right-hand side is continuous across them
+(the tables and the noise record are straight lines joined end to end).
+So no step may straddle a corner, but nothing needs to start again there:
+the solver runs to the corner as its bound, the bound moves on to the next
+corner, and the solver goes on with the step size and the last derivative
+it had (for the one-step methods; BDF's history and LSODA's bound inside
+its Fortran state are started afresh at each corner instead).  A board with
+a noise generator has a corner every sample: restarting the solver at each
+would cost an initial-step estimate and a fresh start hundreds of times a run.
+
+The loop calls ``on_step(t, y)`` once per accepted step (the run guards:
+:mod:`analogsim.runtime.guard`) and keeps what the overload lamps need
+(:mod:`analogsim.runtime.lamps`): the state at every step end.  The lamps look at
+those and at the samples after the solve, all at once, and find the instant
+of a crossing on the dense output of its step, recomputed: a step is a
+deterministic function of where it starts and how long it is
+(:meth:`Stepper.dense_between`).  Step ends are handed over in chunks
+(``on_steps``) so that a long run of a large batch (an ensemble) never holds
+all of them.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
+
+try:  # the dense output of RK23 and RK45 (scipy's own module; without it, no shortcut)
+    from scipy.integrate._ivp.rk import RkDenseOutput
+except ImportError:  # pragma: no cover - every scipy since 1.0 has it
+    RkDenseOutput = None
+
+__all__ = ["Stepper", "Integration", "METHODS"]
+
+#: The methods solve_ivp knows by name.
+METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+#: Methods that carry on across a corner (one-step methods: their state at a
+#: step end is the solution there and, for the explicit ones, its derivative).
+_CARRY_ON = (RK23, RK45, DOP853, Radau)
+#: Step ends kept before they are handed to ``on_steps`` (values, not bytes: states × steps).
+CHUNK_VALUES = 2_000_000
+#: Sample values (states × samples) whose interpolation waits to be done all at once.
+SAMPLE_VALUES = 200_000
+
+
+class _Samples:
+    """The samples of a run, interpolated on the dense output of the step each lies in.
+
+    One interpolation per step costs more than the step itself on a small
+    board (a dense-output call is a dozen numpy operations on a handful of
+    numbers), so the polynomials of RK23's and RK45's steps are kept and
+    evaluated together, the same polynomials scipy's
+    :class:`~scipy.integrate.DenseOutput` evaluates; any other method's dense
+    output is called as it comes."""
+
+    def __init__(self, t_eval: np.ndarray, n: int):
+        self.t_eval = t_eval
+        self.values = np.empty((n, t_eval.size))
+        self._held: list[tuple[RkDenseOutput, int, int]] = []
+        self._count = 0
+        self._limit = max(1, SAMPLE_VALUES // max(n, 1))
+
+    def take(self, dense, a: int, b: int) -> None:
+        """Samples ``a`` to ``b`` (exclusive) lie in the step of ``dense``."""
+        if RkDenseOutput is None or type(dense) is not RkDenseOutput:
+            self.values[:, a:b] = dense(self.t_eval[a:b])
+            return
+        self._held.append((dense, a, b))
+        self._count += b - a
+        if self._count >= self._limit:
+            self.flush()
+
+    def flush(self) -> None:
+        """Interpolate every sample held."""
+        held, self._held, self._count = self._held, [], 0
+        if not held:
+            return
+        counts = np.array([b - a for _, a, b in held])
+        step = np.repeat(np.arange(len(held)), counts)
+        where = np.concatenate([np.arange(a, b) for _, a, b in held])
+        t_old = np.array([d.t_old for d, _, _ in held])[step]
+        h = np.array([d.h for d, _, _ in held])[step]
+        x = (self.t_eval[where] - t_old) / h
+        order = held[0][0].order
+        p = np.cumprod(np.repeat(x[:, None], order + 1, axis=1), axis=1)  # x, x^2, ... as scipy forms them
+        Q = np.stack([d.Q for d, _, _ in held])  # (steps, n, order + 1)
+        y_old = np.stack([d.y_old for d, _, _ in held])  # (steps, n)
+        self.values[:, where] = (h[:, None] * np.einsum("snk,sk->sn", Q[step], p) + y_old[step]).T
+
+
+@dataclass
+class Integration:
+    """What one call of :meth:`Stepper.integrate` gives.
+
+    ``t``/``y``: the requested samples (``y`` of shape (n, samples));
+    ``status`` 0 (done) or -1 (the solver failed; ``message`` says why, ``t_failed`` where);
+    ``steps``: accepted steps; ``nfev``: right-hand-side evaluations."""
+
+    t: np.ndarray
+    y: np.ndarray
+    status: int
+    message: str
+    steps: int
+    nfev: int
+    t_failed: float | None = None
+
+
+class Stepper:
+    """A method and its options (``rtol``, ``atol``, ``first_step``, ``max_step``, ...),
+    as :func:`scipy.integrate.solve_ivp` takes them."""
+
+    def __init__(self, method="DOP853", **options):
+        if isinstance(method, str):
+            if method not in METHODS:
+                raise ValueError(f"`method` must be one of {sorted(METHODS)} or an OdeSolver class")
+            method = METHODS[method]
+        elif not (isinstance(method, type) and issubclass(method, OdeSolver)):
+            raise ValueError(f"`method` must be one of {sorted(METHODS)} or an OdeSolver class")
+        self.method = method
+        self.options = {k: v for k, v in options.items() if v is not None}
+        self._carry_on = issubclass(method, _CARRY_ON)
+        self.progress: tuple[list, list] = ([], [])
+
+    def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None) -> Integration:
+        """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
+
+        ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
+        increasing times inside ``(t0, t1)``; ``on_step(t, y)`` at the start
+        and after every accepted step; ``on_steps(step_t, step_y, t, y)``
+        with the step ends (times, states (n, k)) in chunks, each chunk
+        starting where the one before ended (the first at ``(t0, y0)``), and
+        the samples taken since the chunk before."""
+        t_eval = np.asarray(t_eval, dtype=float)
+        grid = t_eval.tolist()  # bisect on a list: no numpy call per step
+        bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
+        y0 = np.asarray(y0, dtype=float)
+        chunk = max(2, CHUNK_VALUES // max(y0.size, 1))
+        sampler = _Samples(t_eval, y0.size)
+        samples = sampler.values
+        sent = 0  # samples handed over with a chunk
+        step_t, step_y = [float(t0)], [y0]
+        self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
+        done = 0  # samples taken
+        steps = nfev = 0
+        solver = self.method(fun, t0, y0, bounds[0], **self.options)
+        if on_step is not None:
+            on_step(float(t0), y0)
+        for b, bound in enumerate(bounds):
+            if b:
+                nfev += solver.nfev if not self._carry_on else 0
+                solver = self._next_segment(solver, fun, bound)
+            while solver.status == "running":
+                message = solver.step()
+                if solver.status == "failed":
+                    sampler.flush()
+                    if on_steps is not None:
+                        on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                    return Integration(
+                        t_eval[:done], samples[:, :done], status=-1, message=str(message), steps=steps,
+                        nfev=nfev + solver.nfev, t_failed=float(solver.t),
+                    )
+                t, y = solver.t, solver.y
+                steps += 1
+                if on_step is not None:
+                    on_step(t, y)
+                step_t.append(t)
+                step_y.append(y)
+                upto = bisect_right(grid, t)
+                if upto > done:
+                    sampler.take(solver.dense_output(), done, upto)
+                    done = upto
+                if on_steps is not None and len(step_t) >= chunk:
+                    sampler.flush()
+                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                    sent = done
+                    step_t, step_y = [t], [y]
+                    self.progress = (step_t, step_y)
+        nfev += solver.nfev
+        sampler.flush()
+        if on_steps is not None and (len(step_t) > 1 or sent < done):
+            on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+        return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev)
+
+    def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
+        if self._carry_on:
+            # the same solver, its bound moved on: it keeps its step size and its last derivative
+            solver.t_bound = bound
+            solver.status = "running"
+            return solver
+        options = {k: v for k, v in self.options.items() if k != "first_step"}
+        return self.method(fun, solver.t, solver.y, bound, **options)
+
+    def dense_between(self, fun, t_old: float, y_old: np.ndarray, t_new: float):
+        """The dense output over one accepted step, recomputed from its start:
+        the same method from the same state over the same length gives the same step."""
+        options = {k: v for k, v in self.options.items() if k != "first_step"}
+        sol = solve_ivp(fun, (t_old, t_new), y_old, method=self.method, first_step=t_new - t_old, dense_output=True, **options)
+        return sol.sol

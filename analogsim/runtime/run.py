@@ -1,0 +1,428 @@
+"""Running a compiled board through the machine's modes: IC, OP, HOLD.
+
+OP integrates with one of scipy's solvers (:mod:`analogsim.runtime.integrate`), no
+step straddling a *corner*: an instant a function generator driven by a
+time base passes a breakpoint, or a noise generator takes a sample.  Boards
+with comparators or limiters are solved piece by piece between switching
+instants (:mod:`analogsim.runtime.switching`).  Every watched output (amplifiers,
+multipliers, function generators) has an overload lamp
+(:mod:`analogsim.runtime.lamps`): it lights at the root of ``|v| = 1`` on the dense
+output of the step where the output crossed it, not at the nearest sample.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from ..compile import CompiledBoard, compile_board
+from ..errors import RunError
+from .guard import NonFiniteError, RunGuard, check_samples
+from .integrate import Stepper
+from .lamps import OVERLOAD_TOLERANCE, Lamps, crossing
+from ..netlist.ir import Board
+from .result import Overload, Result
+from .switching import Switches, solve_switched
+
+__all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER", "OVERLOAD_TOLERANCE"]
+
+#: Defaults tight enough for 1e-6 machine units on the shipped boards.
+DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+
+
+class _Watch:
+    """The overload lamps of one machine (:mod:`analogsim.runtime.lamps`) and what they are told."""
+
+    def __init__(self, compiled: CompiledBoard):
+        self.compiled = compiled
+        self.index = np.array([k for _, k in compiled.watched], dtype=int)
+        self.names = [d for d, _ in compiled.watched]
+        self.lamps = Lamps(len(self.index), compiled.profile.overload)
+
+    def look(self, t: np.ndarray, values: np.ndarray, refine=None) -> None:
+        """Watched outputs ``values`` (watched, points) at times ``t`` in order."""
+        if self.index.size:
+            try:
+                self.lamps.look(t, values[:, :, None], refine)
+            except FloatingPointError as err:  # (the samples' check names it first; a step end can too)
+                k = int(self.index[err.args[0]])
+                driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
+                raise NonFiniteError(
+                    f"{driver.designator} (net {self.compiled.net_names[k]!r}) became non-finite by t={t[-1]:g} s of machine time",
+                    driver.location,
+                ) from None
+
+    def merge(self, other: "_Watch") -> None:
+        self.lamps.merge(other.lamps)
+
+    def overloads(self) -> list[Overload]:
+        clip = self.compiled.profile.clip
+        return [
+            Overload(
+                element=self.names[lamp.watched],
+                net=self.compiled.net_names[self.index[lamp.watched]],
+                time=lamp.time,
+                peak=lamp.peak,
+                peak_time=lamp.peak_time,
+                clipped=clip is not None and abs(lamp.peak) >= clip - 1e-12,
+            )
+            for lamp in self.lamps.lit()
+        ]
+
+
+class Machine:
+    """A patched machine.  Starts in IC mode; ``op`` and ``hold`` advance it.
+
+    >>> m = board.machine()            # doctest: +SKIP
+    >>> m.op(3.0); m.hold(1.0); m.op(3.0)
+    >>> result = m.result()
+    """
+
+    def __init__(self, compiled: CompiledBoard, samples_per_second: float | None = None, samples: int | None = None, **solver):
+        self.compiled = compiled
+        hint = getattr(compiled, "solver_hint", None) or {}  # e.g. an implicit method for stiff lags
+        self.solver = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
+        # step-count, wall-time and divergence guards (analogsim.runtime.guard): their options leave self.solver
+        self.guard = RunGuard.from_options(compiled, self.solver)
+        self.guard.overloads = self._overloads_so_far
+        self.samples = samples
+        self.samples_per_second = samples_per_second
+        self.switches = Switches(compiled)  # comparators, limiters: the solver restarts at each switch
+        self._running = None  # (stepper, rhs) while a solve is under way
+        self.ic()
+
+    # -- modes -------------------------------------------------------------------------
+    def ic(self) -> None:
+        """IC (reset) mode: integrators take their initial conditions, the record is cleared."""
+        self.mode = "IC"
+        self.t = 0.0
+        self.x = self.compiled.initial_state()
+        self.watch = _Watch(self.compiled)
+        self._t: list[np.ndarray] = [np.array([0.0])]
+        self._x: list[np.ndarray] = [self.x[:, None].copy()]
+        self._modes: list[str] = ["IC"]
+        self.guard.reset()
+        self._check_finite(np.array([0.0]), self.compiled.net_values(np.array([0.0]), self.x[:, None]))
+        self.watch.look(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
+
+    def op(self, duration: float, samples: int | None = None) -> None:
+        """OP mode for ``duration`` machine seconds from the present state."""
+        if not (duration > 0 and math.isfinite(duration)):
+            raise RunError(f"operate time {duration!r}: expected a positive number of machine seconds")
+        self.mode = "OP"
+        t0, t1 = self.t, self.t + duration
+        n = samples or self.samples or (int(duration * self.samples_per_second) + 1 if self.samples_per_second else 1001)
+        check_samples(max(int(n), 2), duration)
+        grid = np.linspace(t0, t1, max(int(n), 2))
+        corners = self.compiled.segment_times(t0, self.x, t1)
+        # the corners join the record, so that a plot shows every breakpoint a table passed
+        t_eval = np.union1d(grid[grid > t0], corners) if corners else grid[1:]
+        if self.switches:  # the switching solver restarts at corners and switching instants alike
+            bounds = [t0, *corners, t1]
+            x = self.x
+            for ta, tb in zip(bounds, bounds[1:]):
+                x = self._segment(ta, tb, x, t_eval[(t_eval > ta) & (t_eval <= tb)])
+        else:
+            x = self._segment(t0, t1, self.x, t_eval, corners=corners)
+        self.t, self.x = t1, x
+
+    def op_until_steady(self, chunk: float, tol: float = 1e-9, max_time: float = 1e5) -> float:
+        """OP in chunks of ``chunk`` seconds until the machine is at rest.
+
+        At rest means every integrator's rate ``|dx/dt|`` is below ``tol``
+        machine units per second (so every amplifier output has stopped moving).
+        Returns the machine time it took; raises :class:`RunError` if the
+        machine is still moving after ``max_time`` (a diverging or undamped set-up).
+        """
+        start = self.t
+        clip = self.compiled.profile.clip
+        while True:
+            rate = float(np.max(np.abs(self.compiled.rhs(self.t, self.x)), initial=0.0))
+            size = float(np.max(np.abs(self.x), initial=0.0))
+            if size > 1e3:
+                raise RunError(
+                    f"the frozen set-up diverges: an integrator reached {size:.3g} machine units after "
+                    f"{self.t - start:g} s of machine time (no steady state)"
+                )
+            if rate < tol:
+                if clip is not None and size >= clip - 1e-12:
+                    raise RunError(
+                        f"the machine came to rest with an integrator held at the clip level ({clip:g}) after "
+                        f"{self.t - start:g} s: a saturated amplifier, not a steady state"
+                    )
+                return self.t - start
+            if self.t - start >= max_time:
+                raise RunError(
+                    f"no steady state after {max_time:g} s of machine time: the fastest integrator still "
+                    f"moves at {rate:.3g} machine units per second (an unstable or undamped frozen set-up?)"
+                )
+            self.op(chunk, samples=101)
+
+    def hold(self, duration: float) -> None:
+        """HOLD mode: the integrators keep their charge while time passes (on a
+        real machine's profile they drift and leak meanwhile: ``compiled.hold_rhs``)."""
+        if not (duration >= 0 and math.isfinite(duration)):
+            raise RunError(f"hold time {duration!r}: expected a non-negative number of machine seconds")
+        self.mode = "HOLD"
+        if getattr(self.compiled, "hold_rhs", None) is not None and duration > 0:
+            n = int(duration * self.samples_per_second) + 1 if self.samples_per_second else 101
+            t_eval = np.linspace(self.t, self.t + duration, max(n, 2))[1:]
+            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=self.compiled.hold_rhs, mode="HOLD")
+            self.t += duration
+            return
+        self.t += duration
+        self._t.append(np.array([self.t]))
+        self._x.append(self.x[:, None].copy())
+        self._modes.append("HOLD")
+
+    def result(self) -> Result:
+        t = np.concatenate(self._t)
+        x = np.concatenate(self._x, axis=1)
+        modes = np.array(self._modes)
+        result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
+        result.notes.extend(getattr(self.compiled, "notes", None) or [])
+        return result
+
+    # -- repetitive operation ----------------------------------------------------------------
+    def repetitive(self, period: float, cycles: int = 10, reset: float = 0.0, samples: int | None = None) -> list[Result]:
+        """Repetitive operation: ``cycles`` times IC for ``reset`` seconds, then OP
+        for ``period - reset`` seconds, as for a display on an oscilloscope.
+
+        Returns one :class:`Result` per cycle (a sweep: OP only, its time from 0
+        at the start of that cycle's OP); the machine's own record
+        (:meth:`result`) keeps the whole sequence in machine time.  A machine
+        fresh in IC starts its first cycle at once.  On a real machine's
+        profile, lags and dielectric-absorption branches keep what the short
+        IC did not discharge, so successive sweeps can differ.
+        """
+        if not (period > 0 and math.isfinite(period)):
+            raise RunError(f"repetitive period {period!r}: expected a positive number of machine seconds")
+        if not (isinstance(cycles, int) and cycles >= 1):
+            raise RunError(f"repetitive cycles {cycles!r}: expected a whole number, at least 1")
+        if not (0 <= reset < period and math.isfinite(reset)):
+            raise RunError(f"repetitive reset {reset!r}: expected 0 <= reset < period ({period:g} s)")
+        master, sweeps = self.watch, []
+        for c in range(cycles):
+            self.watch = _Watch(self.compiled)
+            if not (c == 0 and self.mode == "IC"):
+                self._reset_phase(reset)
+            t0, x0, first = self.t, self.x.copy(), len(self._t)
+            self.op(period - reset, samples=samples)
+            t = np.concatenate([[t0], *self._t[first:]])
+            x = np.concatenate([x0[:, None], *self._x[first:]], axis=1)
+            shifted = [replace(o, time=o.time - t0, peak_time=o.peak_time - t0) for o in self.watch.overloads()]
+            sweep = Result.from_states(self.compiled, t - t0, x, np.array(["OP"] * t.size), shifted, dict(self.solver))
+            sweep.notes.append(f"repetitive operation: cycle {c + 1} of {cycles}, OP from machine time {t0:g} s")
+            sweeps.append(sweep)
+            master.merge(self.watch)
+        self.watch = master
+        return sweeps
+
+    def _reset_phase(self, duration: float) -> None:
+        """A short IC: integrators jump to their ICs; on a real machine the lags
+        and absorption branches move on meanwhile (``compiled.reset_rhs``)."""
+        self.mode = "IC"
+        self.x = self.compiled.reset_state(self.x)
+        self._t.append(np.array([self.t]))
+        self._x.append(self.x[:, None].copy())
+        self._modes.append("IC")
+        if duration <= 0:
+            return
+        rhs = getattr(self.compiled, "reset_rhs", None)
+        if rhs is not None:
+            t_eval = np.linspace(self.t, self.t + duration, 51)[1:]
+            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=rhs, mode="IC")
+        else:
+            self._t.append(np.array([self.t + duration]))
+            self._x.append(self.x[:, None].copy())
+            self._modes.append("IC")
+        self.t += duration
+
+    # -- the solver -----------------------------------------------------------------------
+    def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, corners=(), rhs=None, mode: str = "OP") -> np.ndarray:
+        """Integrate from ``ta`` to ``tb`` (``t_eval`` ends at ``tb``), record the samples, tell the lamps."""
+        compiled = self.compiled
+        if compiled.n_states == 0:
+            states = np.zeros((0, t_eval.size))
+            values = compiled.net_values(t_eval, states)
+            self._check_finite(t_eval, values)
+            self.watch.look(t_eval, values[self.watch.index])
+        else:
+            fun = rhs or compiled.rhs
+            with self.guard.solving(ta, tb, mode):
+                if rhs is None and self.switches:
+                    states = self._switched(ta, tb, x0, t_eval)
+                else:
+                    states = self._stepped(fun, ta, tb, x0, t_eval, corners, mode)
+        self._t.append(t_eval)
+        self._x.append(states)
+        self._modes.extend([mode] * t_eval.size)
+        return states[:, -1].copy() if states.size else x0
+
+    def _stepper(self) -> Stepper:
+        try:
+            return Stepper(**self.solver)
+        except (ValueError, TypeError) as err:
+            raise RunError(f"solver settings rejected: {err}") from None
+
+    def _overloads_so_far(self) -> list[Overload]:
+        """The overloads up to the last accepted step (for a run stopped midway)."""
+        running = self._running
+        if running is None or len(running[0].progress[0]) < 2:
+            return self.watch.overloads()
+        stepper, fun = running
+        step_t = np.array(stepper.progress[0])
+        step_y = np.column_stack(stepper.progress[1])
+        saved = copy.deepcopy(self.watch.lamps)  # a look ahead of the run's own: put back after
+        try:
+            self._look(np.zeros(0), np.zeros((len(self.compiled.net_names), 0)), step_t, step_y,
+                       lambda i: stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i]))
+            return self.watch.overloads()
+        finally:
+            self.watch.lamps = saved
+
+    def _stepped(self, fun, ta, tb, x0, t_eval, corners, mode) -> np.ndarray:
+        stepper = self._stepper()
+        self._running = (stepper, fun)
+        steps = []
+        try:
+            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=lambda t, y, *samples: steps.append((t, y)))
+        except (ValueError, TypeError) as err:
+            raise RunError(f"solver settings rejected: {err}") from None
+        finally:
+            self._running = None
+        if run.status < 0:
+            # once more, every derivative checked, to say what went beyond floating point
+            stepper.integrate(self.guard.checked(fun), ta, tb, x0, t_eval, corners)
+            raise self.guard.failure(run, ta, tb, mode)
+        values = self.compiled.net_values(run.t, run.y)
+        self._check_finite(run.t, values)
+        step_t = np.concatenate([t for t, _ in steps])
+        step_y = np.concatenate([y for _, y in steps], axis=1)
+
+        def dense(i):
+            return stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i])
+
+        self._look(run.t, values, step_t, step_y, dense)
+        return run.y
+
+    def _switched(self, ta, tb, x0, t_eval) -> np.ndarray:
+        try:
+            sol = solve_switched(self.switches, ta, tb, x0, t_eval, self.guard.events([]), self.solver)
+        except (ValueError, TypeError) as err:
+            raise RunError(f"solver settings rejected: {err}") from None
+        if sol.status < 0:
+            raise self.guard.failure(sol, ta, tb, "OP")
+        values = self.compiled.net_values(t_eval, sol.y)
+        self._check_finite(t_eval, values)
+        ends = [piece.ts for piece, _ in sol.pieces]
+        step_t = np.concatenate(ends)
+        step_y = np.concatenate([piece(ts) for (piece, _), ts in zip(sol.pieces, ends)], axis=1)
+        owner = np.concatenate([np.full(ts.size, i) for i, ts in enumerate(ends)])
+        switches = self.switches
+
+        def dense(i):
+            piece, side = sol.pieces[owner[i]]
+
+            def at(t):
+                switches.set_modes(side)  # the switch positions that piece was solved with
+                try:
+                    return piece(t)
+                finally:
+                    switches.set_modes(None)
+
+            return at
+
+        self._look(t_eval, values, step_t, step_y, dense)
+        return sol.y
+
+    def _look(self, t, values, step_t, step_y, dense) -> None:
+        """The lamps look at the samples and the step ends together; a crossing
+        is found on the dense output of its step (``dense(i)``: step ``i``, from
+        ``step_t[i-1]`` to ``step_t[i]``)."""
+        watch = self.watch
+        if not watch.index.size:
+            return
+        at_steps = self.compiled.net_values(step_t, step_y)[watch.index]
+        points = np.concatenate([t, step_t])
+        order = np.argsort(points, kind="stable")
+        nets = self.compiled.nets_point or self.compiled.nets
+        level = watch.lamps.level
+
+        def refine(w, m, t_a, t_b):
+            i = max(1, min(int(np.searchsorted(step_t, t_b, side="left")), step_t.size - 1))
+            y = dense(i)
+            k = watch.index[w]
+            root = crossing(lambda tt: abs(float(nets(tt, y(tt))[k])) - level, t_a, t_b)
+            watch.lamps.at(w, m, root, float(nets(root, y(root))[k]))
+            return root
+
+        watch.look(points[order], np.concatenate([values[watch.index], at_steps], axis=1)[:, order], refine)
+
+    def _watched(self, t, states) -> np.ndarray:
+        if not len(self.watch.index):
+            return np.zeros((0, np.size(t)))
+        return self.compiled.net_values(t, states)[self.watch.index]
+
+    def _check_finite(self, t: np.ndarray, values: np.ndarray) -> None:
+        bad = ~np.isfinite(values)
+        if bad.any():
+            col = int(np.nonzero(bad.any(axis=0))[0][0])
+            k = int(np.nonzero(bad[:, col])[0][0])
+            driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
+            raise NonFiniteError(
+                f"{driver.designator} (net {self.compiled.net_names[k]!r}) became {values[k, col]} at "
+                f"t={t[col]:g} s of machine time",
+                driver.location,
+            )
+
+
+def run_board(board: Board, until=None, profile=None, params=None, freeze=None, samples=None, holds=(), **solver) -> Result:
+    """IC, then OP until machine time ``until`` (default: the board's ``operate``).
+
+    ``holds`` is a sequence of ``(at, duration)``: HOLD at machine time ``at`` for
+    ``duration`` seconds, then OP again; the run still ends at ``until``.
+    """
+    compiled = compile_board(board, profile=profile, params=params, freeze=freeze)
+    if until is None and freeze:
+        return run_to_steady_state(compiled, samples=samples, **solver)
+    if until is None:
+        if board.operate is None:
+            raise RunError("the board has no `operate` time; give --until", board.header_location("operate"))
+        until = board.operate.value(compiled.params)
+    if not (until > 0 and math.isfinite(until)):
+        raise RunError(f"operate time {until!r}: expected a positive number of machine seconds", board.header_location("operate"))
+    machine = Machine(compiled, samples=samples, **solver)
+    now = 0.0
+    for at, duration in sorted(holds):
+        if not now < at < until:
+            raise RunError(f"hold at {at:g} s does not lie inside the run after the previous hold ({now:g} to {until:g} s)")
+        machine.op(at - now, samples=_share(samples, at - now, until))
+        machine.hold(min(duration, until - at))
+        now = machine.t
+    if until - now > 0:
+        machine.op(until - now, samples=_share(samples, until - now, until))
+    return machine.result()
+
+
+def run_to_steady_state(compiled: CompiledBoard, samples=None, tol: float = 1e-9, max_time: float = 1e5, **solver) -> Result:
+    """A frozen run: OP until every integrator is at rest (see :meth:`Machine.op_until_steady`)."""
+    board = compiled.board
+    chunk = board.operate.value(compiled.params) if board.operate is not None else 10.0
+    machine = Machine(compiled, samples=samples, **solver)
+    took = machine.op_until_steady(chunk, tol=tol, max_time=max_time)
+    result = machine.result()
+    frozen = ", ".join(f"{k}={v:g}" for k, v in compiled.freeze.items())
+    result.notes.append(
+        f"frozen run ({frozen}): steady state after {took:g} s of machine time "
+        f"(every integrator rate below {tol:g} machine units per second)"
+    )
+    return result
+
+
+def _share(samples, part, whole):
+    n = samples or 1001
+    return max(2, int(round(n * part / whole)))

@@ -1,0 +1,163 @@
+"""Batched runs: one board, many values of a param, one vectorized solve.
+
+The machine of the period ran a parameter study one run at a time; the
+emulator stacks the runs side by side in one state vector (``n`` states ×
+``m`` members) and integrates them together.  Settings that depend on the
+swept param become arrays in the generated right-hand side (see
+``compile_board(..., sweep=...)``); everything else is shared.
+
+Every member has its own overload lamps (:mod:`analogsim.runtime.lamps`): each
+lights at the root of ``|v| = 1`` on the dense output of the step where that
+member's output crossed full scale.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..check import SettingResolver, resolve_params
+from .batch import BatchSolve, Progress
+from ..compile import CompiledBoard, compile_board
+from ..errors import RunError
+from ..expr import parse_expr
+from .guard import RunGuard
+from ..netlist.ir import Board
+from .result import Overload, channels_of
+from .run import DEFAULT_SOLVER
+
+__all__ = ["SweepResult", "sweep_board", "parse_sweep", "Progress"]
+
+
+@dataclass
+class SweepResult:
+    """``traces[channel]`` has shape (members, samples), machine units."""
+
+    param: str
+    values: np.ndarray
+    t: np.ndarray
+    traces: dict[str, np.ndarray]
+    overloads: list[list[Overload]]
+    scales: dict[str, float] = field(default_factory=dict)
+    board_path: str | None = None
+
+    @property
+    def final(self) -> dict[str, np.ndarray]:
+        return {name: v[:, -1] for name, v in self.traces.items()}
+
+    def to_dict(self) -> dict:
+        return {
+            "board": self.board_path,
+            "param": self.param,
+            "values": self.values.tolist(),
+            "t_end": float(self.t[-1]),
+            "final": {k: v.tolist() for k, v in self.final.items()},
+            "overloads": [[o.to_dict() for o in member] for member in self.overloads],
+        }
+
+
+def parse_sweep(text: str) -> tuple[str, np.ndarray]:
+    """``NAME=START:STOP:N`` -> (name, values)."""
+    name, sep, rng = text.partition("=")
+    parts = rng.split(":")
+    try:
+        if not sep or len(parts) != 3:
+            raise ValueError
+        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise RunError(f"--sweep {text!r}: expected NAME=START:STOP:N") from None
+    if n < 1 or n > 100_000 or not (np.isfinite(start) and np.isfinite(stop)):
+        raise RunError(f"--sweep {text!r}: N must be 1 to 100000 and the ends finite")
+    return name.strip(), np.linspace(start, stop, n)
+
+
+def _member_initial_state(compiled: CompiledBoard, board: Board, base: dict, param: str, values: np.ndarray) -> np.ndarray:
+    """Every member's IC: the board's, except where an IC's formula depends on the swept param."""
+    n, m = compiled.n_states, len(values)
+    x = np.repeat(compiled.initial_state()[:, None], m, axis=1) if n else np.zeros((0, m))
+    depends = {param}
+    for p in board.params:  # params computed from the swept one (each sees the ones before)
+        if p.expr.names & depends:
+            depends.add(p.name)
+    drivers = set(board.drivers())
+    base_resolver = SettingResolver(board, compiled.params, drivers)
+    swept = [
+        i for i, el in enumerate(compiled.state_elements)
+        if el.param("ic") is not None and base_resolver.net_or_number(el, "ic")[0] is None
+        and parse_expr(el.param("ic"), el.location).names & depends
+    ]
+    for j, v in enumerate(values if swept else ()):
+        resolver = SettingResolver(board, resolve_params(board, {**base, param: v}), drivers)
+        for i in swept:
+            x[i, j] = resolver.net_or_number(compiled.state_elements[i], "ic")[1]
+    if compiled.ic_nets:
+        nets = compiled.nets(0.0, x)
+        for i, k in compiled.ic_nets.items():
+            x[i] = np.broadcast_to(nets[k], (m,))
+    return x
+
+
+def sweep_board(
+    board: Board,
+    param: str,
+    values,
+    until: float | None = None,
+    profile=None,
+    params: dict | None = None,
+    samples: int = 1001,
+    progress: bool = False,
+    **solver,
+) -> SweepResult:
+    """Run ``board`` once for every value of ``param``, all members in one solve.
+
+    ``param`` is a board param, or a net: then each member holds that net at
+    its value, as ``--freeze`` does for one run (the report froze the time
+    input of its function generators to check the frozen system function)."""
+    values = np.atleast_1d(np.asarray(values, dtype=float))
+    if values.ndim != 1 or values.size == 0 or not np.isfinite(values).all():
+        raise RunError(f"sweep of {param}: expected a list of one or more finite values, got {values.tolist()!r}")
+    base = dict(params or {})
+    if param not in {p.name for p in board.params} and param not in board.drivers():
+        raise RunError(
+            f"--sweep {param}: the board has no param or net {param!r} "
+            f"(params: {', '.join(p.name for p in board.params) or 'none'}; a net is held at each value)"
+        )
+    compiled = compile_board(board, profile=profile, params=base, sweep={param: values})
+    if until is None:
+        if board.operate is None:
+            raise RunError("the board has no `operate` time; give --until")
+        if param in board.operate.names:
+            raise RunError(f"the operate time depends on the swept param {param!r}; give --until")
+        until = board.operate.value(compiled.params)
+    m, n = len(values), compiled.n_states
+    x0 = _member_initial_state(compiled, board, base, param, values)
+    hint = {k: v for k, v in compiled.solver_hint.items() if k == "method"}  # the real machine's stiff lags
+    options = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
+    guard = RunGuard.from_options(compiled, options)  # step-count, wall-time, divergence guards (analogsim.runtime.guard)
+    guard.members = m
+    corners = compiled.segment_times(0.0, x0, until)  # every member's corners
+    grid = np.linspace(0.0, until, max(int(samples), 2))
+    t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
+    meter = Progress(f"sweep of {param} ({m} members)", until, progress)
+    rhs = compiled.rhs_batch
+
+    channels = channels_of(board, compiled.net_names)
+    record = [compiled.net_index(ch.net) for ch in channels]
+    solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record,
+                       meter=meter)
+    y0 = x0.reshape(-1)
+    solve.look(np.array([0.0]), y0[:, None])
+    if n:
+        solve.solve(0.0, until, y0, t_eval, corners)
+    else:  # no integrators: the nets follow the time base alone
+        solve.look(t_eval, np.zeros((0, t_eval.size)))
+    meter.done()
+    t, at = solve.recorded()
+    traces = {ch.name: np.ascontiguousarray(at[i].T) for i, ch in enumerate(channels)}  # (members, samples)
+    scales = {ch.name: ch.scale for ch in channels}
+    overloads: list[list[Overload]] = [[] for _ in range(m)]
+    for lamp in solve.lamps.lit():
+        designator, k = compiled.watched[lamp.watched]
+        overloads[lamp.member].append(Overload(designator, compiled.net_names[k], lamp.time, lamp.peak, lamp.peak_time))
+    return SweepResult(param, values, t, traces, overloads, scales, board.path)
