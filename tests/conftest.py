@@ -10,8 +10,7 @@ import pytest
 
 from analogsim.cli import main
 
-ROOT = Path(__file__).resolve().parent.parent
-BOARDS = ROOT / "patchboards"
+from tests.support import BOARDS, ROOT  # noqa: F401  (kept for plugins that read them here)
 
 
 @pytest.fixture
@@ -30,26 +29,11 @@ def cli():
     return run
 
 
-def board_text(*lines: str) -> str:
-    return "\n".join(lines) + "\n"
-
-
-def run_json(cli, folder, text: str, *args: str):
-    """``analogsim run`` on a board written from ``text``, with ``--json --quiet``; its JSON and stderr."""
-    import json
-
-    path = folder / "cli.board"
-    path.write_text(text)
-    status, out, err = cli("run", path, *args, "--json", "--quiet")
-    assert status == 0, err
-    return json.loads(out), err
-
-
 def pytest_terminal_summary(terminalreporter):
-    """The size of the fuzz run (tests/test_fuzz.py), whatever the output capture."""
+    """The size of the fuzz run (tests/fuzz/test_fuzz.py), whatever the output capture."""
     import sys
 
-    fuzzing = sys.modules.get("tests.fuzzing")
+    fuzzing = sys.modules.get("tests.fuzz.fuzzing")
     counts = getattr(fuzzing, "COUNTS", None)
     if counts:
         kinds = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()) if k != "runs")

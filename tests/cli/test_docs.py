@@ -1,0 +1,28 @@
+"""Documents that are generated from code stay in step with it."""
+
+from __future__ import annotations
+
+from analogsim.netlist.reference import BEGIN, END, grammar_markdown
+
+from tests.support import ROOT
+
+
+def test_patchboard_format_doc_shows_the_parsers_table():
+    text = (ROOT / "docs" / "patchboard-format.md").read_text()
+    shown = text.split(BEGIN, 1)[1].split(END, 1)[0].strip()
+    assert shown == grammar_markdown().strip()
+
+
+def test_shipped_files_are_found_outside_a_checkout(tmp_path, monkeypatch):
+    """Installed, the boards live in the package (analogsim/patchboards); inside a
+    checkout (the package's parent, or the current folder) the checkout's are used."""
+    from analogsim.io import resources
+
+    installed = tmp_path / "site" / "analogsim"
+    (installed / "patchboards").mkdir(parents=True)
+    monkeypatch.setattr(resources, "_PACKAGE_DIR", installed)
+    monkeypatch.chdir(tmp_path)
+    assert resources.repo_root() is None
+    assert resources.patchboards_dir() == installed / "patchboards"
+    monkeypatch.chdir(ROOT / "docs")  # inside the repository: its own boards
+    assert resources.patchboards_dir() == ROOT / "patchboards"
