@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .amplifiers import INTEGRATOR, INVERTER, SUMMER
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, ParamSpec, Symbol, TimeClass
 from .functions import FUNCTION_GENERATOR
 from .multipliers import MULTIPLIER
 from .noise import NOISE
@@ -11,7 +11,7 @@ from .nonlinear import COMPARATOR, LIMITER
 from .pots import POT
 from .sources import REFERENCE
 
-__all__ = ["ELEMENTS", "ElementRule", "ParamSpec", "element_rule"]
+__all__ = ["ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
 
 #: kind -> rule; the element rows of the patchboard grammar.
 ELEMENTS: dict[str, ElementRule] = {

@@ -4,9 +4,18 @@ and how it becomes straight-line code in the compiled right-hand side."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import IntEnum
 from typing import Callable
 
-__all__ = ["ParamSpec", "ElementRule", "Emit"]
+__all__ = ["ParamSpec", "ElementRule", "Emit", "Symbol", "TimeClass"]
+
+
+class TimeClass(IntEnum):
+    """How a net depends on machine time in OP, ordered so that ``max`` combines them."""
+
+    CONST = 0  # constant
+    AFFINE = 1  # a + b·t (a time base, and what linear elements make of it)
+    OTHER = 2  # anything else
 
 
 @dataclass(frozen=True)
@@ -18,6 +27,22 @@ class ParamSpec:
     required: bool = False
     default: str | None = None
     doc: str = ""
+    # a sweep may give each member its own value of this setting (a pot's dial through the
+    # batch right-hand side, an integrator's IC through the members' initial state)
+    per_member: bool = False
+    # the setting is a potentiometer's dial: POT-SET sets it, the scaling table lists it,
+    # the real machine loads and rounds it
+    dial: bool = False
+
+
+@dataclass(frozen=True)
+class Symbol:
+    """How a kind is drawn on a computer diagram: the period symbol's shape (one of
+    the shapes :mod:`analogsim.diagram.symbols` knows; any other is drawn as a
+    labelled box by the generic path) and the text written in it."""
+
+    shape: str = "box"
+    label: str = ""
 
 
 #: ``emit(element, ctx) -> (lines, derivative-or-None)``; see :mod:`analogsim.compile`.
@@ -50,6 +75,19 @@ class ElementRule:
     # optional, for a linear element: ``linear(el, ctx) -> ([(input net, coefficient), ...], constant)``,
     # its output (an integrator's: its rate) as a linear form of its inputs (see analogsim.compile.fold)
     linear: Callable | None = field(default=None, compare=False, repr=False)
+    # optional: how the output depends on machine time, ``timing(el, inputs) -> TimeClass`` given
+    # the classes of its inputs in port order (None: it may vary any way, TimeClass.OTHER)
+    timing: Callable | None = field(default=None, compare=False, repr=False)
+    # optional: array operations of its code, ``ops(el) -> int`` (to weigh a folded right-hand side)
+    ops: Callable | None = field(default=None, compare=False, repr=False)
+    # optional: solver segment boundaries, ``corners(el, board) -> [(port index, breakpoints), ...]``:
+    # where the input of that port crosses a breakpoint the output has a corner
+    corners: Callable | None = field(default=None, compare=False, repr=False)
+    # optional: the element on the real machine, ``realize(el, ctx) -> [Element, ...]``
+    # (see analogsim.compile.real); None: the same on every profile ("ideal only")
+    realize: Callable | None = field(default=None, compare=False, repr=False)
+    # its symbol on a computer diagram
+    symbol: Symbol = field(default=Symbol(), compare=False)
 
     def port(self, index: int) -> str:
         if self.ports:
