@@ -7,9 +7,25 @@
 0.5
 """
 
+from .check import check_board
+from .compile import compile_board
 from .errors import AnalogsimError
 from .netlist import Board, load_board, parse_board
+from .netlist.ir import bind_pipeline
+from .runtime.ensemble import run_ensemble
 from .runtime.result import Overload, Result
+from .runtime.run import Machine, run_board
+from .runtime.sweep import sweep_board
+
+# the board's convenience methods (Board.run, ...) call the pipeline through these
+bind_pipeline(
+    lint=check_board,
+    compile=compile_board,
+    machine=Machine,
+    run=run_board,
+    sweep=sweep_board,
+    ensemble=run_ensemble,
+)
 
 __all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads"]
 

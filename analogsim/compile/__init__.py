@@ -31,7 +31,7 @@ import numpy as np
 
 from ..check import SettingResolver, algebraic_graph, check_board, errors_of, resolve_params
 from ..elements import ELEMENTS
-from ..elements.nonlinear import ModeLock
+from ..elements.modes import ModeLock
 from ..errors import AnalogsimError, BoardError, DiagnosticsError, Location
 from .fold import fold_rhs
 from ..machine.profiles import Profile, get_profile
@@ -91,6 +91,9 @@ class CompiledBoard:
     nets_batch: object = None
     batch_source: str = ""  # the text of that compile's _rhs_batch and _nets_batch (see above)
     shared_nets: set[int] = field(default_factory=set)  # nets that are floats in nets_batch / rhs_batch
+    # the switch positions of the comparators and limiters, which the one-state code reads and
+    # the runtime locks between switching instants (None: the board has no switching element)
+    modes: ModeLock | None = None
 
     @property
     def n_states(self) -> int:
@@ -471,6 +474,7 @@ def compile_board(
         nets_batch=nets_batch,
         batch_source=batch_source,
         shared_nets=shared,
+        modes=ctx.constants.get("_lock"),
     )
     _classify_time(compiled, drivers)
     return compiled

@@ -5,7 +5,7 @@ A demo runs ``check`` (the board against the exact digital solution of its
 problem), and with a folder for plots draws the board's computer diagram
 and the picture a programmer of the period would have taken off the
 machine: a strip chart from the recorder, or a sheet from the X-Y plotter.
-``python -m analogsim.demos.gallery`` writes every demo's pictures and
+``python -m analogsim.cli.gallery`` writes every demo's pictures and
 ``docs/gallery.md``.
 """
 

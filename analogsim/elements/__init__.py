@@ -1,24 +1,42 @@
-"""The element families, one module each, and the table of them the grammar uses."""
+"""The element kinds, one module each, and their registry.
+
+A kind is one module here (its :class:`~analogsim.elements.base.ElementRule`:
+grammar row, equation, and every hook the pipeline needs of it) and one line
+of :data:`ELEMENTS` below; nothing outside this package branches on a kind's
+name.  ``docs/elements.md`` walks through adding one.
+"""
 
 from __future__ import annotations
 
-from .amplifiers import INTEGRATOR, INVERTER, SUMMER
 from .base import ElementRule, ParamSpec, Symbol, TimeClass
+from .comparator import COMPARATOR
 from .functions import FUNCTION_GENERATOR
+from .integrator import INTEGRATOR
+from .inverter import INVERTER
+from .limiter import LIMITER
 from .multipliers import MULTIPLIER
 from .noise import NOISE
-from .nonlinear import COMPARATOR, LIMITER
 from .pots import POT
 from .sources import REFERENCE
+from .summer import SUMMER
 
 __all__ = ["ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
 
-#: kind -> rule; the element rows of the patchboard grammar.
+#: kind -> rule: the registry, in the order the format doc lists the kinds.
 ELEMENTS: dict[str, ElementRule] = {
     rule.kind: rule
-    for rule in (INTEGRATOR, SUMMER, INVERTER, POT, MULTIPLIER, FUNCTION_GENERATOR, REFERENCE)
-    + (LIMITER, COMPARATOR)  # switching elements (elements/nonlinear.py)
-    + (NOISE,)  # noise generator (elements/noise.py)
+    for rule in (
+        INTEGRATOR,
+        SUMMER,
+        INVERTER,
+        POT,
+        MULTIPLIER,
+        FUNCTION_GENERATOR,
+        REFERENCE,
+        LIMITER,
+        COMPARATOR,
+        NOISE,
+    )
 }
 
 _BY_ALIAS = {alias: rule for rule in ELEMENTS.values() for alias in (rule.kind, *rule.aliases)}

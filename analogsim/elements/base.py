@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Callable
 
-__all__ = ["ParamSpec", "ElementRule", "Emit", "Symbol", "TimeClass"]
+__all__ = ["ParamSpec", "ElementRule", "Emit", "Symbol", "TimeClass", "weighted_sum", "linear_sum"]
 
 
 class TimeClass(IntEnum):
@@ -107,3 +107,14 @@ class ElementRule:
         if self.max_inputs is None:
             return f"{self.min_inputs} or more"
         return f"{self.min_inputs} to {self.max_inputs}"
+
+
+def weighted_sum(el, ctx) -> str:
+    """The code of ``Σ gᵢ·inᵢ`` over an amplifier's inputs ("0.0" with none)."""
+    terms = [ctx.gained(inp) for inp in el.inputs]
+    return " + ".join(terms) if terms else "0.0"
+
+
+def linear_sum(el, ctx):
+    """An inverting amplifier's output (an integrator's: its rate) as a linear form of its inputs."""
+    return [(inp.net, -float(inp.gain)) for inp in el.inputs], 0.0

@@ -188,42 +188,46 @@ class Board:
         return replace(self, elements=tuple(elements))
 
     # -- the pipeline --------------------------------------------------------------
+    # The steps above the board (check, compile, run) are bound by the package when it is
+    # imported (analogsim/__init__.py), so that this representation imports none of them.
     def lint(self, profile: str | None = None):
         """All diagnostics of the check passes (a list; empty when clean)."""
-        from ..check import check_board
-
-        return check_board(self, profile=profile)
+        return _step("lint")(self, profile=profile)
 
     def compile(self, profile: str | None = None, params=None, freeze=None):
-        from ..compile import compile_board
-
-        return compile_board(self, profile=profile, params=params, freeze=freeze)
+        return _step("compile")(self, profile=profile, params=params, freeze=freeze)
 
     def machine(self, profile: str | None = None, params=None, freeze=None, **solver):
         """A machine patched with this board, in IC mode, ready for OP/HOLD."""
-        from ..runtime.run import Machine
-
-        return Machine(self.compile(profile, params, freeze), **solver)
+        return _step("machine")(self.compile(profile, params, freeze), **solver)
 
     def run(self, until=None, profile: str | None = None, params=None, freeze=None, **solver):
         """IC, then OP for ``until`` machine seconds (default: the board's operate time)."""
-        from ..runtime.run import run_board
-
-        return run_board(self, until=until, profile=profile, params=params, freeze=freeze, **solver)
+        return _step("run")(self, until=until, profile=profile, params=params, freeze=freeze, **solver)
 
     def sweep(self, param: str, values, until=None, profile: str | None = None, params=None, **solver):
         """Run once per value of ``param``, all members in one batched solve (see :mod:`analogsim.runtime.sweep`)."""
-        from ..runtime.sweep import sweep_board
-
-        return sweep_board(self, param, values, until=until, profile=profile, params=params, **solver)
+        return _step("sweep")(self, param, values, until=until, profile=profile, params=params, **solver)
 
     def ensemble(self, members: int, until=None, t_eval=None, profile: str | None = None, params=None, **solver):
         """``members`` runs with independent noise records, in one batched solve (see :mod:`analogsim.runtime.ensemble`)."""
-        from ..runtime.ensemble import run_ensemble
-
-        return run_ensemble(self, members, until=until, t_eval=t_eval, profile=profile, params=params, **solver)
+        return _step("ensemble")(self, members, until=until, t_eval=t_eval, profile=profile, params=params, **solver)
 
     def write(self) -> str:
         from .writer import write_board
 
         return write_board(self)
+
+
+#: name -> callable: the pipeline's steps, bound by :func:`bind_pipeline`.
+_PIPELINE: dict = {}
+
+
+def bind_pipeline(**steps) -> None:
+    """Give :class:`Board`'s convenience methods the steps they call (``lint``,
+    ``compile``, ``machine``, ``run``, ``sweep``, ``ensemble``)."""
+    _PIPELINE.update(steps)
+
+
+def _step(name: str):
+    return _PIPELINE[name]

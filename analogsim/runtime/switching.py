@@ -9,7 +9,7 @@ longer the one the solver controls.  So the run treats the board as a
 hybrid system:
 
 * between two switchings, every switch position is *locked*
-  (:class:`~analogsim.elements.nonlinear.ModeLock`): the right-hand side is
+  (:class:`~analogsim.elements.modes.ModeLock`): the right-hand side is
   smooth, and each switching function is a terminal solver event, watched
   only for the crossing that leaves its present side;
 * at the root (found to machine precision by the solver's root finder) the
@@ -70,7 +70,7 @@ class Switches:
 
     def __init__(self, compiled):
         self.compiled = compiled
-        self.lock = compiled.rhs.__globals__.get("_lock")  # the namespace the generated code runs in
+        self.lock = compiled.modes
         board = compiled.board
         drivers = board.drivers()
         resolver = SettingResolver(board, compiled.params, set(drivers))

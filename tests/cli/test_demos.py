@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from analogsim.demos import DEMOS
-from analogsim.demos.gallery import FIGURES, gallery_markdown
+from analogsim.cli.gallery import FIGURES, gallery_markdown
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem
 from analogsim.scaling.scaler import scale_problem
@@ -82,7 +82,7 @@ def test_van_der_pol_settles_on_its_limit_cycle():
 
 def test_gallery_page_is_in_step_with_the_demos():
     page = ROOT / "docs" / "gallery.md"
-    assert page.read_text() == gallery_markdown(), "run `python -m analogsim.demos.gallery`"
+    assert page.read_text() == gallery_markdown(), "run `python -m analogsim.cli.gallery`"
     pictures = re.findall(r"\]\((figures/[^)]+)\)", page.read_text())
     assert len(pictures) == 2 * len(DEMOS)
     for rel in pictures:

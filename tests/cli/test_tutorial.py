@@ -8,7 +8,7 @@ import math
 import pytest
 from scipy.optimize import brentq
 
-from analogsim.demos.tutorial import TutorialError, replay, steps
+from analogsim.cli.tutorial import TutorialError, replay, steps
 
 from tests.support import ROOT
 
@@ -51,7 +51,7 @@ def test_a_tutorial_that_says_the_wrong_thing_fails_at_its_line(tmp_path):
 
 
 def test_the_tutorials_pictures_are_in_the_docs():
-    from analogsim.demos.gallery import FIGURES, TUTORIAL_PICTURES
+    from analogsim.cli.gallery import FIGURES, TUTORIAL_PICTURES
 
     text = TUTORIAL.read_text()
     for shown in TUTORIAL_PICTURES.values():

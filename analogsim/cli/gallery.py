@@ -1,4 +1,4 @@
-"""The gallery document: ``python -m analogsim.demos.gallery [DOCS]``.
+"""The gallery document: ``python -m analogsim.cli.gallery [DOCS]``.
 
 Draws every demo's computer diagram and picture into ``DOCS/figures/``
 (default: the checkout's ``docs/``) and writes ``DOCS/gallery.md`` around
@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import DEMOS, demo_board, draw_demo
+from ..demos import DEMOS, demo_board, draw_demo
 
 __all__ = ["gallery_markdown", "write_gallery", "FIGURES", "TUTORIAL_PICTURES"]
 
@@ -31,7 +31,7 @@ from the recorder, or a sheet from the X-Y plotter. `analogsim demo list` lists 
 The diagrams are drawn from the boards by `analogsim draw` (amplifiers as triangles
 with their input gains, integrators with the IC on top, pots as circles with their
 settings, recorder pens hung from the nets they record). This page and its pictures
-are written by `python -m analogsim.demos.gallery`; do not edit them by hand.
+are written by `python -m analogsim.cli.gallery`; do not edit them by hand.
 """
 
 

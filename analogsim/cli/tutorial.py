@@ -94,7 +94,7 @@ def replay(tutorial: Path, folder: Path) -> list[tuple[Step, str]]:
 
     Raises :class:`TutorialError` (naming the tutorial's line) at the first step
     that does not do what the tutorial says."""
-    from ..cli import main
+    from . import main
 
     text = Path(tutorial).read_text(encoding="utf-8")
     done: list[tuple[Step, str]] = []
