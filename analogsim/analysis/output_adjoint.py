@@ -35,6 +35,7 @@ import textwrap
 from dataclasses import dataclass, field, replace
 from functools import partial
 
+from ..elements import ELEMENTS
 from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Comment, Param
@@ -216,7 +217,7 @@ def output_adjoint_board(adjoint: OutputAdjoint, *, time_scale: float | None = N
     elements = []
     for el in board.elements:
         base = el.output.lstrip("-")
-        if el.kind == "int" and base in names.lam:
+        if ELEMENTS[el.kind].integrates and base in names.lam:
             j = names.lam.index(base)
             sign = "-" if el.output.startswith("-") else ""
             ic = f"{sign}{adjoint.start_params[j]}/{format_number(lam_m[j])}" if j in adjoint.start_params else "0"

@@ -91,6 +91,11 @@ def algebraic_graph(board: Board) -> nx.MultiDiGraph:
     return graph
 
 
+def _tables_of(el: Element) -> list[str]:
+    """The tables an element's settings name (settings of kind ``table``)."""
+    return [el.param(spec.name) for spec in ELEMENTS[el.kind].params if spec.kind == "table"]
+
+
 class _Checker:
     def __init__(self, board: Board, profile_name: str | None, params: dict[str, float] | None):
         self.board = board
@@ -167,8 +172,7 @@ class _Checker:
                         f"{el.designator}.{rule.port(i)} reads net {inp.net!r}, which no element drives",
                         inp.location,
                     )
-            if rule.kind == "fgen":
-                name = el.param("table")
+            for name in _tables_of(el):
                 if name not in {t.name for t in self.board.tables}:
                     known = ", ".join(t.name for t in self.board.tables) or "none"
                     self.error(f"{el.designator} uses table {name!r}, which the board does not define (tables: {known})", el.location)
@@ -180,7 +184,7 @@ class _Checker:
         for net, el in drivers.items():
             if net not in read:
                 self.warning(f"output {net!r} of {el.designator} is read by nothing (no input, IC or channel)", el.location)
-        used = {el.param("table") for el in self.board.elements if el.kind == "fgen"}
+        used = {name for el in self.board.elements for name in _tables_of(el)}
         for tb in self.board.tables:
             if tb.name not in used:
                 self.warning(f"table {tb.name!r} is used by no function generator", tb.location)
@@ -208,7 +212,6 @@ class _Checker:
     def settings(self, resolver: SettingResolver, profile: Profile | None) -> None:
         for el in self.board.elements:
             try:
-                self.setting(el, resolver, profile)
                 self.validated(el, resolver, profile)
             except AnalogsimError as err:
                 self.error(f"{el.designator}: {err.message}", el.location)
@@ -218,38 +221,6 @@ class _Checker:
         validate = ELEMENTS[el.kind].validate
         for severity, message in validate(el, resolver, profile) if validate else ():
             (self.error if severity == "error" else self.warning)(message, el.location)
-
-    def setting(self, el: Element, resolver: SettingResolver, profile: Profile | None) -> None:
-        if el.kind == "pot":
-            k = resolver.number(el, "k")
-            if k > 1:
-                self.error(
-                    f"pot {el.designator} setting k={k:g} is above 1: pots only attenuate; "
-                    f"set k={k / 10:g} and feed a gain-10 input",
-                    el.location,
-                )
-            elif k < 0:
-                self.error(f"pot {el.designator} setting k={k:g} is below 0: expected 0 ≤ k ≤ 1 (use an inverter for a sign)", el.location)
-            elif profile is not None and profile.pot_resolution and (profile.nonideal is None or profile.nonideal.dial):
-                steps = k / profile.pot_resolution
-                if abs(steps - round(steps)) > 1e-6:
-                    self.warning(
-                        f"pot {el.designator} setting {k:g} is finer than the {profile.name} dial "
-                        f"({profile.pot_resolution:g}); it will be set to {round(steps) * profile.pot_resolution:.4f}",
-                        el.location,
-                    )
-        elif el.kind == "int":
-            net, value = resolver.net_or_number(el, "ic")
-            if value is not None and abs(value) > 1:
-                self.warning(
-                    f"IC of {el.designator} is {value:g}, beyond one machine unit: it starts overloaded "
-                    "(a pot from the reference cannot set it; rescale)",
-                    el.location,
-                )
-        elif el.kind == "ref":
-            value = resolver.number(el, "value")
-            if value not in (1.0, -1.0):
-                self.error(f"reference {el.designator} value={value:g}: expected +1 or -1 (use a pot for other constants)", el.location)
 
     def limits(self, profile: Profile) -> None:
         counts: dict[str, int] = {}

@@ -2,7 +2,11 @@
 
 :func:`realize` turns a board and a profile's :class:`~analogsim.machine.effects.NonIdeal`
 into an equivalent *ideal* board whose extra elements and changed settings
-are the imperfections (the equations are in ``docs/machine-profiles.md``):
+are the imperfections (the equations are in ``docs/machine-profiles.md``).
+Each kind's model is the ``realize`` hook of its rule, in its module of
+:mod:`analogsim.elements`, given a :class:`RealizeContext`; a kind without one
+is ideal only and passes through unchanged.  Here are what is shared: the loads
+on the pots' wipers, the drift reference, the function tables, the bookkeeping.
 
 - pot loading and the dial: each pot's setting becomes what the loaded pot
   delivers, ``k_d/(1 + k_d(1 - k_d)·Rp/Rl)``, with ``k_d`` the dial (rounded
@@ -36,7 +40,6 @@ are reported under the real element's designator.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields, replace
 from functools import lru_cache
 
@@ -53,6 +56,8 @@ from ..check import (
 )
 from . import CompiledBoard, compile_board
 from ..elements import ELEMENTS
+from ..elements.pots import dial_under_load, loaded_pot
+from ..elements.sources import REFERENCE
 from ..errors import BoardError, DiagnosticsError, Location
 from ..netlist.grammar import DESIGNATOR_RE
 from ..netlist.ir import Board, Channel, Element, Input
@@ -61,7 +66,9 @@ from ..machine.profiles import Profile
 
 __all__ = [
     "STIFF_TAU",
+    "Namer",
     "PotSetting",
+    "RealizeContext",
     "Realization",
     "RealizedBoard",
     "StiffLags",
@@ -83,22 +90,7 @@ STIFF_MAX_STEPS = 1_000_000
 MODES = ("op", "hold", "ic")
 
 
-# -- closed forms ------------------------------------------------------------------------------
-
-
-def loaded_pot(k: float, ratio: float) -> float:
-    """What a grounded pot set to ``k`` delivers into a load ``Rl``, per unit
-    input, with ``ratio = Rp/Rl``: ``k/(1 + k(1 - k)·ratio)``."""
-    return k / (1.0 + k * (1.0 - k) * ratio)
-
-
-def dial_under_load(k: float, ratio: float) -> float:
-    """The dial setting at which the loaded pot delivers ``k`` (set under load):
-    the root in [0, 1] of ``k·ratio·d² + (1 - k·ratio)·d - k = 0``."""
-    if ratio == 0 or k in (0.0, 1.0):
-        return k
-    a, b = k * ratio, 1.0 - k * ratio
-    return (-b + math.sqrt(b * b + 4.0 * a * k)) / (2.0 * a)
+# -- function tables ----------------------------------------------------------------------------
 
 
 def refit_table(xs, ys, segments: int) -> tuple[tuple[float, ...], tuple[float, ...], float]:
@@ -222,7 +214,7 @@ class Realization:
     fastest_lag: float | None = None  # seconds
 
 
-class _Namer:
+class Namer:
     """Names for synthetic elements and nets that collide with nothing on the board."""
 
     def __init__(self, board: Board):
@@ -231,6 +223,7 @@ class _Namer:
         self.number = 900
 
     def designator(self, base: str, letter: str, prefix: str) -> str:
+        """``base`` + ``letter`` (``A2`` + ``L``), or ``prefix`` numbered from 900 where that is taken."""
         want = f"{base}{letter}"
         if base[-1].isdigit() and DESIGNATOR_RE.match(want) and want.upper() not in self.designators:
             self.designators.add(want.upper())
@@ -242,6 +235,7 @@ class _Namer:
         return name
 
     def net(self, base: str, tag: str) -> str:
+        """``base.tag``, primed until it is free."""
         name = f"{base}.{tag}"
         while name in self.nets:
             name += "'"
@@ -249,78 +243,107 @@ class _Namer:
         return name
 
 
+@dataclass
+class RealizeContext:
+    """What an element's ``realize`` hook (:attr:`analogsim.elements.base.ElementRule.realize`)
+    is given: the imperfections, the mode, the board's settings and constant nets, names
+    for new elements and nets, and the bookkeeping of the elements it adds."""
+
+    nonideal: NonIdeal
+    profile: Profile
+    mode: str  # "op", "hold" (integrator inputs disconnected) or "ic" (integrators held)
+    resolver: SettingResolver
+    namer: Namer
+    const: set[str]  # nets that do not change in OP: a lag on one would be idle
+    loads: dict[str, float]  # designator of an element with a dial -> Rp/Rl on its output
+    drift_net: str | None = None  # the -1 bus every integrator drifts from (None: no drift)
+    origin: dict[str, tuple[str, str]] = field(default_factory=dict)
+    settle: list[tuple[str, float]] = field(default_factory=list)
+    lags: list[float] = field(default_factory=list)
+    pots: list[PotSetting] = field(default_factory=list)
+
+    @classmethod
+    def of(cls, board: Board, profile: Profile, params=None, freeze=None, mode: str = "op") -> RealizeContext:
+        """The context for realizing ``board`` on ``profile`` in ``mode`` (no drift reference yet)."""
+        if mode not in MODES:
+            raise ValueError(f"mode {mode!r}: expected one of {MODES}")
+        ni = profile.nonideal or NonIdeal()
+        resolver = SettingResolver(board, resolve_params(board, params), set(board.drivers()))
+        loads = _loads(board, ni.pot_loading) if ni.pot_loading else {}
+        return cls(ni, profile, mode, resolver, Namer(board), _constant_nets(board, freeze), loads)
+
+    def load(self, el: Element) -> float:
+        """Rp/Rl of everything the output of ``el`` (a dial's wiper) feeds; 0: unloaded."""
+        return self.loads.get(el.designator, 0.0)
+
+    def synthetic(self, designator: str, real: str, what: str, tau: float | None = None) -> None:
+        """A new element ``designator`` models ``what`` of the element ``real``; with
+        ``tau`` it is a state that settles with that time constant in IC."""
+        self.origin[designator] = (real, what)
+        if tau is not None:
+            self.settle.append((designator, tau))
+
+    def lagging(self, tau: float) -> None:
+        """A lag of ``tau`` seconds: the fastest one decides whether the set-up is stiff."""
+        self.lags.append(tau)
+
+    def dial_setting(self, designator: str, k: float, dial: float, load_ratio: float, delivers: float) -> None:
+        """Where a dial is set and what it delivers (read by POT-SET)."""
+        self.pots.append(PotSetting(designator, k, dial, load_ratio, delivers))
+
+    @staticmethod
+    def element(designator: str, kind: str, output: str, inputs=(), params=(), location: Location | None = None) -> Element:
+        """A new element."""
+        extra = {} if location is None else {"location": location}
+        return Element(designator, kind, output, tuple(inputs), tuple(params), **extra)
+
+    @staticmethod
+    def input(net: str, gain: float = 1.0, location: Location | None = None) -> Input:
+        """A new input of gain ``gain`` from ``net``."""
+        return Input(net, gain) if location is None else Input(net, gain, location)
+
+
 def _constant_nets(board: Board, freeze) -> set[str]:
-    """Nets that do not change in OP: references, frozen nets, and what
-    non-integrating elements make of constants only (a lag on them is idle)."""
+    """Nets that do not change in OP: frozen nets, what a linear element makes of no
+    input at all (a reference), and what non-integrating elements make of constants only."""
     drivers = board.drivers()
     const: set[str] = set(freeze or ())
     for net in nx.topological_sort(algebraic_graph(board)):
         el = drivers.get(net)
         if el is None or net in const:
             continue
-        if el.kind == "ref" or (not ELEMENTS[el.kind].integrates and el.inputs and all(i.net in const for i in el.inputs)):
+        rule = ELEMENTS[el.kind]
+        if not rule.integrates and (el.inputs or rule.linear is not None) and all(i.net in const for i in el.inputs):
             const.add(net)
     return const
 
 
 def _loads(board: Board, ratio: float) -> dict[str, float]:
-    """Rp/Rl seen by each pot's wiper: every amplifier input it feeds counts its
-    gain (a gain-g input resistor is 1/g of the gain-1 one), a multiplier,
-    function-generator or IC input counts as a gain-1 input, a pot as a load
-    equal to its own resistance; recorder channels do not load."""
-    pots = {el.output: el.designator for el in board.elements if el.kind == "pot"}
-    load = {d: 0.0 for d in pots.values()}
+    """Rp/Rl seen by the wiper of each element with a dial (a pot): every amplifier
+    input it feeds counts its gain (a gain-g input resistor is 1/g of the gain-1 one),
+    an input without gains (multiplier, function generator) or an IC counts as a gain-1
+    input, another dial as a load equal to its own resistance; recorder channels do not load."""
+    wipers = {el.output: el.designator for el in board.elements if ELEMENTS[el.kind].dial_param}
+    load = {d: 0.0 for d in wipers.values()}
     for el in board.elements:
+        rule = ELEMENTS[el.kind]
         for inp in el.inputs:
-            if inp.net not in pots:
+            if inp.net not in wipers:
                 continue
-            if el.kind == "pot":
-                load[pots[inp.net]] += 1.0
-            elif ELEMENTS[el.kind].gains:
-                load[pots[inp.net]] += ratio * inp.gain
+            if rule.dial_param:
+                load[wipers[inp.net]] += 1.0
+            elif rule.gains:
+                load[wipers[inp.net]] += ratio * inp.gain
             else:
-                load[pots[inp.net]] += ratio
-        if ELEMENTS[el.kind].integrates and el.param("ic") in pots:
-            load[pots[el.param("ic")]] += ratio
+                load[wipers[inp.net]] += ratio
+        if rule.integrates and el.param("ic") in wipers:
+            load[wipers[el.param("ic")]] += ratio
     return load
 
 
-def realize(board: Board, profile: Profile, params=None, freeze=None, mode: str = "op") -> Realization:
-    """``board`` as the real machine of ``profile`` computes it, in mode ``op``,
-    ``hold`` (integrator inputs disconnected) or ``ic`` (integrators held)."""
-    if mode not in MODES:
-        raise ValueError(f"mode {mode!r}: expected one of {MODES}")
-    ni = profile.nonideal or NonIdeal()
-    values = resolve_params(board, params)
-    drivers = board.drivers()
-    resolver = SettingResolver(board, values, set(drivers))
-    namer = _Namer(board)
-    const = _constant_nets(board, freeze)
-    origin: dict[str, tuple[str, str]] = {}
-    settle: list[tuple[str, float]] = []
-    notes: list[str] = []
-    lags: list[float] = []
-    out: list[Element] = []
-
-    # pots: loading, the dial, set under load
-    loads = _loads(board, ni.pot_loading) if ni.pot_loading else {}
-    pots: list[PotSetting] = []
-    pot_value: dict[str, float] = {}
-    for el in board.elements:
-        if el.kind != "pot":
-            continue
-        k = float(resolver.number(el, "k"))
-        ratio = loads.get(el.designator, 0.0)
-        dial = dial_under_load(k, ratio) if ni.set_under_load else k
-        if ni.dial and profile.pot_resolution:
-            step = profile.pot_resolution
-            dial = min(1.0, max(0.0, round(dial / step) * step))
-        delivers = loaded_pot(dial, ratio) if ratio else dial
-        pots.append(PotSetting(el.designator, k, float(dial), ratio, float(delivers)))
-        pot_value[el.designator] = float(delivers)
-
-    # function tables
-    tables = list(board.tables)
+def _fitted_tables(board: Board, profile: Profile, ni: NonIdeal):
+    """The board's tables, those longer than the profile's function generators re-fitted; and notes."""
+    tables, notes = list(board.tables), []
     if ni.fgen_segments and profile.fgen_max_segments:
         for i, tb in enumerate(tables):
             if len(tb.x) - 1 > profile.fgen_max_segments:
@@ -330,29 +353,28 @@ def realize(board: Board, profile: Profile, params=None, freeze=None, mode: str 
                     f"table {tb.name!r}: {len(tb.x) - 1} segments re-fitted to the {len(x) - 1} of a "
                     f"{profile.name} function generator (largest deviation {dev:.3g} machine units)"
                 )
+    return tables, notes
+
+
+def realize(board: Board, profile: Profile, params=None, freeze=None, mode: str = "op") -> Realization:
+    """``board`` as the real machine of ``profile`` computes it, in mode ``op``,
+    ``hold`` (integrator inputs disconnected) or ``ic`` (integrators held): each
+    element as its kind's ``realize`` hook makes it (unchanged without one)."""
+    ctx = RealizeContext.of(board, profile, params, freeze, mode)
+    ni = ctx.nonideal
+    tables, notes = _fitted_tables(board, profile, ni)
+    out: list[Element] = []
 
     # the drift reference: a -1 bus feeding every integrator through its drift rate
-    drift_net = None
     if ni.drift and any(ELEMENTS[el.kind].integrates for el in board.elements):
-        ref = namer.designator("R", "", "R")
-        drift_net = namer.net("drift", "ref")
-        origin[ref] = ("", "drift")
-        out.append(Element(ref, "ref", drift_net, params=(("value", "-1"),), location=board.header_location("profile")))
+        ref = ctx.namer.designator(REFERENCE.prefix, "", REFERENCE.prefix)
+        ctx.drift_net = ctx.namer.net("drift", "ref")
+        ctx.synthetic(ref, "", "drift")
+        out.append(Element(ref, REFERENCE.kind, ctx.drift_net, params=(("value", "-1"),), location=board.header_location("profile")))
 
     for el in board.elements:
-        rule = ELEMENTS[el.kind]
-        if el.kind == "pot" and ni.pot_loading:
-            out.append(replace(el, params=tuple((key, repr(pot_value[el.designator]) if key == "k" else v) for key, v in el.params)))
-        elif el.kind == "pot":
-            out.append(el)  # unloaded: the compiler sets the dial (see _flat_profile)
-        elif rule.integrates:
-            out.extend(_integrator(el, ni, mode, drift_net, namer, origin, settle))
-        elif el.kind in ("sum", "inv"):
-            out.extend(_summer(el, ni, el.output in const, namer, origin, settle, lags))
-        elif el.kind == "mul":
-            out.extend(_multiplier(el, ni, const, namer, origin, settle, lags))
-        else:
-            out.append(el)
+        hook = ELEMENTS[el.kind].realize
+        out.extend(hook(el, ctx) if hook is not None else (el,))
 
     channels = board.channels
     if not channels:  # keep the record to the machine's own nets, in the compiler's order
@@ -365,81 +387,12 @@ def realize(board: Board, profile: Profile, params=None, freeze=None, mode: str 
         original=board,
         nonideal=ni,
         mode=mode,
-        origin=origin,
-        settle=settle,
-        pots=pots,
+        origin=ctx.origin,
+        settle=ctx.settle,
+        pots=ctx.pots,
         notes=notes,
-        fastest_lag=min(lags) if lags else None,
+        fastest_lag=min(ctx.lags) if ctx.lags else None,
     )
-
-
-def _integrator(el, ni: NonIdeal, mode, drift_net, namer, origin, settle) -> list[Element]:
-    sum_g = sum(i.gain for i in el.inputs)
-    inputs: list[Input] = []
-    extra: list[Element] = []
-    if mode == "op":
-        scale = 1.0 / (1.0 + 1.0 / ni.finite_gain) if ni.finite_gain else 1.0
-        inputs += [replace(i, gain=i.gain * scale) for i in el.inputs]
-        if ni.finite_gain and sum_g:
-            inputs.append(Input(el.output, sum_g / (ni.finite_gain + 1.0), el.location))
-    if mode != "ic":
-        if ni.leakage:
-            inputs.append(Input(el.output, 1.0 / ni.leakage, el.location))
-        if drift_net is not None:
-            inputs.append(Input(drift_net, float(ni.drift), el.location))
-    if ni.absorption:
-        # C dv/dt = -I - (v - w)/R_a,  C_a dw/dt = (v - w)/R_a:  per unit C, with tau = R_a C_a
-        tau, alpha = ni.absorption_tau, ni.absorption
-        d = namer.designator(el.designator, "D", "A")
-        w = namer.net(el.designator, "da")
-        origin[d] = (el.designator, "absorption")
-        settle.append((d, tau))
-        if mode != "ic":
-            inputs += [Input(el.output, alpha / tau, el.location), Input(w, -alpha / tau, el.location)]
-        ic = el.param("ic", "0")
-        extra.append(Element(d, "int", w, (Input(el.output, -1.0 / tau), Input(w, 1.0 / tau)), (("ic", ic),), location=el.location))
-    return [replace(el, inputs=tuple(inputs)), *extra]
-
-
-def _lag(real: str, source: str, target: str, gain: float, tau: float, letter: str, what: str, namer, origin, settle, location) -> Element:
-    """A first-order lag ``target' = (gain·source - target)/tau`` as an integrator with unity feedback."""
-    d = namer.designator(real, letter, "A")
-    origin[d] = (real, what)
-    settle.append((d, tau))
-    return Element(d, "int", target, (Input(source, -gain / tau), Input(target, 1.0 / tau)), (("ic", "0"),), location=location)
-
-
-def _summer(el, ni: NonIdeal, constant: bool, namer, origin, settle, lags) -> list[Element]:
-    sum_g = sum(i.gain for i in el.inputs)
-    new = el
-    if ni.finite_gain:
-        factor = 1.0 / (1.0 + (1.0 + sum_g) / ni.finite_gain)
-        new = replace(el, kind="sum", inputs=tuple(replace(i, gain=i.gain * factor) for i in el.inputs))
-    if not ni.bandwidth or constant:
-        return [new]
-    tau = (1.0 + sum_g) / (2.0 * math.pi * ni.bandwidth)
-    lags.append(tau)
-    raw = namer.net(el.designator, "raw")
-    lag = _lag(el.designator, raw, el.output, 1.0, tau, "L", "bandwidth", namer, origin, settle, el.location)
-    return [replace(new, output=raw), lag]
-
-
-def _multiplier(el, ni: NonIdeal, const, namer, origin, settle, lags) -> list[Element]:
-    gain = 1.0 + (ni.multiplier_error or 0.0)
-    x, y = el.inputs
-    lagged = ni.servo_lag and x.net not in const
-    if not lagged and gain == 1.0:
-        return [el]
-    servo = namer.net(el.designator, "x")
-    if lagged:
-        tau = 1.0 / (2.0 * math.pi * ni.servo_lag)
-        lags.append(tau)
-        extra = _lag(el.designator, x.net, servo, gain, tau, "S", "servo_lag", namer, origin, settle, el.location)
-    else:
-        d = namer.designator(el.designator, "G", "A")
-        origin[d] = (el.designator, "multiplier_error")
-        extra = Element(d, "sum", servo, (Input(x.net, -gain),), location=el.location)
-    return [extra, replace(el, inputs=(replace(x, net=servo), y))]
 
 
 # -- a solver for stiff lags ------------------------------------------------------------------
@@ -576,14 +529,16 @@ def _flat_profile(profile: Profile, ni: NonIdeal) -> Profile:
 
 
 def _swept_pots(board: Board, sweep) -> list[str]:
+    """The elements whose dial depends on a swept param (params computed from one count)."""
     from . import swept_and_derived
     from ..expr import parse_expr
 
-    depends = swept_and_derived(board, sweep)  # (params computed from a swept one count)
+    depends = swept_and_derived(board, sweep)
+    dialled = [(el, ELEMENTS[el.kind].dial_param) for el in board.elements]
     return [
         el.designator
-        for el in board.elements
-        if el.kind == "pot" and parse_expr(el.param("k"), el.location).names & depends
+        for el, dial in dialled
+        if dial is not None and parse_expr(el.param(dial), el.location).names & depends
     ]
 
 

@@ -51,7 +51,12 @@ Emit = Callable
 
 @dataclass(frozen=True)
 class ElementRule:
-    """One row of the element table of the patchboard grammar."""
+    """One row of the element table of the patchboard grammar.
+
+    A kind without ``realize`` is ideal only: the real machine
+    (:mod:`analogsim.compile.real`) passes it through unchanged, with no
+    imperfection of its own.
+    """
 
     kind: str
     aliases: tuple[str, ...]
@@ -83,8 +88,10 @@ class ElementRule:
     # optional: solver segment boundaries, ``corners(el, board) -> [(port index, breakpoints), ...]``:
     # where the input of that port crosses a breakpoint the output has a corner
     corners: Callable | None = field(default=None, compare=False, repr=False)
-    # optional: the element on the real machine, ``realize(el, ctx) -> [Element, ...]``
-    # (see analogsim.compile.real); None: the same on every profile ("ideal only")
+    # optional: the element on the real machine, ``realize(el, ctx) -> [Element, ...]``: the
+    # elements that stand for it with the profile's imperfections built in, ``ctx`` an
+    # analogsim.compile.real.RealizeContext; None: "ideal only", the element is passed through
+    # unchanged on every profile
     realize: Callable | None = field(default=None, compare=False, repr=False)
     # its symbol on a computer diagram
     symbol: Symbol = field(default=Symbol(), compare=False)
@@ -99,6 +106,11 @@ class ElementRule:
             if spec.name == name:
                 return spec
         return None
+
+    @property
+    def dial_param(self) -> str | None:
+        """The name of the setting that is a dial (``ParamSpec.dial``); None: it has none."""
+        return next((spec.name for spec in self.params if spec.dial), None)
 
     @property
     def inputs_text(self) -> str:

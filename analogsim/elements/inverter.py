@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .base import ElementRule
+from .summer import realize_summer
 
 __all__ = ["INVERTER"]
 
@@ -27,4 +28,5 @@ INVERTER = ElementRule(
     doc="sign changer (a summer with one gain-1 input)",
     emit=_emit_inverter,
     linear=_linear_inverter,
+    realize=realize_summer,
 )

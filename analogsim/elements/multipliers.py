@@ -7,7 +7,12 @@ output amplifier of the servo multiplier is counted as part of the element.
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 from .base import ElementRule
+from .integrator import lag
+from .summer import SUMMER
 
 __all__ = ["MULTIPLIER"]
 
@@ -15,6 +20,25 @@ __all__ = ["MULTIPLIER"]
 def _emit_multiplier(el, ctx) -> str:
     x, y = (ctx.net(i.net) for i in el.inputs)
     return f"{x}*{y}"
+
+
+def _realize_multiplier(el, ctx):
+    """The servo's lag and the static gain error, both on the ``x`` path."""
+    ni = ctx.nonideal
+    gain = 1.0 + (ni.multiplier_error or 0.0)
+    x, y = el.inputs
+    lagged = ni.servo_lag and x.net not in ctx.const
+    if not lagged and gain == 1.0:
+        return [el]
+    servo = ctx.namer.net(el.designator, "x")
+    if lagged:
+        tau = 1.0 / (2.0 * math.pi * ni.servo_lag)
+        extra = lag(ctx, el.designator, x.net, servo, gain, tau, "S", "servo_lag", el.location)
+    else:
+        d = ctx.namer.designator(el.designator, "G", SUMMER.prefix)
+        ctx.synthetic(d, el.designator, "multiplier_error")
+        extra = ctx.element(d, SUMMER.kind, servo, (ctx.input(x.net, -gain),), location=el.location)
+    return [extra, replace(el, inputs=(replace(x, net=servo), y))]
 
 
 MULTIPLIER = ElementRule(
@@ -29,4 +53,5 @@ MULTIPLIER = ElementRule(
     equation="out = x·y   (machine units: 1 × 1 = 1, i.e. 100 V × 100 V / 100 V)",
     doc="multiplier (servo or quarter-square); non-inverting",
     emit=_emit_multiplier,
+    realize=_realize_multiplier,
 )

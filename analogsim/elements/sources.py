@@ -15,6 +15,14 @@ def _linear_reference(el, ctx):
     return [], ctx.reference_value(el)
 
 
+def _validate_reference(el, resolver, profile):
+    """(severity, message) findings on a reference's value."""
+    value = resolver.number(el, "value")
+    if value not in (1.0, -1.0):
+        return [("error", f"reference {el.designator} value={value:g}: expected +1 or -1 (use a pot for other constants)")]
+    return []
+
+
 REFERENCE = ElementRule(
     kind="ref",
     aliases=("reference",),
@@ -29,4 +37,5 @@ REFERENCE = ElementRule(
     watched=False,
     emit=_emit_reference,
     linear=_linear_reference,
+    validate=_validate_reference,
 )

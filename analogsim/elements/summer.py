@@ -2,13 +2,33 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, linear_sum, weighted_sum
+import math
+from dataclasses import replace
 
-__all__ = ["SUMMER"]
+from .base import ElementRule, linear_sum, weighted_sum
+from .integrator import lag
+
+__all__ = ["SUMMER", "realize_summer"]
 
 
 def _emit_summer(el, ctx) -> str:
     return f"-({weighted_sum(el, ctx)})"
+
+
+def realize_summer(el, ctx):
+    """A summing amplifier (or an inverter, which becomes one) with finite gain, and the
+    lag of its bandwidth after it (none where its output is constant: it would be idle)."""
+    ni = ctx.nonideal
+    sum_g = sum(i.gain for i in el.inputs)
+    new = el
+    if ni.finite_gain:
+        factor = 1.0 / (1.0 + (1.0 + sum_g) / ni.finite_gain)
+        new = replace(el, kind=SUMMER.kind, inputs=tuple(replace(i, gain=i.gain * factor) for i in el.inputs))
+    if not ni.bandwidth or el.output in ctx.const:
+        return [new]
+    tau = (1.0 + sum_g) / (2.0 * math.pi * ni.bandwidth)
+    raw = ctx.namer.net(el.designator, "raw")
+    return [replace(new, output=raw), lag(ctx, el.designator, raw, el.output, 1.0, tau, "L", "bandwidth", el.location)]
 
 
 SUMMER = ElementRule(
@@ -23,4 +43,5 @@ SUMMER = ElementRule(
     doc="summing amplifier",
     emit=_emit_summer,
     linear=linear_sum,
+    realize=realize_summer,
 )

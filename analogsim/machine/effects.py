@@ -3,8 +3,9 @@
 A :class:`NonIdeal` says which imperfections a machine has and how large
 they are; ``None`` (or ``False``) switches one off.  With every one off the
 machine computes exactly as the ``ideal`` profile does.  How each becomes
-part of the board is in :mod:`analogsim.compile.real`; the equations,
-sources and assumptions are in ``docs/machine-profiles.md``.
+part of the board is the ``realize`` hook of the element kinds it affects
+(:mod:`analogsim.elements`, run by :mod:`analogsim.compile.real`); the
+equations, sources and assumptions are in ``docs/machine-profiles.md``.
 
 This module is data only, so :mod:`analogsim.machine.profiles` can use it.
 """

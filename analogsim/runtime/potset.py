@@ -14,17 +14,24 @@ from __future__ import annotations
 
 from ..check import SettingResolver, resolve_params
 from ..compile import compile_board
-from ..netlist.ir import Board
+from ..elements import ELEMENTS
+from ..netlist.ir import Board, Element
 from ..verify.budget import resolve_profile
 from ..machine.profiles import Profile
 
 __all__ = ["potset", "potset_text"]
 
 
+def _pots(board: Board) -> list[tuple[Element, str]]:
+    """The elements with a dial (``ParamSpec.dial``: the pots), each with its dial's setting name."""
+    dialled = [(el, ELEMENTS[el.kind].dial_param) for el in board.elements]
+    return [(el, dial) for el, dial in dialled if dial is not None]
+
+
 def _passes(board: Board) -> list[dict[str, list[str]]]:
     """Groups of pots to read together: input net -> pots fed by it, no group
     holding a net that is the output of a pot read in it."""
-    pots = [el for el in board.elements if el.kind == "pot"]
+    pots = [el for el, _ in _pots(board)]
     pot_outputs = {el.output for el in pots}
     first: dict[str, list[str]] = {}
     later: list[dict[str, list[str]]] = []
@@ -58,10 +65,8 @@ def potset(board: Board, profile: str | Profile | None = None, params=None) -> l
             for d in pots:
                 read[d] = float(nets[compiled.net_index(board.element(d).output)])
     rows = []
-    for el in board.elements:
-        if el.kind != "pot":
-            continue
-        k = float(resolver.number(el, "k"))
+    for el, dial_name in _pots(board):
+        k = float(resolver.number(el, dial_name))
         setting = settings.get(el.designator)
         if setting is not None:
             dial, load = setting.dial, setting.load_ratio

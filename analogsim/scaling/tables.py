@@ -16,10 +16,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..check import SettingResolver, resolve_params
+from ..elements import ELEMENTS
 from ..netlist.ir import Board
 from ..netlist.writer import format_number
 
 __all__ = ["ScalingTable", "scaling_table", "write_tables", "stale_tables", "table_paths"]
+
+#: The section of the potentiometer rows (a section name of the table files, not a kind).
+_POT_SECTION = "pot"
 
 _COLUMNS = ["section", "name", "quantity", "unit", "maximum", "scale_factor", "setting", "gain", "coefficient", "element", "note"]
 
@@ -50,7 +54,7 @@ class ScalingTable:
                 out.append(f"| {r['name']} | {r['quantity']} | {r['unit']} | {r['maximum']} | {r['scale_factor']} | {r['element']} |")
         out += ["", "## Potentiometers", "", "| pot | setting | feeds | input gain | coefficient k·g | stands for |", "| --- | --- | --- | --- | --- | --- |"]
         for r in self.rows:
-            if r["section"] == "pot":
+            if r["section"] == _POT_SECTION:
                 out.append(f"| {r['name']} | {r['setting']} | {r['element']} | {r['gain']} | {r['coefficient']} | {r['note']} |")
         return "\n".join(out) + "\n"
 
@@ -89,12 +93,13 @@ def scaling_table(board: Board) -> ScalingTable:
         if ic in drivers:
             readers.setdefault(ic, []).append((f"{el.designator} (IC)", 1.0))
     for el in board.elements:
-        if el.kind != "pot":
+        dial = ELEMENTS[el.kind].dial_param
+        if dial is None:
             continue
-        k = resolver.number(el, "k")
+        k = resolver.number(el, dial)
         for target, gain in readers.get(el.output, [("", 1.0)]):
             rows.append({
-                "section": "pot", "name": el.designator, "setting": _num(k), "gain": _num(gain),
+                "section": _POT_SECTION, "name": el.designator, "setting": _num(k), "gain": _num(gain),
                 "coefficient": _num(k * gain), "element": target, "note": el.comment,
                 "quantity": f"{el.inputs[0].net} -> {el.output}",
             })
