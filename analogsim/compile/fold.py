@@ -27,7 +27,7 @@ import numpy as np
 
 from ..elements import ELEMENTS
 
-__all__ = ["fold_rhs"]
+__all__ = ["element_ops", "fold_rhs"]
 
 ONE = None  # the key of a form's constant term
 
@@ -46,6 +46,17 @@ def _ops(form) -> int:
     """Array operations of a form's code: a product per coefficient other than ±1, an addition per term after the first."""
     products = sum(1 for a, c in form.items() if a is not ONE and not (isinstance(c, float) and abs(c) == 1.0))
     return products + max(len(form) - 1, 0)
+
+
+def element_ops(board, freeze) -> int:
+    """Array operations of the element-by-element right-hand side (to compare with a folded
+    one): each element's ``ops`` hook (without one: one operation, none for an integrator)."""
+    ops = 0
+    for el in board.elements:
+        rule = ELEMENTS[el.kind]
+        if el.output not in freeze:
+            ops += rule.ops(el) if rule.ops is not None else (0 if rule.integrates else 1)
+    return ops
 
 
 def fold_rhs(board, drivers, net_names, names, states, freeze, exprs, read, ctx):

@@ -51,7 +51,7 @@ from ..check import (
     errors_of,
     resolve_params,
 )
-from . import CompiledBoard, compile_board
+from . import CompiledBoard, MachineModes, compile_board
 from ..elements import ELEMENTS
 from ..errors import BoardError, DiagnosticsError, Location
 from ..netlist.grammar import DESIGNATOR_RE
@@ -545,11 +545,11 @@ class RealizedBoard(CompiledBoard):
 
     def settled(self, x: np.ndarray) -> np.ndarray:
         x = np.array(x, dtype=float)
-        if self.settle and self.reset_rhs is not None:
+        if self.settle and self.mode_rhs.reset is not None:
             # each lag and branch obeys s' = (target - s)/tau, so s + tau*s' is its target;
             # one pass per element settles chains of lags in order
             for _ in range(len(self.settle) + 1):
-                d = self.reset_rhs(0.0, x)
+                d = self.mode_rhs.reset(0.0, x)
                 for i, tau in self.settle:
                     x[i] = x[i] + tau * d[i]
         return x
@@ -624,8 +624,7 @@ def compile_real(board: Board, profile: Profile, params=None, freeze=None, sweep
     compiled.original = board
     compiled.realization = real
     compiled.profile = profile.with_(clip=flat.clip)
-    compiled.hold_rhs = variants.get("hold")
-    compiled.reset_rhs = variants.get("ic")
+    compiled.mode_rhs = MachineModes(hold=variants.get("hold"), reset=variants.get("ic"))
     compiled.settle = [(state_of[d], tau) for d, tau in real.settle]
     compiled.synthetic_states = synthetic
     if real.fastest_lag is not None and real.fastest_lag < STIFF_TAU:

@@ -5,9 +5,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Protocol, runtime_checkable
 
-__all__ = ["ParamSpec", "ElementRule", "Emit", "Symbol", "TimeClass", "weighted_sum", "linear_sum"]
+if TYPE_CHECKING:
+    from .modes import ModeLock
+
+__all__ = [
+    "EmitContext",
+    "ParamSpec",
+    "ElementRule",
+    "Emit",
+    "Symbol",
+    "TimeClass",
+    "weighted_sum",
+    "linear_sum",
+    "weighted_ops",
+    "one_op",
+    "same_as_inputs",
+]
 
 
 class TimeClass(IntEnum):
@@ -45,8 +60,51 @@ class Symbol:
     label: str = ""
 
 
-#: ``emit(element, ctx) -> (lines, derivative-or-None)``; see :mod:`analogsim.compile`.
-Emit = Callable
+@runtime_checkable
+class EmitContext(Protocol):
+    """What an element's ``emit`` and ``linear`` hooks may ask of the compiler.
+
+    The generated code names nets and constants only by synthetic names; a hook
+    gets them here and returns the code of its element's output (an
+    integrator's: its derivative) as one expression.
+    """
+
+    def net(self, name: str) -> str:
+        """The code that reads net ``name``."""
+
+    def gained(self, inp) -> str:
+        """The code of an input times its gain (the net alone for gain 1)."""
+
+    def number(self, el, key: str) -> float:
+        """The setting ``key`` of ``el`` as a number (its default if unset)."""
+
+    def dial(self, k):
+        """``k`` rounded to the profile's pot resolution (a float, or an array of them)."""
+
+    def member_values(self, el, key: str):
+        """The setting's value for each member of a sweep, or None if it is the same for all."""
+
+    def constant(self, prefix: str, value, scalar=None, members=None) -> str:
+        """A name for ``value`` in the generated code; ``scalar``: a faster twin for one
+        state at a time; ``members(m)``: its variant for an ensemble of ``m`` members."""
+
+    def member_constant(self, prefix: str, values) -> str:
+        """A name for one value per member (member 0's in the one-state code)."""
+
+    def table(self, name: str):
+        """The board's table ``name``."""
+
+    def add_segment_source(self, times: Callable) -> None:
+        """More solver segment boundaries: ``times(t0, t1)`` gives those in ``(t0, t1)``."""
+
+    def modes(self) -> "ModeLock":
+        """The board's switch positions (one lock per compile, which the runtime locks);
+        the generated code reaches it through ``_switch`` and ``_limit``."""
+
+
+#: ``emit(element, ctx) -> code`` (the element an :class:`analogsim.netlist.ir.Element`);
+#: see :mod:`analogsim.compile`.
+Emit = Callable[[object, EmitContext], str]
 
 
 @dataclass(frozen=True)
@@ -78,7 +136,8 @@ class ElementRule:
     # optional: how the output depends on machine time, ``timing(el, inputs) -> TimeClass`` given
     # the classes of its inputs in port order (None: it may vary any way, TimeClass.OTHER)
     timing: Callable | None = field(default=None, compare=False, repr=False)
-    # optional: array operations of its code, ``ops(el) -> int`` (to weigh a folded right-hand side)
+    # optional: array operations of its code, ``ops(el) -> int`` (to weigh a folded right-hand side;
+    # None: one operation, none for an integrator, whose code is its derivative's)
     ops: Callable | None = field(default=None, compare=False, repr=False)
     # optional: solver segment boundaries, ``corners(el, board) -> [(port index, breakpoints), ...]``:
     # where the input of that port crosses a breakpoint the output has a corner
@@ -109,12 +168,28 @@ class ElementRule:
         return f"{self.min_inputs} to {self.max_inputs}"
 
 
-def weighted_sum(el, ctx) -> str:
+def weighted_sum(el, ctx: EmitContext) -> str:
     """The code of ``Σ gᵢ·inᵢ`` over an amplifier's inputs ("0.0" with none)."""
     terms = [ctx.gained(inp) for inp in el.inputs]
     return " + ".join(terms) if terms else "0.0"
 
 
-def linear_sum(el, ctx):
+def linear_sum(el, ctx: EmitContext):
     """An inverting amplifier's output (an integrator's: its rate) as a linear form of its inputs."""
     return [(inp.net, -float(inp.gain)) for inp in el.inputs], 0.0
+
+
+def weighted_ops(el) -> int:
+    """Array operations of ``-(Σ gᵢ·inᵢ)``: an addition per input after the first, a
+    product per gain other than 1, the sign change."""
+    return max(len(el.inputs) - 1, 0) + sum(1 for inp in el.inputs if inp.gain != 1.0) + 1
+
+
+def one_op(el) -> int:
+    """One array operation: a product, a sign change, a call."""
+    return 1
+
+
+def same_as_inputs(el, inputs) -> TimeClass:
+    """The time class of a linear element's output: the widest of its inputs'."""
+    return max(inputs, default=TimeClass.CONST)

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from .base import ElementRule
-from .modes import mode_lock
+from .base import ElementRule, EmitContext, one_op
 
 __all__ = ["COMPARATOR"]
 
 
-def _emit_comparator(el, ctx) -> str:
-    k = mode_lock(ctx).register(el.designator)
+def _emit_comparator(el, ctx: EmitContext) -> str:
+    k = ctx.modes().register(el.designator)
     x, a = (ctx.net(i.net) for i in el.inputs[:2])
     b = ctx.net(el.inputs[2].net) if len(el.inputs) > 2 else "0.0"
     return f"_switch({x}, {a}, {b}, {k})"
@@ -34,4 +33,5 @@ COMPARATOR = ElementRule(
     watched=False,
     emit=_emit_comparator,
     switching=_switching_comparator,
+    ops=one_op,
 )

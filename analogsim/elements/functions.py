@@ -4,13 +4,47 @@ breakpoints."""
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
+import bisect
 
-__all__ = ["FUNCTION_GENERATOR"]
+import numpy as np
+
+from .base import ElementRule, EmitContext, ParamSpec, TimeClass, one_op
+
+__all__ = ["FUNCTION_GENERATOR", "scalar_table"]
 
 
-def _emit_fgen(el, ctx) -> str:
-    return f"{ctx.table_function(el)}({ctx.net(el.inputs[0].net)})"
+def scalar_table(xs: tuple[float, ...], ys: tuple[float, ...]):
+    """Piecewise-linear interpolation of one float, held beyond the ends
+    (np.interp's result, without its per-call overhead on scalars)."""
+    slopes = tuple((y1 - y0) / (x1 - x0) for x0, x1, y0, y1 in zip(xs, xs[1:], ys, ys[1:]))
+    lo, hi, last = xs[0], xs[-1], len(xs) - 2
+
+    def f(v):
+        if v <= lo:
+            return ys[0]
+        if v >= hi:
+            return ys[-1]
+        i = min(bisect.bisect_right(xs, v) - 1, last)
+        return ys[i] + slopes[i] * (v - xs[i])
+
+    return f
+
+
+def _emit_fgen(el, ctx: EmitContext) -> str:
+    tb = ctx.table(el.param("table"))
+    xs, ys = np.array(tb.x, float), np.array(tb.y, float)
+    # np.interp holds the end values beyond the table, as a diode function generator does
+    name = ctx.constant("_fg", lambda v, xs=xs, ys=ys: np.interp(v, xs, ys), scalar=scalar_table(tuple(tb.x), tuple(tb.y)))
+    return f"{name}({ctx.net(el.inputs[0].net)})"
+
+
+def _timing_fgen(el, inputs) -> TimeClass:
+    # a function of time is piecewise linear at best: its corners are segment boundaries instead
+    return TimeClass.CONST if inputs[0] == TimeClass.CONST else TimeClass.OTHER
+
+
+def _corners_fgen(el, board):
+    return [(0, board.table(el.param("table")).x)]
 
 
 FUNCTION_GENERATOR = ElementRule(
@@ -25,4 +59,7 @@ FUNCTION_GENERATOR = ElementRule(
     equation="out = f(in), f piecewise linear through the table, constant beyond its ends",
     doc="diode function generator",
     emit=_emit_fgen,
+    timing=_timing_fgen,
+    ops=one_op,
+    corners=_corners_fgen,
 )

@@ -6,14 +6,19 @@ feedback capacitor to the input resistors (1 and 10 on the REAC).
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec, linear_sum, weighted_sum
+from .base import ElementRule, EmitContext, ParamSpec, TimeClass, linear_sum, weighted_ops, weighted_sum
 
 __all__ = ["INTEGRATOR"]
 
 
-def _emit_integrator(el, ctx) -> str:
+def _emit_integrator(el, ctx: EmitContext) -> str:
     # the state's derivative; the output net is the state itself
     return f"-({weighted_sum(el, ctx)})" if el.inputs else "0.0"
+
+
+def _timing_integrator(el, inputs) -> TimeClass:
+    # constant inputs charge it at a constant rate: a time base
+    return TimeClass.AFFINE if all(c == TimeClass.CONST for c in inputs) else TimeClass.OTHER
 
 
 INTEGRATOR = ElementRule(
@@ -31,6 +36,7 @@ INTEGRATOR = ElementRule(
             default="0",
             doc="initial condition: a number (or formula of board params), or a net "
             "(as when a pot feeds the IC input); the output takes this value in IC mode",
+            per_member=True,
         ),
     ),
     equation="out(t) = IC - ∫₀ᵗ Σ gᵢ·inᵢ dt",
@@ -38,4 +44,6 @@ INTEGRATOR = ElementRule(
     integrates=True,
     emit=_emit_integrator,
     linear=linear_sum,
+    timing=_timing_integrator,
+    ops=weighted_ops,
 )

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-from .base import ElementRule
+from .base import ElementRule, EmitContext, one_op, same_as_inputs
 
 __all__ = ["INVERTER"]
 
 
-def _emit_inverter(el, ctx) -> str:
+def _emit_inverter(el, ctx: EmitContext) -> str:
     return f"-({ctx.net(el.inputs[0].net)})"
 
 
-def _linear_inverter(el, ctx):
+def _linear_inverter(el, ctx: EmitContext):
     return [(el.inputs[0].net, -1.0)], 0.0
 
 
@@ -27,4 +27,6 @@ INVERTER = ElementRule(
     doc="sign changer (a summer with one gain-1 input)",
     emit=_emit_inverter,
     linear=_linear_inverter,
+    timing=same_as_inputs,
+    ops=one_op,
 )

@@ -2,29 +2,29 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
-from .modes import mode_lock
+from .base import ElementRule, EmitContext, ParamSpec, one_op
 
 __all__ = ["LIMITER"]
 
 
-def _limits(el, ctx) -> tuple[float, float]:
-    return float(ctx.resolver.number(el, "lo")), float(ctx.resolver.number(el, "hi"))
+def _limits(el, settings) -> tuple[float, float]:
+    """``(lo, hi)``; ``settings``: anything with ``number(el, key)`` (the resolver, the compiler's context)."""
+    return float(settings.number(el, "lo")), float(settings.number(el, "hi"))
 
 
-def _sum_code(el, ctx) -> str:
+def _sum_code(el, ctx: EmitContext) -> str:
     return f"-({' + '.join(ctx.gained(inp) for inp in el.inputs)})"
 
 
-def _emit_limiter(el, ctx) -> str:
-    k = mode_lock(ctx).register(el.designator)
+def _emit_limiter(el, ctx: EmitContext) -> str:
+    k = ctx.modes().register(el.designator)
     lo, hi = _limits(el, ctx)
     return f"_limit({_sum_code(el, ctx)}, {lo!r}, {hi!r}, {k})"
 
 
 def _validate_limiter(el, resolver, profile):
     """(severity, message) findings on a limiter's settings."""
-    lo, hi = float(resolver.number(el, "lo")), float(resolver.number(el, "hi"))
+    lo, hi = _limits(el, resolver)
     out = []
     if not lo < hi:
         out.append(("error", f"limiter {el.designator}: lo={lo:g} is not below hi={hi:g}; expected lo < hi"))
@@ -39,7 +39,7 @@ def _validate_limiter(el, resolver, profile):
 
 
 def _switching_limiter(el, resolver):
-    lo, hi = float(resolver.number(el, "lo")), float(resolver.number(el, "hi"))
+    lo, hi = _limits(el, resolver)
     terms = tuple((inp.net, -inp.gain) for inp in el.inputs)
     return [
         (terms, -lo, f"{el.designator} reaches its lower limit {lo:g}"),
@@ -64,4 +64,5 @@ LIMITER = ElementRule(
     emit=_emit_limiter,
     validate=_validate_limiter,
     switching=_switching_limiter,
+    ops=one_op,
 )

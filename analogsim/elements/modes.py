@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ModeLock", "mode_lock"]
+__all__ = ["ModeLock"]
 
 
 class ModeLock:
@@ -53,12 +53,3 @@ class ModeLock:
             return lo if v < lo else (hi if v > hi else v)
         return np.clip(v, lo, hi)
 
-
-def mode_lock(ctx) -> ModeLock:
-    """The board's lock, shared by the scalar and batch code (one per compile)."""
-    lock = ctx.constants.get("_lock")
-    if lock is None:
-        lock = ctx.constants["_lock"] = ModeLock()
-        ctx.constants["_switch"] = lock.switch
-        ctx.constants["_limit"] = lock.limit
-    return lock

@@ -7,14 +7,20 @@ output amplifier of the servo multiplier is counted as part of the element.
 
 from __future__ import annotations
 
-from .base import ElementRule
+from .base import ElementRule, EmitContext, TimeClass, one_op
 
 __all__ = ["MULTIPLIER"]
 
 
-def _emit_multiplier(el, ctx) -> str:
+def _emit_multiplier(el, ctx: EmitContext) -> str:
     x, y = (ctx.net(i.net) for i in el.inputs)
     return f"{x}*{y}"
+
+
+def _timing_multiplier(el, inputs) -> TimeClass:
+    # a product is linear in time only while one of its factors is constant
+    x, y = inputs
+    return max(x, y) if min(x, y) == TimeClass.CONST else TimeClass.OTHER
 
 
 MULTIPLIER = ElementRule(
@@ -29,4 +35,6 @@ MULTIPLIER = ElementRule(
     equation="out = x·y   (machine units: 1 × 1 = 1, i.e. 100 V × 100 V / 100 V)",
     doc="multiplier (servo or quarter-square); non-inverting",
     emit=_emit_multiplier,
+    timing=_timing_multiplier,
+    ops=one_op,
 )

@@ -46,7 +46,7 @@ import math
 import numpy as np
 
 from ..errors import AnalogsimError
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, EmitContext, ParamSpec, one_op
 
 __all__ = ["NOISE", "NoiseSource", "BLOCK", "MAX_SAMPLES", "RMS_WARNING"]
 
@@ -157,19 +157,16 @@ class NoiseSource:
         return [k * self.dt for k in range(max(first, 1), last + 1) if t0 + eps < k * self.dt < t1 - eps]
 
 
-def _settings(el, resolver) -> tuple[float, float, float]:
-    return float(resolver.number(el, "q")), float(resolver.number(el, "dt")), float(resolver.number(el, "seed"))
+def _settings(el, settings) -> tuple[float, float, float]:
+    """``(q, dt, seed)``; ``settings``: anything with ``number(el, key)`` (the resolver, the compiler's context)."""
+    return float(settings.number(el, "q")), float(settings.number(el, "dt")), float(settings.number(el, "seed"))
 
 
-def _emit_noise(el, ctx) -> str:
-    q, dt, seed = _settings(el, ctx.resolver)
-    source = NoiseSource(q, dt, int(seed))
-    name = f"_nz{len(ctx.constants)}"
-    ctx.constants[name] = source
-    ctx.scalar_constants[name] = source.value
-    if ctx.ensemble:
-        ctx.ensemble_constants[name] = source.for_members(ctx.ensemble)
-    ctx.segment_sources.append(source.knots)
+def _emit_noise(el, ctx: EmitContext) -> str:
+    source = NoiseSource(*_settings(el, ctx))
+    # an ensemble's members each take their own row of the record
+    name = ctx.constant("_nz", source, scalar=source.value, members=source.for_members)
+    ctx.add_segment_source(source.knots)
     return f"{name}(t)"
 
 
@@ -234,4 +231,5 @@ NOISE = ElementRule(
     "segment boundaries",
     emit=_emit_noise,
     validate=_validate_noise,
+    ops=one_op,
 )

@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, EmitContext, ParamSpec, TimeClass
 
 __all__ = ["REFERENCE"]
 
 
-def _emit_reference(el, ctx) -> str:
-    return repr(ctx.reference_value(el))
+def _value(el, ctx: EmitContext) -> float:
+    return float(ctx.number(el, "value"))
 
 
-def _linear_reference(el, ctx):
-    return [], ctx.reference_value(el)
+def _emit_reference(el, ctx: EmitContext) -> str:
+    return repr(_value(el, ctx))
+
+
+def _linear_reference(el, ctx: EmitContext):
+    return [], _value(el, ctx)
 
 
 REFERENCE = ElementRule(
@@ -29,4 +33,6 @@ REFERENCE = ElementRule(
     watched=False,
     emit=_emit_reference,
     linear=_linear_reference,
+    timing=lambda el, inputs: TimeClass.CONST,
+    ops=lambda el: 0,  # a literal
 )

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, linear_sum, weighted_sum
+from .base import ElementRule, EmitContext, linear_sum, same_as_inputs, weighted_ops, weighted_sum
 
 __all__ = ["SUMMER"]
 
 
-def _emit_summer(el, ctx) -> str:
+def _emit_summer(el, ctx: EmitContext) -> str:
     return f"-({weighted_sum(el, ctx)})"
 
 
@@ -23,4 +23,6 @@ SUMMER = ElementRule(
     doc="summing amplifier",
     emit=_emit_summer,
     linear=linear_sum,
+    timing=same_as_inputs,
+    ops=weighted_ops,
 )

@@ -92,7 +92,7 @@ def monte_carlo(forward, h1_values, members: int, profile: str = "ideal"):
     """
     tb = forward.time
     t_eval = (np.asarray(h1_values, dtype=float) - tb.start) / tb.per_second
-    if (getattr(compile_board(forward, profile=profile), "solver_hint", None) or {}).get("method"):
+    if compile_board(forward, profile=profile).solver_hint.get("method"):
         profile = "ideal"
     ens = run_ensemble(forward, members, t_eval=t_eval, profile=profile)
     var, lower, upper = ens.variance_band("y", CONFIDENCE)

@@ -56,7 +56,7 @@ class BatchSolve:
     """Integrate a batch and keep its lamps.
 
     ``nets``: the batch's nets at many instants, ``f(t, x)`` with ``t`` of shape (P, 1) and
-    ``x`` (n, P, members) (``CompiledBoard.nets_members``);
+    ``x`` (n, P, members) (``CompiledBoard.batch.members``);
     ``index``: the watched nets; ``level``: the overload level; ``record``: the
     nets to record at the samples (:meth:`recorded`), evaluated together with
     the lamps' look at them."""

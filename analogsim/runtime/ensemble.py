@@ -160,12 +160,12 @@ def run_ensemble(
     until = _operate_time(board, single, until)
     grid = _grid(t_eval, samples, until)
     notes = []
-    if batch.nets_ensemble is None:
+    if not batch.batch.noise:
         notes.append("the board has no noise generator: every member runs the same record")
-    nets = batch.nets_members  # every member with its own noise record, at many instants at once
+    nets = batch.batch.members  # every member with its own noise record, at many instants at once
     x0 = single.initial_state()
     n = single.n_states
-    hint = getattr(batch, "solver_hint", None) or {}
+    hint = batch.solver_hint
     if hint.get("method") and not solver.get("method"):
         raise RunError(
             f"the {batch.profile.name} profile's fast amplifier lags make this set-up stiff: an ensemble of "
@@ -175,10 +175,10 @@ def run_ensemble(
     options = {**DEFAULT_SOLVER, **{k: v for k, v in solver.items() if v is not None}}
     guard = RunGuard.from_options(single, options)  # step-count, wall-time, divergence guards (analogsim.runtime.guard)
     guard.members = members
-    notes += list(getattr(single, "notes", ()) or ())
+    notes += single.notes
     channels = channels_of(board, batch.net_names)
     channel_index = [batch.net_index(c.net) for c in channels]
-    solve = BatchSolve(batch.rhs_batch, nets, n, members, [k for _, k in batch.watched], batch.profile.overload,
+    solve = BatchSolve(batch.batch.rhs, nets, n, members, [k for _, k in batch.watched], batch.profile.overload,
                        options, guard, record=channel_index, compiled=batch,
                        meter=Progress(f"ensemble of {members} members", until, progress))
     y = np.repeat(x0[:, None], members, axis=1).reshape(-1)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from ..check import SettingResolver, resolve_params
 from ..compile import compile_board
+from ..compile.real import RealizedBoard
 from ..netlist.ir import Board
 from ..verify.budget import resolve_profile
 from ..machine.profiles import Profile
@@ -51,9 +52,8 @@ def potset(board: Board, profile: str | Profile | None = None, params=None) -> l
     for group in _passes(board):
         compiled = compile_board(board, profile=prof, params=params, freeze={net: 1.0 for net in group})
         nets = compiled.net_values(0.0, compiled.initial_state())
-        real = getattr(compiled, "realization", None)
-        if real is not None:
-            settings.update({p.designator: p for p in real.pots})
+        if isinstance(compiled, RealizedBoard):
+            settings.update({p.designator: p for p in compiled.realization.pots})
         for pots in group.values():
             for d in pots:
                 read[d] = float(nets[compiled.net_index(board.element(d).output)])

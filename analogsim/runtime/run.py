@@ -83,7 +83,7 @@ class Machine:
 
     def __init__(self, compiled: CompiledBoard, samples_per_second: float | None = None, samples: int | None = None, **solver):
         self.compiled = compiled
-        hint = getattr(compiled, "solver_hint", None) or {}  # e.g. an implicit method for stiff lags
+        hint = compiled.solver_hint  # e.g. an implicit method for stiff lags
         self.solver = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
         # step-count, wall-time and divergence guards (analogsim.runtime.guard): their options leave self.solver
         self.guard = RunGuard.from_options(compiled, self.solver)
@@ -163,14 +163,14 @@ class Machine:
 
     def hold(self, duration: float) -> None:
         """HOLD mode: the integrators keep their charge while time passes (on a
-        real machine's profile they drift and leak meanwhile: ``compiled.hold_rhs``)."""
+        real machine's profile they drift and leak meanwhile: ``compiled.mode_rhs.hold``)."""
         if not (duration >= 0 and math.isfinite(duration)):
             raise RunError(f"hold time {duration!r}: expected a non-negative number of machine seconds")
         self.mode = "HOLD"
-        if getattr(self.compiled, "hold_rhs", None) is not None and duration > 0:
+        if self.compiled.mode_rhs.hold is not None and duration > 0:
             n = int(duration * self.samples_per_second) + 1 if self.samples_per_second else 101
             t_eval = np.linspace(self.t, self.t + duration, max(n, 2))[1:]
-            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=self.compiled.hold_rhs, mode="HOLD")
+            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=self.compiled.mode_rhs.hold, mode="HOLD")
             self.t += duration
             return
         self.t += duration
@@ -183,7 +183,7 @@ class Machine:
         x = np.concatenate(self._x, axis=1)
         modes = np.array(self._modes)
         result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
-        result.notes.extend(getattr(self.compiled, "notes", None) or [])
+        result.notes.extend(self.compiled.notes)
         return result
 
     # -- repetitive operation ----------------------------------------------------------------
@@ -223,7 +223,7 @@ class Machine:
 
     def _reset_phase(self, duration: float) -> None:
         """A short IC: integrators jump to their ICs; on a real machine the lags
-        and absorption branches move on meanwhile (``compiled.reset_rhs``)."""
+        and absorption branches move on meanwhile (``compiled.mode_rhs.reset``)."""
         self.mode = "IC"
         self.x = self.compiled.reset_state(self.x)
         self._t.append(np.array([self.t]))
@@ -231,7 +231,7 @@ class Machine:
         self._modes.append("IC")
         if duration <= 0:
             return
-        rhs = getattr(self.compiled, "reset_rhs", None)
+        rhs = self.compiled.mode_rhs.reset
         if rhs is not None:
             t_eval = np.linspace(self.t, self.t + duration, 51)[1:]
             self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=rhs, mode="IC")
@@ -349,7 +349,7 @@ class Machine:
         at_steps = self.compiled.net_values(step_t, step_y)[watch.index]
         points = np.concatenate([t, step_t])
         order = np.argsort(points, kind="stable")
-        nets = self.compiled.nets_point or self.compiled.nets
+        nets = self.compiled.nets_point
         level = watch.lamps.level
 
         def refine(w, m, t_a, t_b):

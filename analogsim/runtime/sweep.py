@@ -19,7 +19,7 @@ import numpy as np
 
 from ..check import SettingResolver, resolve_params
 from .batch import BatchSolve, Progress
-from ..compile import CompiledBoard, compile_board
+from ..compile import CompiledBoard, compile_board, swept_and_derived
 from ..errors import RunError
 from ..expr import parse_expr
 from .guard import RunGuard
@@ -76,10 +76,7 @@ def _member_initial_state(compiled: CompiledBoard, board: Board, base: dict, par
     """Every member's IC: the board's, except where an IC's formula depends on the swept param."""
     n, m = compiled.n_states, len(values)
     x = np.repeat(compiled.initial_state()[:, None], m, axis=1) if n else np.zeros((0, m))
-    depends = {param}
-    for p in board.params:  # params computed from the swept one (each sees the ones before)
-        if p.expr.names & depends:
-            depends.add(p.name)
+    depends = swept_and_derived(board, {param})  # (params computed from the swept one count)
     drivers = set(board.drivers())
     base_resolver = SettingResolver(board, compiled.params, drivers)
     swept = [
@@ -91,9 +88,9 @@ def _member_initial_state(compiled: CompiledBoard, board: Board, base: dict, par
         resolver = SettingResolver(board, resolve_params(board, {**base, param: v}), drivers)
         for i in swept:
             x[i, j] = resolver.net_or_number(compiled.state_elements[i], "ic")[1]
-    if compiled.ic_nets:
+    if compiled.layout.ic_nets:
         nets = compiled.nets(0.0, x)
-        for i, k in compiled.ic_nets.items():
+        for i, k in compiled.layout.ic_nets.items():
             x[i] = np.broadcast_to(nets[k], (m,))
     return x
 
@@ -140,11 +137,11 @@ def sweep_board(
     grid = np.linspace(0.0, until, max(int(samples), 2))
     t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
     meter = Progress(f"sweep of {param} ({m} members)", until, progress)
-    rhs = compiled.rhs_batch
+    rhs = compiled.batch.rhs
 
     channels = channels_of(board, compiled.net_names)
     record = [compiled.net_index(ch.net) for ch in channels]
-    solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record,
+    solve = BatchSolve(rhs, compiled.batch.members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record,
                        meter=meter)
     y0 = x0.reshape(-1)
     solve.look(np.array([0.0]), y0[:, None])

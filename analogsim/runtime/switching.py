@@ -84,7 +84,7 @@ class Switches:
                 index = np.array([compiled.net_index(net) for net, _ in terms], dtype=int)
                 coef = np.array([c for _, c in terms], dtype=float)
                 self.surfaces.append(Surface(el.designator, slot, index, coef, float(offset), what))
-        self._nets = getattr(compiled, "nets_point", None) or compiled.nets
+        self._nets = compiled.nets_point
         self._key = None
         self._values = None
 

@@ -168,7 +168,7 @@ def test_long_chains_compile():
     lines = ["R0 ref n0"] + [f"A{i} int n{i} n{i - 1}" for i in range(1, 2001)]
     compiled = analogsim.loads("\n".join(lines)).compile()
     assert compiled.n_states == 2000
-    assert np.all(compiled.rates[:1] == -1.0)  # A1 integrates the reference: affine in time
+    assert np.all(compiled.timing.rates[:1] == -1.0)  # A1 integrates the reference: affine in time
 
 
 def test_include_depth_and_cycles(tmp_path):

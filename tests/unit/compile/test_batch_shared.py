@@ -17,7 +17,7 @@ from tests.support import BOARDS, board_text
 
 
 def _shared_states(compiled) -> list[int]:
-    return [i for i, el in enumerate(compiled.state_elements) if compiled.net_index(el.output) in compiled.shared_nets]
+    return [i for i, el in enumerate(compiled.state_elements) if compiled.net_index(el.output) in compiled.batch.shared]
 
 
 def _members_states(compiled, x0: np.ndarray, members: int, seed: int = 0) -> np.ndarray:
@@ -47,22 +47,22 @@ def test_wind_ensemble_shares_the_time_base_and_its_functions():
     board = analogsim.load(BOARDS / "wind_filter_forward.board")
     members = 8
     compiled = compile_board(board, ensemble=members)
-    assert {compiled.net_names[k] for k in compiled.shared_nets} == WIND_SHARED
-    assert "_float(x[0, 0])" in compiled.batch_source and "_nets_batch" in compiled.batch_source
+    assert {compiled.net_names[k] for k in compiled.batch.shared} == WIND_SHARED
+    assert "_float(x[0, 0])" in compiled.batch.source and "_nets_batch" in compiled.batch.source
     x0 = compile_board(board).initial_state()
     x = _members_states(compiled, x0[:, None], members)
-    values = compiled.nets_batch(1.37, x)
+    values = compiled.batch.nets(1.37, x)
     for k, v in enumerate(values):
-        if k in compiled.shared_nets:
+        if k in compiled.batch.shared:
             assert type(v) is float, compiled.net_names[k]
         else:
             assert np.shape(v) == (members,), compiled.net_names[k]
-    assert compiled.nets_ensemble is compiled.nets_batch
+    assert compiled.batch.noise and compiled.batch.ensemble == members
     # every member's own right-hand side, at sample instants and between them
     rhs = [_member_rhs(compiled, j) for j in range(members)]
     for t in (0.0, 0.01, 1.37, 2.005, 10.24, 6.999):
         d = compiled.rhs_batch(t, x.reshape(-1)).reshape(compiled.n_states, members)
-        got = compiled.nets_batch(t, x)
+        got = compiled.batch.nets(t, x)
         for j, (rhs_j, nets_j) in enumerate(rhs):
             np.testing.assert_allclose(d[:, j], rhs_j(t, x[:, j]), rtol=1e-13, atol=1e-15)
             want = nets_j(t, x[:, j])
@@ -84,14 +84,14 @@ def test_sysfun_sweep_matches_one_compile_per_member():
     board = analogsim.load(BOARDS / "sysfun_sweep.board")
     values = np.linspace(0.001, 1.0, 5)
     compiled = compile_board(board, sweep={"omega": values})
-    shared = {compiled.net_names[k] for k in compiled.shared_nets}
+    shared = {compiled.net_names[k] for k in compiled.batch.shared}
     assert {"h", "a0", "a1", "b0", "b1", "c6"} <= shared
     assert not shared & {"Hr", "dHr", "Hi", "dHi", "c2", "d6"}
     x0 = _member_initial_state(compiled, board, {}, "omega", values)
     x = _members_states(compiled, x0, len(values), seed=2)
     for t in (0.0, 3.3, 19.9):
         d = compiled.rhs_batch(t, x.reshape(-1)).reshape(compiled.n_states, -1)
-        got = compiled.nets_batch(t, x)
+        got = compiled.batch.nets(t, x)
         for j, v in enumerate(values):
             one = compile_board(board, params={"omega": float(v)})
             np.testing.assert_allclose(d[:, j], one.rhs(t, x[:, j]), rtol=1e-13, atol=1e-15)
@@ -104,7 +104,7 @@ def test_sysfun_sweep_on_the_real_machine_matches_one_compile_per_member():
     profile = get_profile("reac").with_nonideal(pot_loading=None)  # a loaded pot cannot be swept in one batch
     values = np.linspace(0.1, 0.9, 3)
     compiled = compile_board(board, profile=profile, sweep={"omega": values})
-    assert compiled.shared_nets and compiled.batch_source
+    assert compiled.batch.shared and compiled.batch.source
     x0 = _member_initial_state(compiled, board, {}, "omega", values)
     x = _members_states(compiled, x0, len(values), seed=3)
     d = compiled.rhs_batch(4.0, x.reshape(-1)).reshape(compiled.n_states, -1)
@@ -135,13 +135,13 @@ def test_an_integrator_whose_ic_depends_on_the_swept_param_keeps_varying():
     board = analogsim.loads(SWEPT_IC, "ic.board")
     values = np.array([0.1, 0.4, 0.8])
     compiled = compile_board(board, sweep={"a": values})
-    shared = {compiled.net_names[k] for k in compiled.shared_nets}
+    shared = {compiled.net_names[k] for k in compiled.batch.shared}
     assert shared == {"r", "p", "z", "w"}
     x0 = _member_initial_state(compiled, board, {}, "a", values)
     for i in _shared_states(compiled):
         assert np.all(x0[i] == x0[i, 0])
     d = compiled.rhs_batch(0.5, x0.reshape(-1)).reshape(compiled.n_states, -1)
-    got = compiled.nets_batch(0.5, x0)
+    got = compiled.batch.nets(0.5, x0)
     for j, v in enumerate(values):
         one = compile_board(board, params={"a": float(v)})
         np.testing.assert_array_equal(x0[:, j], one.initial_state())
@@ -174,7 +174,7 @@ def test_clipping_takes_floats_and_rows_in_the_batch_code():
     compiled = compile_board(board, profile=profile, sweep={"a": values})
     x = np.array([[1.1, 1.1], [1.05, -1.2]])
     d = compiled.rhs_batch(0.0, x.reshape(-1)).reshape(2, 2)
-    got = compiled.nets_batch(0.0, x)
+    got = compiled.batch.nets(0.0, x)
     assert type(got[compiled.net_index("h")]) is float
     for j, v in enumerate(values):
         one = compile_board(board, profile=profile, params={"a": float(v)})
@@ -185,7 +185,7 @@ def test_clipping_takes_floats_and_rows_in_the_batch_code():
 def test_a_plain_compile_shares_nothing():
     board = analogsim.load(BOARDS / "wind_filter_forward.board")
     compiled = compile_board(board)
-    assert compiled.batch_source == "" and not compiled.shared_nets
+    assert compiled.batch is None
     rng = np.random.default_rng(4)
     x = rng.standard_normal((compiled.n_states, 6))  # unrelated states
     d = compiled.rhs_batch(0.3, x.reshape(-1)).reshape(compiled.n_states, -1)

@@ -22,7 +22,7 @@ def _agree(board, members=3, seed=0):
     rng = np.random.default_rng(seed)
     n = batch.n_states
     x = rng.uniform(-0.9, 0.9, (n, members))
-    for k in batch.shared_nets:  # states every member shares start (and stay) equal
+    for k in batch.batch.shared:  # states every member shares start (and stay) equal
         name = batch.net_names[k]
         for i, el in enumerate(batch.state_elements):
             if el.output == name:
@@ -51,7 +51,7 @@ def test_folding_multiplies_the_coefficients_out():
     board = load_board(ROOT / "patchboards" / "sysfun_sweep.board")
     omegas = np.logspace(-3, 0, 5)
     compiled = compile_board(board, sweep={"omega": omegas})
-    rhs = compiled.batch_source[compiled.batch_source.index("def _rhs_batch"):]
+    rhs = compiled.batch.source[compiled.batch.source.index("def _rhs_batch"):]
     rhs = rhs[: rhs.index("\n\n")]
     assert "_lc" in rhs  # the swept pots' coefficients, multiplied into arrays
     assert rhs.count("\n") < compiled.source[compiled.source.index("def _rhs("):].split("\n\n")[0].count("\n")
@@ -66,7 +66,7 @@ def test_folding_multiplies_the_coefficients_out():
 def test_a_clipping_machine_is_not_folded():
     board = load_board(ROOT / "patchboards" / "harmonic_oscillator.board")
     compiled = compile_board(board, profile="reac", ensemble=2)
-    assert "_lc" not in compiled.batch_source and "_clip" in compiled.batch_source
+    assert "_lc" not in compiled.batch.source and "_clip" in compiled.batch.source
 
 
 @pytest.mark.parametrize("path", BOARDS, ids=[p.stem for p in BOARDS])
