@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from .base import ElementRule, ParamSpec, linear_sum, weighted_sum
+from .base import ElementRule, EmitContext, ParamSpec, TimeClass, linear_sum, weighted_ops, weighted_sum
 
 __all__ = ["INTEGRATOR", "lag"]
 
 
-def _emit_integrator(el, ctx) -> str:
+def _emit_integrator(el, ctx: EmitContext) -> str:
     # the state's derivative; the output net is the state itself
     return f"-({weighted_sum(el, ctx)})" if el.inputs else "0.0"
 
@@ -69,6 +69,11 @@ def lag(ctx, real: str, source: str, target: str, gain: float, tau: float, lette
     return ctx.element(d, INTEGRATOR.kind, target, inputs, (("ic", "0"),), location=location)
 
 
+def _timing_integrator(el, inputs) -> TimeClass:
+    # constant inputs charge it at a constant rate: a time base
+    return TimeClass.AFFINE if all(c == TimeClass.CONST for c in inputs) else TimeClass.OTHER
+
+
 INTEGRATOR = ElementRule(
     kind="int",
     aliases=("integrator",),
@@ -84,6 +89,7 @@ INTEGRATOR = ElementRule(
             default="0",
             doc="initial condition: a number (or formula of board params), or a net "
             "(as when a pot feeds the IC input); the output takes this value in IC mode",
+            per_member=True,
         ),
     ),
     equation="out(t) = IC - ∫₀ᵗ Σ gᵢ·inᵢ dt",
@@ -93,4 +99,6 @@ INTEGRATOR = ElementRule(
     linear=linear_sum,
     realize=_realize_integrator,
     validate=_validate_integrator,
+    timing=_timing_integrator,
+    ops=weighted_ops,
 )

@@ -10,14 +10,14 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .base import ElementRule
+from .base import ElementRule, EmitContext, TimeClass, one_op
 from .integrator import lag
 from .summer import SUMMER
 
 __all__ = ["MULTIPLIER"]
 
 
-def _emit_multiplier(el, ctx) -> str:
+def _emit_multiplier(el, ctx: EmitContext) -> str:
     x, y = (ctx.net(i.net) for i in el.inputs)
     return f"{x}*{y}"
 
@@ -41,6 +41,12 @@ def _realize_multiplier(el, ctx):
     return [extra, replace(el, inputs=(replace(x, net=servo), y))]
 
 
+def _timing_multiplier(el, inputs) -> TimeClass:
+    # a product is linear in time only while one of its factors is constant
+    x, y = inputs
+    return max(x, y) if min(x, y) == TimeClass.CONST else TimeClass.OTHER
+
+
 MULTIPLIER = ElementRule(
     kind="mul",
     aliases=("multiplier",),
@@ -54,4 +60,6 @@ MULTIPLIER = ElementRule(
     doc="multiplier (servo or quarter-square); non-inverting",
     emit=_emit_multiplier,
     realize=_realize_multiplier,
+    timing=_timing_multiplier,
+    ops=one_op,
 )

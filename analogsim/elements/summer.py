@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .base import ElementRule, linear_sum, weighted_sum
+from .base import ElementRule, EmitContext, linear_sum, same_as_inputs, weighted_ops, weighted_sum
 from .integrator import lag
 
 __all__ = ["SUMMER", "realize_summer"]
 
 
-def _emit_summer(el, ctx) -> str:
+def _emit_summer(el, ctx: EmitContext) -> str:
     return f"-({weighted_sum(el, ctx)})"
 
 
@@ -44,4 +44,6 @@ SUMMER = ElementRule(
     emit=_emit_summer,
     linear=linear_sum,
     realize=realize_summer,
+    timing=same_as_inputs,
+    ops=weighted_ops,
 )
