@@ -21,6 +21,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
 from ..check import SettingResolver, resolve_params  # noqa: E402
+from ..elements import ELEMENTS  # noqa: E402
 from ..errors import AnalogsimError  # noqa: E402
 from ..netlist.ir import Board  # noqa: E402
 from .hints import Hint, placement_hints  # noqa: E402
@@ -32,6 +33,8 @@ __all__ = ["draw_board", "render", "element_settings", "layout_board", "placemen
 #: What ``analogsim draw -o`` writes, by suffix.
 FORMATS = (".svg", ".png", ".pdf")
 _BIG, _SMALL, _TITLE, _EM = BIG_PT, SMALL_PT, TITLE_PT, EM
+#: kinds of settings written as they stand (a table's name), not read as numbers
+_WORDS = ("table", "name")
 # text stays text in an SVG; no random ids, so a diagram drawn twice is the same file
 _RC = {"svg.fonttype": "none", "svg.hashsalt": "analogsim", "font.family": "DejaVu Sans"}
 
@@ -42,40 +45,43 @@ def _fmt(value: float) -> str:
     return text.replace("-", "−")
 
 
-def element_settings(board: Board) -> dict[str, dict]:
-    """What each symbol shows: pot settings, ICs, limits, tables, reference signs
-    (numbers where the board's params give them, else the formula as written)."""
+def element_settings(board: Board) -> dict[str, str | None]:
+    """The settings text each symbol shows, from its kind's ``symbol.settings``
+    (numbers where the board's params give them, else the formula as written);
+    None where the kind writes none or a setting is patched to a net."""
     try:
         params = resolve_params(board)
     except AnalogsimError:
         params = None
     drivers = board.drivers()
     resolver = SettingResolver(board, params or {}, set(drivers))
-    out: dict[str, dict] = {}
 
-    def number(el, key):
+    def number(el, key, written):
+        if params is None:
+            return written or ""
         try:
-            return _fmt(resolver.number(el, key)) if params is not None else el.param(key)
+            return _fmt(resolver.number(el, key))
         except (AnalogsimError, KeyError, ZeroDivisionError, ValueError, OverflowError):
-            return el.param(key) or ""
+            return written or ""
 
-    for el in board.elements:
-        s: dict = {}
-        if el.kind == "pot":
-            s["k"] = number(el, "k")
-        elif el.kind == "int":
-            ic = el.param("ic", "0")
-            s["ic_is_net"] = ic in drivers
-            s["ic"] = ic if ic in drivers else number(el, "ic")
-        elif el.kind == "lim":
-            s["lo"], s["hi"] = number(el, "lo"), number(el, "hi")
-        elif el.kind == "fgen":
-            s["table"] = el.param("table", "")
-        elif el.kind == "ref":
-            v = number(el, "value")
-            s["value"] = v if v.startswith("−") else "+" + v.lstrip("+")
-        out[el.designator] = s
-    return out
+    def text(el) -> str | None:
+        rule = ELEMENTS[el.kind]
+        template, values = rule.symbol.settings, {}
+        for key in rule.symbol.shown:
+            spec = rule.param_spec(key)
+            written = el.param(key, spec.default if spec else None)
+            if spec is None or spec.kind in _WORDS:
+                value = written or ""
+            elif spec.kind == "net-or-expr" and written in drivers:
+                return None  # the wire into the symbol shows it
+            else:
+                value = number(el, key, written)
+            if rule.symbol.signed and not value.startswith("−"):
+                value = "+" + value.lstrip("+")
+            values[key] = value
+        return template.format_map(values) if template else None
+
+    return {el.designator: text(el) for el in board.elements}
 
 
 def _fit(text: str, room: float, size: float, smallest: float = 3.5) -> float:

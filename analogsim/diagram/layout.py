@@ -55,10 +55,6 @@ LANE = 0.16  # distance between two wires in a channel or gap
 PAD = 0.2  # a channel's or gap's clearance each side
 MARGIN = 0.5
 TITLE = 0.8
-#: Kinds drawn just before the element they feed (they have no input, or one).
-_PULLED = {"pot", "ref", "noise"}
-#: Where a loop is opened, if it must be opened somewhere other than a summing point.
-_AMPLIFIERS = {"int", "sum", "inv", "lim"}
 #: A net shown by a recorder channel gets its pen below the output wire, this far right
 #: of the output, hung this far down; pens of one net stand this far apart.
 PEN_DX = 0.3
@@ -130,8 +126,9 @@ def _connections(board: Board) -> list[tuple[str, str, str, object]]:
     return out
 
 
-def _eades(graph: nx.DiGraph, rank: dict[str, int], kinds: dict[str, str]) -> list[str]:
-    """A vertex order with few edges pointing backward (Eades, Lin, Smyth 1993)."""
+def _eades(graph: nx.DiGraph, rank: dict[str, int], amplifiers: set[str]) -> list[str]:
+    """A vertex order with few edges pointing backward (Eades, Lin, Smyth 1993);
+    where a loop must be opened other than at a summing point, it opens at an amplifier."""
     g = graph.copy()
     g.remove_edges_from(list(nx.selfloop_edges(g)))
     left: list[str] = []
@@ -149,16 +146,21 @@ def _eades(graph: nx.DiGraph, rank: dict[str, int], kinds: dict[str, str]) -> li
                 g.remove_node(n)
                 moved = True
         if g:
-            n = max(g, key=lambda v: (g.in_degree(v), kinds.get(v) in _AMPLIFIERS, -rank[v]))
+            n = max(g, key=lambda v: (g.in_degree(v), v in amplifiers, -rank[v]))
             left.append(n)
             g.remove_node(n)
     return left + right
 
 
+def _amplifiers(board: Board) -> set[str]:
+    return {el.designator for el in board.elements if ELEMENTS[el.kind].family == "amplifier"}
+
+
 def _summing_points(board: Board) -> set[str]:
     """Amplifiers that sum two or more inputs: where the terms of an equation meet,
     and where the period's diagrams start a row (the chain of integrators it feeds)."""
-    return {el.designator for el in board.elements if ELEMENTS[el.kind].family == "amplifier" and len(el.inputs) >= 2}
+    amplifiers = _amplifiers(board)
+    return {el.designator for el in board.elements if el.designator in amplifiers and len(el.inputs) >= 2}
 
 
 def _levels(board: Board, graph: nx.DiGraph, flow: nx.DiGraph, order: list[str], hints: dict[str, Hint]) -> dict[str, int]:
@@ -168,11 +170,12 @@ def _levels(board: Board, graph: nx.DiGraph, flow: nx.DiGraph, order: list[str],
     level = {}
     for n in order:
         level[n] = max((level[u] + 1 for u in forward.predecessors(n)), default=0)
-    kinds = {el.designator: el.kind for el in board.elements}
-    for _ in range(2):  # a pot feeding a pot follows it
+    # pots and references go just before the element they feed (a pot feeding a pot follows it)
+    precedes = {el.designator for el in board.elements if ELEMENTS[el.kind].symbol.precedes}
+    for _ in range(2):
         for n in reversed(order):
             succ = [level[s] for s in graph.successors(n) if s != n]
-            if kinds[n] in _PULLED and succ:
+            if n in precedes and succ:
                 level[n] = min(succ) - 1
     low = min(level.values(), default=0)
     level = {n: c - low for n, c in level.items()}
@@ -327,7 +330,7 @@ def layout_board(board: Board) -> Layout:
     heads = _summing_points(board)
     loop = {n: i for i, scc in enumerate(nx.strongly_connected_components(graph)) for n in scc}
     flow.remove_edges_from([(u, v) for u, v in graph.edges if v in heads and loop[u] == loop[v]])
-    order = _eades(flow, rank, {el.designator: el.kind for el in board.elements})
+    order = _eades(flow, rank, _amplifiers(board))
     level = _levels(board, graph, flow, order, hints)
     row = _rows(graph, flow, level, order, hints)
     placed = {el.designator: Placed(el, level[el.designator], row[el.designator], shape_of(el)) for el in board.elements}

@@ -3,6 +3,7 @@ and how it becomes straight-line code in the compiled right-hand side."""
 
 from __future__ import annotations
 
+import string
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Callable
@@ -39,10 +40,24 @@ class ParamSpec:
 class Symbol:
     """How a kind is drawn on a computer diagram: the period symbol's shape (one of
     the shapes :mod:`analogsim.diagram.symbols` knows; any other is drawn as a
-    labelled box by the generic path) and the text written in it."""
+    labelled box by the generic path), the text written in it, and the settings
+    written on or beside it (the shape decides where)."""
 
     shape: str = "box"
     label: str = ""
+    # the settings as they read on the diagram: a template of the kind's params,
+    # e.g. "IC {ic}" or "{lo} … {hi}"; a setting patched to a net is not written
+    # (its wire shows it), and then neither is the rest of the template
+    settings: str = ""
+    # numbers written with their sign, "+" included (the reference buses)
+    signed: bool = False
+    # drawn in the column just before the element it feeds (pots, references)
+    precedes: bool = False
+
+    @property
+    def shown(self) -> tuple[str, ...]:
+        """The names of the params its settings template writes, in order."""
+        return tuple(name for _, name, _, _ in string.Formatter().parse(self.settings) if name)
 
 
 #: ``emit(element, ctx) -> (lines, derivative-or-None)``; see :mod:`analogsim.compile`.

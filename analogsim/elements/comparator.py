@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule
+from .base import ElementRule, Symbol
 from .modes import mode_lock
 
 __all__ = ["COMPARATOR"]
@@ -34,4 +34,5 @@ COMPARATOR = ElementRule(
     watched=False,
     emit=_emit_comparator,
     switching=_switching_comparator,
+    symbol=Symbol(shape="relay"),
 )

@@ -4,7 +4,7 @@ breakpoints."""
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, ParamSpec, Symbol
 
 __all__ = ["FUNCTION_GENERATOR"]
 
@@ -25,4 +25,5 @@ FUNCTION_GENERATOR = ElementRule(
     equation="out = f(in), f piecewise linear through the table, constant beyond its ends",
     doc="diode function generator",
     emit=_emit_fgen,
+    symbol=Symbol(shape="function", settings="{table}"),
 )

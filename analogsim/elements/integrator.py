@@ -6,7 +6,7 @@ feedback capacitor to the input resistors (1 and 10 on the REAC).
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec, linear_sum, weighted_sum
+from .base import ElementRule, ParamSpec, linear_sum, weighted_sum, Symbol
 
 __all__ = ["INTEGRATOR"]
 
@@ -38,4 +38,5 @@ INTEGRATOR = ElementRule(
     integrates=True,
     emit=_emit_integrator,
     linear=linear_sum,
+    symbol=Symbol(shape="integrator", settings="IC {ic}"),
 )

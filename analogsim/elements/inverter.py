@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule
+from .base import ElementRule, Symbol
 
 __all__ = ["INVERTER"]
 
@@ -27,4 +27,5 @@ INVERTER = ElementRule(
     doc="sign changer (a summer with one gain-1 input)",
     emit=_emit_inverter,
     linear=_linear_inverter,
+    symbol=Symbol(shape="inverter"),
 )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, ParamSpec, Symbol
 from .modes import mode_lock
 
 __all__ = ["LIMITER"]
@@ -64,4 +64,5 @@ LIMITER = ElementRule(
     emit=_emit_limiter,
     validate=_validate_limiter,
     switching=_switching_limiter,
+    symbol=Symbol(shape="limiter", settings="{lo} … {hi}"),
 )

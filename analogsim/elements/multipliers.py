@@ -7,7 +7,7 @@ output amplifier of the servo multiplier is counted as part of the element.
 
 from __future__ import annotations
 
-from .base import ElementRule
+from .base import ElementRule, Symbol
 
 __all__ = ["MULTIPLIER"]
 
@@ -29,4 +29,5 @@ MULTIPLIER = ElementRule(
     equation="out = x·y   (machine units: 1 × 1 = 1, i.e. 100 V × 100 V / 100 V)",
     doc="multiplier (servo or quarter-square); non-inverting",
     emit=_emit_multiplier,
+    symbol=Symbol(shape="multiplier", label="×"),
 )

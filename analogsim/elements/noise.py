@@ -46,7 +46,7 @@ import math
 import numpy as np
 
 from ..errors import AnalogsimError
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, ParamSpec, Symbol
 
 __all__ = ["NOISE", "NoiseSource", "BLOCK", "MAX_SAMPLES", "RMS_WARNING"]
 
@@ -234,4 +234,5 @@ NOISE = ElementRule(
     "segment boundaries",
     emit=_emit_noise,
     validate=_validate_noise,
+    symbol=Symbol(shape="box", label="noise", precedes=True),
 )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, ParamSpec, Symbol
 
 __all__ = ["POT"]
 
@@ -37,4 +37,5 @@ POT = ElementRule(
     watched=False,
     emit=_emit_pot,
     linear=_linear_pot,
+    symbol=Symbol(shape="potentiometer", settings="{k}", precedes=True),
 )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, ParamSpec
+from .base import ElementRule, ParamSpec, Symbol
 
 __all__ = ["REFERENCE"]
 
@@ -29,4 +29,5 @@ REFERENCE = ElementRule(
     watched=False,
     emit=_emit_reference,
     linear=_linear_reference,
+    symbol=Symbol(shape="reference", settings="{value}", signed=True, precedes=True),
 )

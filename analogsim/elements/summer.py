@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, linear_sum, weighted_sum
+from .base import ElementRule, linear_sum, weighted_sum, Symbol
 
 __all__ = ["SUMMER"]
 
@@ -23,4 +23,5 @@ SUMMER = ElementRule(
     doc="summing amplifier",
     emit=_emit_summer,
     linear=linear_sum,
+    symbol=Symbol(shape="amplifier"),
 )
