@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, EmitContext, one_op
+from .base import ElementRule, EmitContext, Symbol, one_op
 
 __all__ = ["COMPARATOR"]
 
@@ -34,4 +34,5 @@ COMPARATOR = ElementRule(
     emit=_emit_comparator,
     switching=_switching_comparator,
     ops=one_op,
+    symbol=Symbol(shape="relay"),
 )

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import bisect
 
-import numpy as np
+from .base import ElementRule, EmitContext, ParamSpec, Symbol, TimeClass, one_op
 
-from .base import ElementRule, EmitContext, ParamSpec, TimeClass, one_op
+import numpy as np
 
 __all__ = ["FUNCTION_GENERATOR", "scalar_table"]
 
@@ -62,4 +62,5 @@ FUNCTION_GENERATOR = ElementRule(
     timing=_timing_fgen,
     ops=one_op,
     corners=_corners_fgen,
+    symbol=Symbol(shape="function", settings="{table}"),
 )

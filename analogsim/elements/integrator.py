@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from .base import ElementRule, EmitContext, ParamSpec, TimeClass, linear_sum, weighted_ops, weighted_sum
+from .base import ElementRule, EmitContext, ParamSpec, Symbol, TimeClass, linear_sum, weighted_ops, weighted_sum
 
 __all__ = ["INTEGRATOR", "lag"]
 
@@ -101,4 +101,5 @@ INTEGRATOR = ElementRule(
     validate=_validate_integrator,
     timing=_timing_integrator,
     ops=weighted_ops,
+    symbol=Symbol(shape="integrator", settings="IC {ic}"),
 )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, EmitContext, one_op, same_as_inputs
+from .base import ElementRule, EmitContext, Symbol, one_op, same_as_inputs
 from .summer import realize_summer
 
 __all__ = ["INVERTER"]
@@ -31,4 +31,5 @@ INVERTER = ElementRule(
     realize=realize_summer,
     timing=same_as_inputs,
     ops=one_op,
+    symbol=Symbol(shape="inverter"),
 )

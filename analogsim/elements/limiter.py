@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, EmitContext, ParamSpec, one_op
+from .base import ElementRule, EmitContext, ParamSpec, Symbol, one_op
 
 __all__ = ["LIMITER"]
 
@@ -65,4 +65,5 @@ LIMITER = ElementRule(
     validate=_validate_limiter,
     switching=_switching_limiter,
     ops=one_op,
+    symbol=Symbol(shape="limiter", settings="{lo} … {hi}"),
 )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .base import ElementRule, EmitContext, TimeClass, one_op
+from .base import ElementRule, EmitContext, Symbol, TimeClass, one_op
 from .integrator import lag
 from .summer import SUMMER
 
@@ -62,4 +62,5 @@ MULTIPLIER = ElementRule(
     realize=_realize_multiplier,
     timing=_timing_multiplier,
     ops=one_op,
+    symbol=Symbol(shape="multiplier", label="×"),
 )

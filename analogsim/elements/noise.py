@@ -46,7 +46,7 @@ import math
 import numpy as np
 
 from ..errors import AnalogsimError
-from .base import ElementRule, EmitContext, ParamSpec, one_op
+from .base import ElementRule, EmitContext, ParamSpec, Symbol, one_op
 
 __all__ = ["NOISE", "NoiseSource", "BLOCK", "MAX_SAMPLES", "RMS_WARNING"]
 
@@ -232,4 +232,5 @@ NOISE = ElementRule(
     emit=_emit_noise,
     validate=_validate_noise,
     ops=one_op,
+    symbol=Symbol(shape="box", label="noise", precedes=True),
 )

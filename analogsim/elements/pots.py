@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .base import ElementRule, EmitContext, ParamSpec, one_op, same_as_inputs
+from .base import ElementRule, EmitContext, ParamSpec, Symbol, one_op, same_as_inputs
 
 __all__ = ["POT", "dial_under_load", "loaded_pot"]
 
@@ -104,4 +104,5 @@ POT = ElementRule(
     validate=_validate_pot,
     timing=same_as_inputs,
     ops=one_op,
+    symbol=Symbol(shape="potentiometer", settings="{k}", precedes=True),
 )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import ElementRule, EmitContext, ParamSpec, TimeClass
+from .base import ElementRule, EmitContext, ParamSpec, Symbol, TimeClass
 
 __all__ = ["REFERENCE"]
 
@@ -44,4 +44,5 @@ REFERENCE = ElementRule(
     validate=_validate_reference,
     timing=lambda el, inputs: TimeClass.CONST,
     ops=lambda el: 0,  # a literal
+    symbol=Symbol(shape="reference", settings="{value}", signed=True, precedes=True),
 )

@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .base import ElementRule, EmitContext, linear_sum, same_as_inputs, weighted_ops, weighted_sum
+from .base import ElementRule, EmitContext, Symbol, linear_sum, same_as_inputs, weighted_ops, weighted_sum
+
 from .integrator import lag
 
 __all__ = ["SUMMER", "realize_summer"]
@@ -46,4 +47,5 @@ SUMMER = ElementRule(
     realize=realize_summer,
     timing=same_as_inputs,
     ops=weighted_ops,
+    symbol=Symbol(shape="amplifier"),
 )
