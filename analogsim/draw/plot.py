@@ -29,13 +29,11 @@ def strip_chart(result, path: str | Path | None = None, channels=None, title: st
     names = list(channels or result.traces)
     fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(8, 1.6 * len(names) + 0.8), squeeze=False)
     lamps = {o.net: o for o in result.overloads}
-    nets_of = {}
-    for name in names:
-        for net, values in result.nets.items():
-            if values is result.traces[name]:
-                nets_of[name] = net
+    nets_of = {name: _channel_net(result, name) for name in names}
     for ax, name in zip(axes[:, 0], names):
-        ax.plot(result.t, result.traces[name], lw=1.0, color="k")
+        trace = np.asarray(result.traces[name])
+        # a sweep's or an ensemble's record: every member's trace on the channel's strip
+        ax.plot(result.t, trace.T, lw=1.0 if trace.ndim == 1 else 0.6, color="k")
         for level in (-1.0, 1.0):
             ax.axhline(level, color="0.6", lw=0.6, ls="--")
         ax.set_ylim(-1.25, 1.25)
@@ -57,6 +55,8 @@ def strip_chart(result, path: str | Path | None = None, channels=None, title: st
 # -- the X-Y plotter, Bode families, surfaces --------------------------------------------------
 def _channel_net(result, name: str) -> str | None:
     """The net a channel records (the trace arrays are the nets' own)."""
+    if name in getattr(result, "channel_nets", {}):
+        return result.channel_nets[name]
     for net, values in result.nets.items():
         if values is result.traces[name]:
             return net

@@ -88,6 +88,10 @@ class ElementRule:
     realize: Callable | None = field(default=None, compare=False, repr=False)
     # its symbol on a computer diagram
     symbol: Symbol = field(default=Symbol(), compare=False)
+    # optional, for an element with a discrete state of its own (a relay with hysteresis):
+    # ``memory(el, resolver) -> analogsim.elements.modes.Memory``; its code reads the state
+    # the runtime keeps (``ModeLock.state``; see analogsim.runtime.switching)
+    memory: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:
         if self.ports:

@@ -17,9 +17,12 @@ import numpy as np
 
 from ..errors import RunError
 from .integrate import Integration, Stepper
-from .lamps import Lamps, crossing
+from .lamps import Lamps
+from .memory import MemberSwitching, holding
+from .options import check_finite, nonfinite, refiner
+from .result import channels_of, lit_overloads, record_fields
 
-__all__ = ["BatchSolve", "BLOCK_VALUES", "Progress"]
+__all__ = ["BatchSolve", "BLOCK_VALUES", "Progress", "run_members"]
 
 
 #: Values per array the nets are evaluated in (instants × members): operands that stay in
@@ -61,7 +64,7 @@ class BatchSolve:
     nets to record at the samples (:meth:`recorded`), evaluated together with
     the lamps' look at them."""
 
-    def __init__(self, rhs, nets, n: int, members: int, index, level: float, options: dict, guard, record=(), compiled=None,
+    def __init__(self, rhs, nets, n: int, members: int, index, level: float, options: dict, guard, record, compiled,
                  meter: "Progress | None" = None):
         try:
             self.stepper = Stepper(**options)
@@ -72,10 +75,11 @@ class BatchSolve:
         self.level = float(level)
         self.lamps = Lamps(len(self.index), level, members, defer=True)
         self.guard = guard
-        self.compiled = compiled  # to name an element whose output is not finite
+        self.compiled = compiled  # to name an element whose value is not finite
         self.meter = meter
         self.record = np.asarray(record, dtype=int)
         self._rows = np.concatenate([self.index, self.record])  # the nets evaluated at every point
+        self.switching = None  # every member's elements with memory (analogsim.runtime.memory), if any
         self._recorded: list[tuple[np.ndarray, np.ndarray]] = []
 
     def recorded(self) -> tuple[np.ndarray, np.ndarray]:
@@ -97,7 +101,14 @@ class BatchSolve:
         step = max(1, BLOCK_VALUES // m)
         for a in range(0, P, step):
             b = min(P, a + step)
-            yield a, b, self.nets(t[a:b, None], np.ascontiguousarray(X[:, :, a:b].transpose(0, 2, 1)))
+            with self._holding(t[a:b]):
+                values = self.nets(t[a:b, None], np.ascontiguousarray(X[:, :, a:b].transpose(0, 2, 1)))
+            yield a, b, values
+
+    def _holding(self, t):
+        """The generated code with every member's elements with memory as they were at the times ``t``."""
+        memories = self.switching.memories if self.switching else None
+        return holding(memories.lock if memories else None, memories.at(t) if memories else None)
 
     def _watched(self, values, size: int) -> np.ndarray:
         out = np.empty((self.index.size, size, self.m))
@@ -116,7 +127,7 @@ class BatchSolve:
                 try:
                     self.lamps.look(t[a:b], self._watched(values, b - a), refine)
                 except FloatingPointError as err:
-                    raise self._watched_finite(err, t[a:b]) from None
+                    raise nonfinite(self.compiled, int(self.index[err.args[0]]), float(t[b - 1])) from None
             here = sample[a:b]
             count = int(np.count_nonzero(here))
             if C and count:
@@ -145,39 +156,17 @@ class BatchSolve:
         return top, last
 
     def _keep(self, t: np.ndarray, kept: np.ndarray) -> None:
-        self._check_finite(t, kept)
+        check_finite(self.compiled, self.record, t, kept)
         if t.size:
             self._recorded.append((t, kept))
-
-    def _watched_finite(self, err: FloatingPointError, t) -> RunError:
-        k = int(self.index[err.args[0]])
-        if self.compiled is None:
-            return RunError(f"a watched output became non-finite by t={t[-1]:g} s of machine time")
-        net = self.compiled.net_names[k]
-        driver = self.compiled.board.drivers()[net]
-        return RunError(f"{driver.designator} (net {net!r}) became non-finite by t={t[-1]:g} s of machine time", driver.location)
-
-    def _check_finite(self, t: np.ndarray, values: np.ndarray) -> None:
-        bad = ~np.isfinite(values)
-        if not bad.any():
-            return
-        r, p, m = (int(i[0]) for i in np.nonzero(bad))
-        k = int(self.record[r])
-        if self.compiled is None:
-            raise RunError(f"member {m}: a net became {values[r, p, m]} at t={t[p]:g} s of machine time")
-        net = self.compiled.net_names[k]
-        driver = self.compiled.board.drivers()[net]
-        raise RunError(
-            f"member {m}: {driver.designator} (net {net!r}) became {values[r, p, m]} at t={t[p]:g} s of machine time",
-            driver.location,
-        )
 
     def solve(self, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=()) -> Integration:
         """From ``t0`` to ``t1`` (``y0`` raveled); raises :class:`RunError` if the solver fails."""
         fun = self.rhs
         try:
             with self.guard.solving(t0, t1):
-                run = self.stepper.integrate(fun, t0, t1, y0, t_eval, corners, on_step=self._step, on_steps=self._chunk)
+                run = self.stepper.integrate(fun, t0, t1, y0, t_eval, corners, on_step=self._step, on_steps=self._chunk,
+                                             switching=self.switching)
         except (ValueError, TypeError) as err:
             raise RunError(f"solver settings rejected: {err}") from None
         if run.status < 0:
@@ -196,28 +185,59 @@ class BatchSolve:
         top_steps, last = self._scan(step_t, step_y, record=False)
         top = np.maximum(top, top_steps)
         if not np.isfinite(top).all():
-            raise self._watched_finite(FloatingPointError(int(np.argmax(~np.isfinite(top)))), step_t)
+            raise nonfinite(self.compiled, int(self.index[int(np.argmax(~np.isfinite(top)))]), float(step_t[-1]))
         if not (top > self.level).any():
             if self.index.size:
                 self.lamps.passed(float(step_t[-1]), last)
             return
         points = np.concatenate([t, step_t])
         order = np.argsort(points, kind="stable")
-        cache: dict[int, object] = {}
+        n, m, nets = self.n, self.m, self.nets
 
-        def refine(w, m, ta, tb):
-            i = max(1, min(int(np.searchsorted(step_t, tb, side="left")), step_t.size - 1))
-            if i not in cache:  # one recomputed step serves every member crossing in it
-                cache[i] = self.stepper.dense_between(self.rhs, step_t[i - 1], step_y[:, i - 1], step_t[i])
-            dense, k = cache[i], self.index[w]
+        memories = self.switching.memories if self.switching else None
 
-            def value(tt):
-                x = dense(tt).reshape(self.n, 1, self.m)
-                return float(np.broadcast_to(self.nets(np.array([[tt]]), x)[k], (1, self.m))[0, m])
+        def dense(i):
+            held = memories.at(step_t[i : i + 1])[:, 0] if memories else None  # each member's states over the step
+            with holding(memories.lock if memories else None, held):
+                return self.stepper.dense_between(self.rhs, step_t[i - 1], step_y[:, i - 1], step_t[i])
 
-            root = crossing(lambda tt: abs(value(tt)) - self.level, ta, tb)
-            self.lamps.at(w, m, root, value(root))
-            return root
+        def value(y, tt, k, member):
+            x = y(tt).reshape(n, 1, m)
+            with self._holding(np.array([tt])):
+                return float(np.broadcast_to(nets(np.array([[tt]]), x)[k], (1, m))[0, member])
 
+        refine = refiner(self.lamps, self.index, step_t, dense, value)
         # (the samples are recorded already)
         self._points(points[order], np.concatenate([y, step_y], axis=1)[:, order], np.zeros(points.size, bool), refine)
+
+
+def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarray, corners, options: dict, guard,
+                meter: Progress, sample_start: bool = True) -> dict:
+    """IC, then OP to ``until`` for the members of a sweep's or an ensemble's
+    compile, in one batched solve: ``x0`` (n, members) their initial states,
+    ``t_eval`` the sample times after 0 (``sample_start``: 0 is one too),
+    ``corners`` every member's.  Gives the fields of the record
+    (:class:`~analogsim.runtime.result.Result`) that every batch has."""
+    n, m = x0.shape
+    channels = channels_of(board, compiled.net_names)
+    record = [compiled.net_index(c.net) for c in channels]
+    solve = BatchSolve(compiled.rhs_batch, compiled.nets_members, n, m, [k for _, k in compiled.watched],
+                       compiled.profile.overload, options, guard, record, compiled, meter=meter)
+    y0 = x0.reshape(-1)
+    switching = MemberSwitching(compiled, m)
+    if switching:  # the end of IC: every member's elements with memory take their states
+        switching.start(0.0, y0)
+        solve.switching = switching
+    solve.look(np.array([0.0]), y0[:, None], record=sample_start)
+    if n:
+        solve.solve(0.0, until, y0, t_eval, corners)
+    else:  # no integrators: the nets follow the time base alone
+        solve.look(t_eval, np.zeros((0, t_eval.size)))
+    meter.done()
+    t, values = solve.recorded()
+    return dict(
+        members=m, t=t,
+        traces={c.name: np.ascontiguousarray(values[i].T) for i, c in enumerate(channels)},  # (members, samples)
+        overloads=lit_overloads(compiled, solve.lamps, members=True), modes=np.where(t > 0.0, "OP", "IC"),
+        profile=compiled.profile.name, solver=options, **record_fields(board, channels),
+    )

@@ -12,6 +12,14 @@ its Fortran state are started afresh at each corner instead).  A board with
 a noise generator has a corner every sample: restarting the solver at each
 would cost an initial-step estimate and a fresh start hundreds of times a run.
 
+A board with switches (comparators, limiters, elements with memory) goes
+through the same loop with a *switching* object
+(:mod:`analogsim.runtime.switching`): after every accepted step its
+switching functions are looked at; where one crossed zero the root is found
+on the step's dense output (:func:`analogsim.runtime.lamps.crossing`, the
+root finder solve_ivp uses for its events), the step ends there, the
+switches change over, and a new solver starts from that state.
+
 The loop calls ``on_step(t, y)`` once per accepted step (the run guards:
 :mod:`analogsim.runtime.guard`) and keeps what the overload lamps need
 (:mod:`analogsim.runtime.lamps`): the state at every step end.  The lamps look at
@@ -26,10 +34,10 @@ all of them.
 from __future__ import annotations
 
 from bisect import bisect_right
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau, solve_ivp
 
 try:  # the dense output of RK23 and RK45 (scipy's own module; without it, no shortcut)
     from scipy.integrate._ivp.rk import RkDenseOutput
@@ -66,9 +74,9 @@ class _Samples:
         self._count = 0
         self._limit = max(1, SAMPLE_VALUES // max(n, 1))
 
-    def take(self, dense, a: int, b: int) -> None:
-        """Samples ``a`` to ``b`` (exclusive) lie in the step of ``dense``."""
-        if RkDenseOutput is None or type(dense) is not RkDenseOutput:
+    def take(self, dense, a: int, b: int, now: bool = False) -> None:
+        """Samples ``a`` to ``b`` (exclusive) lie in the step of ``dense`` (``now``: interpolated at once)."""
+        if now or RkDenseOutput is None or type(dense) is not RkDenseOutput:
             self.values[:, a:b] = dense(self.t_eval[a:b])
             return
         self._held.append((dense, a, b))
@@ -100,7 +108,10 @@ class Integration:
 
     ``t``/``y``: the requested samples (``y`` of shape (n, samples));
     ``status`` 0 (done) or -1 (the solver failed; ``message`` says why, ``t_failed`` where);
-    ``steps``: accepted steps; ``nfev``: right-hand-side evaluations."""
+    ``steps``: accepted steps; ``nfev``: right-hand-side evaluations;
+    ``pieces``: with a switching object, the dense output of each stretch
+    between two switching instants (:class:`scipy.integrate.OdeSolution`)
+    and the switch positions it was solved with."""
 
     t: np.ndarray
     y: np.ndarray
@@ -109,6 +120,7 @@ class Integration:
     steps: int
     nfev: int
     t_failed: float | None = None
+    pieces: list = field(default_factory=list)
 
 
 class Stepper:
@@ -127,15 +139,17 @@ class Stepper:
         self._carry_on = issubclass(method, _CARRY_ON)
         self.progress: tuple[list, list] = ([], [])
 
-    def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None) -> Integration:
+    def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
+                  switching=None) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
-        increasing times inside ``(t0, t1)``; ``on_step(t, y)`` at the start
-        and after every accepted step; ``on_steps(step_t, step_y, t, y)``
-        with the step ends (times, states (n, k)) in chunks, each chunk
-        starting where the one before ended (the first at ``(t0, y0)``), and
-        the samples taken since the chunk before."""
+        increasing times inside ``(t0, t1)``; ``on_step(t, y)`` at the start,
+        after every accepted step and at every restart; ``on_steps(step_t,
+        step_y, t, y)`` with the step ends (times, states (n, k)) in chunks,
+        each chunk starting where the one before ended (the first at ``(t0,
+        y0)``), and the samples taken since the chunk before; ``switching``:
+        the switches to stop and change over at (see the module's text)."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
@@ -149,43 +163,62 @@ class Stepper:
         done = 0  # samples taken
         steps = nfev = 0
         solver = self.method(fun, t0, y0, bounds[0], **self.options)
+        pieces = _Pieces(self.method, switching, t0, y0, t1 - t0)
         if on_step is not None:
             on_step(float(t0), y0)
-        for b, bound in enumerate(bounds):
-            if b:
+        b = 0
+        while True:
+            if solver.status != "running":
+                b += 1
+                if b == len(bounds):
+                    break
                 nfev += solver.nfev if not self._carry_on else 0
-                solver = self._next_segment(solver, fun, bound)
-            while solver.status == "running":
-                message = solver.step()
-                if solver.status == "failed":
-                    sampler.flush()
-                    if on_steps is not None:
-                        on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
-                    return Integration(
-                        t_eval[:done], samples[:, :done], status=-1, message=str(message), steps=steps,
-                        nfev=nfev + solver.nfev, t_failed=float(solver.t),
-                    )
-                t, y = solver.t, solver.y
-                steps += 1
+                solver = self._next_segment(solver, fun, bounds[b])
+                continue
+            message = solver.step()
+            if solver.status == "failed":
+                sampler.flush()
+                if on_steps is not None:
+                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                return Integration(
+                    t_eval[:done], samples[:, :done], status=-1, message=str(message), steps=steps,
+                    nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
+                )
+            t, y = solver.t, solver.y
+            steps += 1
+            if on_step is not None:
+                on_step(t, y)
+            dense = fired = None
+            if switching is not None:
+                dense = solver.dense_output()
+                fired = pieces.step(solver.t_old, t, y, dense)
+                if fired is not None:
+                    t, y = fired, dense(fired)  # the step ends at the switching instant
+            step_t.append(t)
+            step_y.append(y)
+            upto = bisect_right(grid, t)
+            if upto > done:
+                sampler.take(dense or solver.dense_output(), done, upto, now=dense is not None)
+                done = upto
+            if on_steps is not None and len(step_t) >= chunk:
+                sampler.flush()
+                on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                sent = done
+                step_t, step_y = [t], [y]
+                self.progress = (step_t, step_y)
+            if fired is not None:
+                if done == len(grid):  # (the samples end at t1: the switch fell on the run's end)
+                    break
+                nfev += solver.nfev
+                pieces.change(t, y)
+                solver = self.method(fun, t, y, bounds[b], **self.options)  # afresh: the right-hand side jumped
                 if on_step is not None:
                     on_step(t, y)
-                step_t.append(t)
-                step_y.append(y)
-                upto = bisect_right(grid, t)
-                if upto > done:
-                    sampler.take(solver.dense_output(), done, upto)
-                    done = upto
-                if on_steps is not None and len(step_t) >= chunk:
-                    sampler.flush()
-                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
-                    sent = done
-                    step_t, step_y = [t], [y]
-                    self.progress = (step_t, step_y)
         nfev += solver.nfev
         sampler.flush()
         if on_steps is not None and (len(step_t) > 1 or sent < done):
             on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
-        return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev)
+        return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev, pieces=pieces.done())
 
     def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
         if self._carry_on:
@@ -202,3 +235,47 @@ class Stepper:
         options = {k: v for k, v in self.options.items() if k != "first_step"}
         sol = solve_ivp(fun, (t_old, t_new), y_old, method=self.method, first_step=t_new - t_old, dense_output=True, **options)
         return sol.sol
+
+
+class _Pieces:
+    """The stretches of a switched run between its switching instants: their
+    dense outputs, and the switching functions watched over each step."""
+
+    def __init__(self, method, switching, t0: float, y0: np.ndarray, span: float):
+        self.switching = switching
+        self.alt_segment = method in (BDF, LSODA)  # as solve_ivp joins its steps
+        self.pieces: list = []
+        if switching is not None:
+            switching.begin(t0, y0, span)
+            self._start(t0, y0)
+
+    def _start(self, t: float, y: np.ndarray) -> None:
+        self.ends, self.dense = [float(t)], []
+        self.positions = self.switching.positions()
+        self.g = self.switching.events(t, y)
+
+    def step(self, t_old: float, t: float, y: np.ndarray, dense) -> float | None:
+        """After an accepted step: the switching instant in it, if a function crossed (else None)."""
+        g_new = self.switching.events(t, y)
+        root = self.switching.first_crossing(self.g, g_new, dense, t_old, t)
+        self.g = g_new
+        self.ends.append(float(t) if root is None else root)
+        self.dense.append(dense)
+        return root
+
+    def _close(self) -> None:
+        if self.dense:
+            self.pieces.append((OdeSolution(self.ends, self.dense, alt_segment=self.alt_segment), self.positions))
+
+    def change(self, t: float, y: np.ndarray) -> None:
+        """The switches that crossed at ``t`` change over; a new stretch starts."""
+        self._close()
+        self.switching.change(t, y)
+        self._start(t, y)
+
+    def done(self) -> list:
+        if self.switching is None:
+            return []
+        self._close()
+        self.dense = []
+        return self.pieces

@@ -20,18 +20,16 @@ import numpy as np
 
 from ..compile import CompiledBoard, compile_board
 from ..errors import RunError
-from .guard import NonFiniteError, RunGuard, check_samples
+from .guard import check_samples
 from .integrate import Stepper
-from .lamps import OVERLOAD_TOLERANCE, Lamps, crossing
+from .lamps import OVERLOAD_TOLERANCE, Lamps
 from ..netlist.ir import Board
-from .result import Overload, Result
-from .switching import Switches, solve_switched
+from .options import DEFAULT_SOLVER, check_finite, nonfinite, operate_time, refiner, solver_settings
+from .result import Overload, Result, lit_overloads
+from .memory import holding
+from .switching import Switches
 
 __all__ = ["Machine", "run_board", "run_to_steady_state", "DEFAULT_SOLVER", "OVERLOAD_TOLERANCE"]
-
-#: Defaults tight enough for 1e-6 machine units on the shipped boards.
-DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
-
 
 class _Watch:
     """The overload lamps of one machine (:mod:`analogsim.runtime.lamps`) and what they are told."""
@@ -48,29 +46,13 @@ class _Watch:
             try:
                 self.lamps.look(t, values[:, :, None], refine)
             except FloatingPointError as err:  # (the samples' check names it first; a step end can too)
-                k = int(self.index[err.args[0]])
-                driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
-                raise NonFiniteError(
-                    f"{driver.designator} (net {self.compiled.net_names[k]!r}) became non-finite by t={t[-1]:g} s of machine time",
-                    driver.location,
-                ) from None
+                raise nonfinite(self.compiled, int(self.index[err.args[0]]), float(t[-1])) from None
 
     def merge(self, other: "_Watch") -> None:
         self.lamps.merge(other.lamps)
 
     def overloads(self) -> list[Overload]:
-        clip = self.compiled.profile.clip
-        return [
-            Overload(
-                element=self.names[lamp.watched],
-                net=self.compiled.net_names[self.index[lamp.watched]],
-                time=lamp.time,
-                peak=lamp.peak,
-                peak_time=lamp.peak_time,
-                clipped=clip is not None and abs(lamp.peak) >= clip - 1e-12,
-            )
-            for lamp in self.lamps.lit()
-        ]
+        return lit_overloads(self.compiled, self.lamps)
 
 
 class Machine:
@@ -83,10 +65,8 @@ class Machine:
 
     def __init__(self, compiled: CompiledBoard, samples_per_second: float | None = None, samples: int | None = None, **solver):
         self.compiled = compiled
-        hint = getattr(compiled, "solver_hint", None) or {}  # e.g. an implicit method for stiff lags
-        self.solver = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
         # step-count, wall-time and divergence guards (analogsim.runtime.guard): their options leave self.solver
-        self.guard = RunGuard.from_options(compiled, self.solver)
+        self.solver, self.guard = solver_settings(compiled, solver)
         self.guard.overloads = self._overloads_so_far
         self.samples = samples
         self.samples_per_second = samples_per_second
@@ -101,12 +81,37 @@ class Machine:
         self.t = 0.0
         self.x = self.compiled.initial_state()
         self.watch = _Watch(self.compiled)
-        self._t: list[np.ndarray] = [np.array([0.0])]
-        self._x: list[np.ndarray] = [self.x[:, None].copy()]
-        self._modes: list[str] = ["IC"]
+        self._t: list[np.ndarray] = []
+        self._x: list[np.ndarray] = []
+        self._held: list[np.ndarray] = []  # the states of the elements with memory at the samples
+        self._modes: list[str] = []
+        self._remember()
+        self._keep(np.array([0.0]), self.x[:, None].copy(), "IC")
         self.guard.reset()
-        self._check_finite(np.array([0.0]), self.compiled.net_values(np.array([0.0]), self.x[:, None]))
-        self.watch.look(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
+        with self._holding(np.array([0.0])):
+            self._check_finite(np.array([0.0]), self.compiled.net_values(np.array([0.0]), self.x[:, None]))
+            self.watch.look(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
+
+    def _remember(self) -> None:
+        """The end of IC: the elements with memory take their states from the nets."""
+        memories = self.switches.memories
+        if memories:
+            memories.lock.states = None  # (their code reads its inputs until they have states)
+            memories.begin((self.compiled.nets_point or self.compiled.nets)(self.t, self.x))
+
+    def _keep(self, t: np.ndarray, x: np.ndarray, mode: str) -> None:
+        """Samples join the record."""
+        self._t.append(t)
+        self._x.append(x)
+        self._modes.extend([mode] * t.size)
+        memories = self.switches.memories
+        if memories:
+            self._held.append(memories.at(t))
+
+    def _holding(self, t):
+        """The generated code with the elements with memory as they were at the times ``t``."""
+        memories = self.switches.memories
+        return holding(memories.lock, memories.at(t) if memories else None)
 
     def op(self, duration: float, samples: int | None = None) -> None:
         """OP mode for ``duration`` machine seconds from the present state."""
@@ -120,7 +125,7 @@ class Machine:
         corners = self.compiled.segment_times(t0, self.x, t1)
         # the corners join the record, so that a plot shows every breakpoint a table passed
         t_eval = np.union1d(grid[grid > t0], corners) if corners else grid[1:]
-        if self.switches:  # the switching solver restarts at corners and switching instants alike
+        if self.switches:  # the switch positions are settled afresh at each corner
             bounds = [t0, *corners, t1]
             x = self.x
             for ta, tb in zip(bounds, bounds[1:]):
@@ -174,15 +179,14 @@ class Machine:
             self.t += duration
             return
         self.t += duration
-        self._t.append(np.array([self.t]))
-        self._x.append(self.x[:, None].copy())
-        self._modes.append("HOLD")
+        self._keep(np.array([self.t]), self.x[:, None].copy(), "HOLD")
 
     def result(self) -> Result:
         t = np.concatenate(self._t)
         x = np.concatenate(self._x, axis=1)
         modes = np.array(self._modes)
-        result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver))
+        held = np.concatenate(self._held, axis=1) if self._held else None
+        result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver), held)
         result.notes.extend(getattr(self.compiled, "notes", None) or [])
         return result
 
@@ -210,11 +214,13 @@ class Machine:
             if not (c == 0 and self.mode == "IC"):
                 self._reset_phase(reset)
             t0, x0, first = self.t, self.x.copy(), len(self._t)
+            held0 = self.switches.memories.at([t0]) if self.switches.memories else None
             self.op(period - reset, samples=samples)
             t = np.concatenate([[t0], *self._t[first:]])
             x = np.concatenate([x0[:, None], *self._x[first:]], axis=1)
+            held = np.concatenate([held0, *self._held[first:]], axis=1) if held0 is not None else None
             shifted = [replace(o, time=o.time - t0, peak_time=o.peak_time - t0) for o in self.watch.overloads()]
-            sweep = Result.from_states(self.compiled, t - t0, x, np.array(["OP"] * t.size), shifted, dict(self.solver))
+            sweep = Result.from_states(self.compiled, t - t0, x, np.array(["OP"] * t.size), shifted, dict(self.solver), held)
             sweep.notes.append(f"repetitive operation: cycle {c + 1} of {cycles}, OP from machine time {t0:g} s")
             sweeps.append(sweep)
             master.merge(self.watch)
@@ -226,20 +232,16 @@ class Machine:
         and absorption branches move on meanwhile (``compiled.reset_rhs``)."""
         self.mode = "IC"
         self.x = self.compiled.reset_state(self.x)
-        self._t.append(np.array([self.t]))
-        self._x.append(self.x[:, None].copy())
-        self._modes.append("IC")
-        if duration <= 0:
-            return
-        rhs = getattr(self.compiled, "reset_rhs", None)
-        if rhs is not None:
-            t_eval = np.linspace(self.t, self.t + duration, 51)[1:]
-            self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=rhs, mode="IC")
-        else:
-            self._t.append(np.array([self.t + duration]))
-            self._x.append(self.x[:, None].copy())
-            self._modes.append("IC")
-        self.t += duration
+        self._keep(np.array([self.t]), self.x[:, None].copy(), "IC")
+        if duration > 0:
+            rhs = getattr(self.compiled, "reset_rhs", None)
+            if rhs is not None:
+                t_eval = np.linspace(self.t, self.t + duration, 51)[1:]
+                self.x = self._segment(self.t, self.t + duration, self.x, t_eval, rhs=rhs, mode="IC")
+            else:
+                self._keep(np.array([self.t + duration]), self.x[:, None].copy(), "IC")
+            self.t += duration
+        self._remember()
 
     # -- the solver -----------------------------------------------------------------------
     def _segment(self, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, corners=(), rhs=None, mode: str = "OP") -> np.ndarray:
@@ -247,19 +249,15 @@ class Machine:
         compiled = self.compiled
         if compiled.n_states == 0:
             states = np.zeros((0, t_eval.size))
-            values = compiled.net_values(t_eval, states)
+            with self._holding(t_eval):
+                values = compiled.net_values(t_eval, states)
             self._check_finite(t_eval, values)
             self.watch.look(t_eval, values[self.watch.index])
         else:
-            fun = rhs or compiled.rhs
+            switching = self.switches if rhs is None and self.switches else None  # (HOLD and IC: no switching)
             with self.guard.solving(ta, tb, mode):
-                if rhs is None and self.switches:
-                    states = self._switched(ta, tb, x0, t_eval)
-                else:
-                    states = self._stepped(fun, ta, tb, x0, t_eval, corners, mode)
-        self._t.append(t_eval)
-        self._x.append(states)
-        self._modes.extend([mode] * t_eval.size)
+                states = self._solve(rhs or compiled.rhs, ta, tb, x0, t_eval, corners, mode, switching)
+        self._keep(t_eval, states, mode)
         return states[:, -1].copy() if states.size else x0
 
     def _stepper(self) -> Stepper:
@@ -284,60 +282,38 @@ class Machine:
         finally:
             self.watch.lamps = saved
 
-    def _stepped(self, fun, ta, tb, x0, t_eval, corners, mode) -> np.ndarray:
+    def _solve(self, fun, ta, tb, x0, t_eval, corners, mode, switching) -> np.ndarray:
+        """The solver loop from ``ta`` to ``tb``; then the samples checked and the lamps told."""
         stepper = self._stepper()
-        self._running = (stepper, fun)
+        if switching is None:
+            self._running = (stepper, fun)
         steps = []
+        collect = None if switching is not None else (lambda t, y, *samples: steps.append((t, y)))
         try:
-            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=lambda t, y, *samples: steps.append((t, y)))
+            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=collect, switching=switching)
         except (ValueError, TypeError) as err:
             raise RunError(f"solver settings rejected: {err}") from None
         finally:
             self._running = None
+            if switching is not None:
+                switching.free()
         if run.status < 0:
-            # once more, every derivative checked, to say what went beyond floating point
-            stepper.integrate(self.guard.checked(fun), ta, tb, x0, t_eval, corners)
+            if switching is None:  # once more, every derivative checked, to say what went beyond floating point
+                stepper.integrate(self.guard.checked(fun), ta, tb, x0, t_eval, corners)
             raise self.guard.failure(run, ta, tb, mode)
-        values = self.compiled.net_values(run.t, run.y)
+        with self._holding(run.t):
+            values = self.compiled.net_values(run.t, run.y)
         self._check_finite(run.t, values)
-        step_t = np.concatenate([t for t, _ in steps])
-        step_y = np.concatenate([y for _, y in steps], axis=1)
+        if switching is None:
+            step_t = np.concatenate([t for t, _ in steps])
+            step_y = np.concatenate([y for _, y in steps], axis=1)
 
-        def dense(i):
-            return stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i])
-
+            def dense(i):
+                return stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i])
+        else:
+            step_t, step_y, dense = _steps_of(run.pieces)
         self._look(run.t, values, step_t, step_y, dense)
         return run.y
-
-    def _switched(self, ta, tb, x0, t_eval) -> np.ndarray:
-        try:
-            sol = solve_switched(self.switches, ta, tb, x0, t_eval, self.guard.events([]), self.solver)
-        except (ValueError, TypeError) as err:
-            raise RunError(f"solver settings rejected: {err}") from None
-        if sol.status < 0:
-            raise self.guard.failure(sol, ta, tb, "OP")
-        values = self.compiled.net_values(t_eval, sol.y)
-        self._check_finite(t_eval, values)
-        ends = [piece.ts for piece, _ in sol.pieces]
-        step_t = np.concatenate(ends)
-        step_y = np.concatenate([piece(ts) for (piece, _), ts in zip(sol.pieces, ends)], axis=1)
-        owner = np.concatenate([np.full(ts.size, i) for i, ts in enumerate(ends)])
-        switches = self.switches
-
-        def dense(i):
-            piece, side = sol.pieces[owner[i]]
-
-            def at(t):
-                switches.set_modes(side)  # the switch positions that piece was solved with
-                try:
-                    return piece(t)
-                finally:
-                    switches.set_modes(None)
-
-            return at
-
-        self._look(t_eval, values, step_t, step_y, dense)
-        return sol.y
 
     def _look(self, t, values, step_t, step_y, dense) -> None:
         """The lamps look at the samples and the step ends together; a crossing
@@ -346,20 +322,18 @@ class Machine:
         watch = self.watch
         if not watch.index.size:
             return
-        at_steps = self.compiled.net_values(step_t, step_y)[watch.index]
+        with self._holding(step_t):
+            at_steps = self.compiled.net_values(step_t, step_y)[watch.index]
         points = np.concatenate([t, step_t])
         order = np.argsort(points, kind="stable")
         nets = self.compiled.nets_point or self.compiled.nets
-        level = watch.lamps.level
+        def value(y, tt, k, m):
+            if not self.switches.memories:
+                return float(nets(tt, y(tt))[k])
+            with holding(self.switches.memories.lock, self.switches.memories.at([tt])[:, 0]):
+                return float(nets(tt, y(tt))[k])
 
-        def refine(w, m, t_a, t_b):
-            i = max(1, min(int(np.searchsorted(step_t, t_b, side="left")), step_t.size - 1))
-            y = dense(i)
-            k = watch.index[w]
-            root = crossing(lambda tt: abs(float(nets(tt, y(tt))[k])) - level, t_a, t_b)
-            watch.lamps.at(w, m, root, float(nets(root, y(root))[k]))
-            return root
-
+        refine = refiner(watch.lamps, watch.index, step_t, dense, value)
         watch.look(points[order], np.concatenate([values[watch.index], at_steps], axis=1)[:, order], refine)
 
     def _watched(self, t, states) -> np.ndarray:
@@ -368,16 +342,16 @@ class Machine:
         return self.compiled.net_values(t, states)[self.watch.index]
 
     def _check_finite(self, t: np.ndarray, values: np.ndarray) -> None:
-        bad = ~np.isfinite(values)
-        if bad.any():
-            col = int(np.nonzero(bad.any(axis=0))[0][0])
-            k = int(np.nonzero(bad[:, col])[0][0])
-            driver = self.compiled.board.drivers()[self.compiled.net_names[k]]
-            raise NonFiniteError(
-                f"{driver.designator} (net {self.compiled.net_names[k]!r}) became {values[k, col]} at "
-                f"t={t[col]:g} s of machine time",
-                driver.location,
-            )
+        check_finite(self.compiled, range(len(values)), t, values)
+
+
+def _steps_of(pieces):
+    """The step ends of a switched run's pieces and the dense output of each step."""
+    ends = [piece.ts for piece, _ in pieces]
+    step_t = np.concatenate(ends)
+    step_y = np.concatenate([piece(ts) for (piece, _), ts in zip(pieces, ends)], axis=1)
+    owner = np.concatenate([np.full(ts.size, i) for i, ts in enumerate(ends)])
+    return step_t, step_y, lambda i: pieces[owner[i]][0]
 
 
 def run_board(board: Board, until=None, profile=None, params=None, freeze=None, samples=None, holds=(), **solver) -> Result:
@@ -389,12 +363,7 @@ def run_board(board: Board, until=None, profile=None, params=None, freeze=None, 
     compiled = compile_board(board, profile=profile, params=params, freeze=freeze)
     if until is None and freeze:
         return run_to_steady_state(compiled, samples=samples, **solver)
-    if until is None:
-        if board.operate is None:
-            raise RunError("the board has no `operate` time; give --until", board.header_location("operate"))
-        until = board.operate.value(compiled.params)
-    if not (until > 0 and math.isfinite(until)):
-        raise RunError(f"operate time {until!r}: expected a positive number of machine seconds", board.header_location("operate"))
+    until = operate_time(board, compiled, until)
     machine = Machine(compiled, samples=samples, **solver)
     now = 0.0
     for at, duration in sorted(holds):

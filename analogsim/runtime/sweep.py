@@ -13,48 +13,18 @@ member's output crossed full scale.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from ..check import SettingResolver, resolve_params
-from .batch import BatchSolve, Progress
+from .batch import Progress, run_members
 from ..compile import CompiledBoard, compile_board
 from ..errors import RunError
 from ..expr import parse_expr
-from .guard import RunGuard
 from ..netlist.ir import Board
-from .result import Overload, channels_of
-from .run import DEFAULT_SOLVER
+from .options import operate_time, solver_settings
+from .result import SweepResult
 
 __all__ = ["SweepResult", "sweep_board", "parse_sweep", "Progress"]
-
-
-@dataclass
-class SweepResult:
-    """``traces[channel]`` has shape (members, samples), machine units."""
-
-    param: str
-    values: np.ndarray
-    t: np.ndarray
-    traces: dict[str, np.ndarray]
-    overloads: list[list[Overload]]
-    scales: dict[str, float] = field(default_factory=dict)
-    board_path: str | None = None
-
-    @property
-    def final(self) -> dict[str, np.ndarray]:
-        return {name: v[:, -1] for name, v in self.traces.items()}
-
-    def to_dict(self) -> dict:
-        return {
-            "board": self.board_path,
-            "param": self.param,
-            "values": self.values.tolist(),
-            "t_end": float(self.t[-1]),
-            "final": {k: v.tolist() for k, v in self.final.items()},
-            "overloads": [[o.to_dict() for o in member] for member in self.overloads],
-        }
 
 
 def parse_sweep(text: str) -> tuple[str, np.ndarray]:
@@ -124,40 +94,12 @@ def sweep_board(
             f"(params: {', '.join(p.name for p in board.params) or 'none'}; a net is held at each value)"
         )
     compiled = compile_board(board, profile=profile, params=base, sweep={param: values})
-    if until is None:
-        if board.operate is None:
-            raise RunError("the board has no `operate` time; give --until")
-        if param in board.operate.names:
-            raise RunError(f"the operate time depends on the swept param {param!r}; give --until")
-        until = board.operate.value(compiled.params)
-    m, n = len(values), compiled.n_states
+    until = operate_time(board, compiled, until, swept=param)
     x0 = _member_initial_state(compiled, board, base, param, values)
-    hint = {k: v for k, v in compiled.solver_hint.items() if k == "method"}  # the real machine's stiff lags
-    options = {**DEFAULT_SOLVER, **hint, **{k: v for k, v in solver.items() if v is not None}}
-    guard = RunGuard.from_options(compiled, options)  # step-count, wall-time, divergence guards (analogsim.runtime.guard)
-    guard.members = m
+    # the real machine's stiff lags want an implicit method (its raised step budget is a single run's)
+    options, guard = solver_settings(compiled, solver, hints=("method",), members=len(values))
     corners = compiled.segment_times(0.0, x0, until)  # every member's corners
     grid = np.linspace(0.0, until, max(int(samples), 2))
     t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
-    meter = Progress(f"sweep of {param} ({m} members)", until, progress)
-    rhs = compiled.rhs_batch
-
-    channels = channels_of(board, compiled.net_names)
-    record = [compiled.net_index(ch.net) for ch in channels]
-    solve = BatchSolve(rhs, compiled.nets_members, n, m, [k for _, k in compiled.watched], compiled.profile.overload, options, guard, record,
-                       meter=meter)
-    y0 = x0.reshape(-1)
-    solve.look(np.array([0.0]), y0[:, None])
-    if n:
-        solve.solve(0.0, until, y0, t_eval, corners)
-    else:  # no integrators: the nets follow the time base alone
-        solve.look(t_eval, np.zeros((0, t_eval.size)))
-    meter.done()
-    t, at = solve.recorded()
-    traces = {ch.name: np.ascontiguousarray(at[i].T) for i, ch in enumerate(channels)}  # (members, samples)
-    scales = {ch.name: ch.scale for ch in channels}
-    overloads: list[list[Overload]] = [[] for _ in range(m)]
-    for lamp in solve.lamps.lit():
-        designator, k = compiled.watched[lamp.watched]
-        overloads[lamp.member].append(Overload(designator, compiled.net_names[k], lamp.time, lamp.peak, lamp.peak_time))
-    return SweepResult(param, values, t, traces, overloads, scales, board.path)
+    meter = Progress(f"sweep of {param} ({len(values)} members)", until, progress)
+    return SweepResult(param=param, values=values, **run_members(compiled, board, x0, until, t_eval, corners, options, guard, meter))

@@ -25,24 +25,32 @@ delay nor hysteresis to set a chatter frequency): after :data:`MAX_STALLED`
 switchings in a row without time moving on, the run stops with a
 :class:`~analogsim.errors.RunError` naming the element.
 
+The switching functions are watched by the one solver loop
+(:mod:`analogsim.runtime.integrate`), which asks this module for them after
+every accepted step, ends the step at the first crossing and starts afresh.
+Elements with memory (a relay with hysteresis: ``ElementRule.memory``) join
+the same watch with the functions of their present states
+(:mod:`analogsim.runtime.memory`).
+
 Batched runs (sweeps, ensembles: many states in one right-hand side) have no
-single switching instant; there the switches stay free and the adaptive steps
-find their way through them.
+single switching instant; there comparators and limiters stay free and the
+adaptive steps find their way through them, while elements with memory keep
+a state per member (:class:`~analogsim.runtime.memory.MemberSwitching`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import SimpleNamespace
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..check import SettingResolver
 from ..elements import ELEMENTS
 from ..errors import RunError
+from .lamps import crossing
+from .memory import SAME_INSTANT, Memories
 
-__all__ = ["Switches", "solve_switched", "MAX_STALLED"]
+__all__ = ["Switches", "MAX_STALLED"]
 
 #: Switchings in a row, each less than STALL of the segment after the one before,
 #: that make a relay chatter (switch without end at one instant).
@@ -84,20 +92,29 @@ class Switches:
                 index = np.array([compiled.net_index(net) for net, _ in terms], dtype=int)
                 coef = np.array([c for _, c in terms], dtype=float)
                 self.surfaces.append(Surface(el.designator, slot, index, coef, float(offset), what))
+        self.memories = Memories(compiled)  # the elements with memory: their states, their functions
         self._nets = getattr(compiled, "nets_point", None) or compiled.nets
         self._key = None
         self._values = None
+        self._stalled = 0
 
     def __bool__(self) -> bool:
-        return bool(self.surfaces)
+        return bool(self.surfaces) or bool(self.memories)
+
+    def nets(self, t: float, x: np.ndarray):
+        """Every net at (t, x), under the present lock (kept for the next call at the same point)."""
+        key = (t, x.tobytes())
+        if key != self._key:
+            self._key, self._at = key, self._nets(t, x)
+            self._values = None
+        return self._at
 
     def values(self, t: float, x: np.ndarray) -> np.ndarray:
         """Every switching function at (t, x), under the present lock; exact zeros count as negative."""
-        key = (t, x.tobytes())
-        if key != self._key:
-            nets = self._nets(t, x)
+        nets = self.nets(t, x)
+        if self._values is None:
             v = np.array([float(np.dot(s.coef, [nets[k] for k in s.index])) + s.offset for s in self.surfaces])
-            self._key, self._values = key, np.where(v == 0.0, -1e-300, v)
+            self._values = np.where(v == 0.0, -1e-300, v)
         return self._values
 
     def set_modes(self, side: np.ndarray | None) -> None:
@@ -139,80 +156,93 @@ class Switches:
             side[flip] = -side[flip]
         return side
 
-    def event(self, j: int, direction: float, offset: float = 0.0):
-        def crossing(t, x):
-            return self.values(t, x)[j] - offset
+    # -- what the solver loop asks (analogsim.runtime.integrate) ------------------------------
+    def begin(self, t: float, x: np.ndarray, span: float) -> None:
+        """A run from ``t`` for ``span`` seconds: the positions settled from the signs at (t, x)."""
+        self._span = span
+        self._stalled = 0
+        self.memories.lock_present()
+        self._side = self.sides(t, x, span=span)
+        self._settle(t, x)
+        self._restart(t, x)
 
-        crossing.terminal = True
-        crossing.direction = direction
-        return crossing
+    def _settle(self, t: float, x: np.ndarray) -> None:
+        """States with memory that a change upstream carried beyond a threshold change
+        at once; the switches follow any change that makes."""
+        if self.memories:
+            before = len(self.memories.times)
+            self.memories.settle(t, lambda: self._changed(t, x))
+            if len(self.memories.times) != before:
+                self._side = self.sides(t, x, self._side, span=self._span)
+
+    def _changed(self, t: float, x: np.ndarray):
+        self._key = None  # (a state changed: the nets are new)
+        return self.nets(t, x)
+
+    def _restart(self, t: float, x: np.ndarray) -> None:
+        self.set_modes(self._side)
+        # a function that starts within round-off on the side it is about to leave is measured
+        # from its start, so that a crossing in the first step is still seen
+        start = self.values(t, x)
+        self._offset = np.where(np.sign(start) != self._side, start, 0.0)
+        self._leaving = -self._side  # each function is watched for the crossing that leaves its side
+        self._since = t
+        self._fired = None
+
+    def positions(self) -> np.ndarray:
+        return self._side.copy()
+
+    def events(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The switching functions as watched: each rises through zero where it fires
+        (the switches' first, then those of the elements with memory)."""
+        g = self._leaving * (self.values(t, x) - self._offset)
+        return np.concatenate([g, self.memories.events(self.nets(t, x))]) if self.memories else g
+
+    def first_crossing(self, g: np.ndarray, g_new: np.ndarray, dense, t_old: float, t: float) -> float | None:
+        """The first switching instant of a step from ``t_old`` to ``t`` (its
+        dense output ``dense``), or None; ``g``/``g_new``: :meth:`events` at its ends."""
+        active = np.nonzero((g <= 0) & (g_new >= 0))[0]
+        if not active.size:
+            return None
+        roots = [(crossing(lambda tt, j=j: float(self.events(tt, dense(tt))[j]), t_old, t), int(j)) for j in active]
+        te, first = min(roots)
+        n = len(self.surfaces)
+        same = [j - n for r, j in roots if j >= n and r - te <= SAME_INSTANT * max(1.0, abs(te))]
+        self._fired = (first, te, same if first >= n else [])
+        return te
+
+    def change(self, t: float, x: np.ndarray) -> None:
+        """The switch that fired at (t, x) changes over, and any that this makes jump follows."""
+        first, te, remembered = self._fired
+        self._stalled = self._stalled + 1 if te - self._since <= STALL * self._span else 0
+        if self._stalled > MAX_STALLED:
+            _chatter(self, first, te)
+        if remembered:  # elements with memory change state; the switches follow
+            self.memories.fire(te, remembered)
+            self._key = None
+            self._side = self.sides(t, x, self._side, span=self._span)
+        else:
+            side = self._side.copy()
+            side[first] = -side[first]
+            self._side = self.sides(t, x, side, keep={first}, span=self._span)
+        self._settle(t, x)
+        self._restart(t, x)
+
+    def free(self) -> None:
+        """The run is over: every switch decides from its input again."""
+        self.set_modes(None)
 
 
-def solve_switched(switches: Switches, ta: float, tb: float, x0: np.ndarray, t_eval: np.ndarray, events, solver: dict):
-    """``solve_ivp`` from ``ta`` to ``tb``, restarted at every switching instant.
-
-    Returns what ``solve_ivp`` does (``t``, ``y``, ``status``, ``message``, and
-    ``t_events`` of the given ``events``), the pieces joined, and ``pieces``:
-    the dense output of each piece (:class:`scipy.integrate.OdeSolution`,
-    ending at its switching instant, with the switch positions it was solved
-    with), for the overload lamps to look at its steps."""
-    rhs = switches.compiled.rhs
-    n_watch = len(events)
-    t_events: list[list[float]] = [[] for _ in range(n_watch)]
-    ts, ys, pieces = [], [], []
-    t, x, remaining = ta, np.asarray(x0, dtype=float), t_eval
-    stalled = 0
-    try:
-        side = switches.sides(t, x, span=tb - ta)
-        while True:
-            switches.set_modes(side)
-            # a function that starts within round-off on the side it is about to leave is measured
-            # from its start, so that a crossing in the first step is still seen
-            start = switches.values(t, x)
-            offset = np.where(np.sign(start) != side, start, 0.0)
-            switching = [switches.event(j, -s, offset[j]) for j, s in enumerate(side)]
-            sol = solve_ivp(rhs, (t, tb), x, t_eval=remaining, events=[*events, *switching], dense_output=True, **solver)
-            if sol.sol is not None:
-                pieces.append((sol.sol, side.copy()))
-            ts.append(np.asarray(sol.t, dtype=float))  # (solve_ivp gives lists when it stops before t_eval)
-            ys.append(np.asarray(sol.y, dtype=float).reshape(x.size, -1))
-            for j in range(n_watch):
-                t_events[j].extend(float(v) for v in sol.t_events[j])
-            if sol.status != 1:
-                break
-            roots = {j: float(sol.t_events[n_watch + j][0]) for j in range(len(switching)) if len(sol.t_events[n_watch + j])}
-            te = min(roots.values())
-            first = min(roots, key=roots.get)
-            xe = np.asarray(sol.y_events[n_watch + first][0], dtype=float)
-            fired = [j for j, r in roots.items() if r - te <= 1e-12 * max(1.0, abs(te))]
-            stalled = stalled + 1 if te - t <= STALL * (tb - ta) else 0
-            if stalled > MAX_STALLED:
-                _chatter(switches, fired, te)
-            side = side.copy()
-            side[fired] = -side[fired]
-            side = switches.sides(te, xe, side, keep=set(fired), span=tb - ta)
-            t, x = te, xe
-            remaining = remaining[remaining > te]
-            if remaining.size == 0:  # t_eval ends at tb: the switch fell on the segment's end
-                break
-    finally:
-        switches.set_modes(None)
-    return SimpleNamespace(
-        t=np.concatenate(ts),
-        y=np.concatenate(ys, axis=1),
-        status=sol.status if sol.status < 0 else 0,
-        message=sol.message,
-        t_events=[np.array(v) for v in t_events],
-        pieces=pieces,
-    )
-
-
-def _chatter(switches: Switches, fired, te: float):
-    surface = switches.surfaces[fired[0]]
-    el = switches.compiled.board.element(surface.element)
+def _chatter(switches: Switches, first: int, te: float):
+    n = len(switches.surfaces)
+    if first < n:
+        designator, what = switches.surfaces[first].element, switches.surfaces[first].what
+    else:
+        designator, what = switches.memories.owner(first - n), switches.memories.what(first - n)
+    el = switches.compiled.board.element(designator)
     raise RunError(
         f"{el.designator} chatters at t={te:.9g} s of machine time: it switched {MAX_STALLED} times "
-        f"without time moving on ({surface.what}), as an ideal relay held at its switching point by "
+        f"without time moving on ({what}), as an ideal relay held at its switching point by "
         "its own loop does; the run stops there (re-patch the loop, e.g. drive the relay from a "
         "variable that crosses zero)",
         el.location,

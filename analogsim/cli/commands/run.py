@@ -97,7 +97,7 @@ def _sweep(args, board, params) -> int:
     else:
         for j, v in enumerate(result.values):
             finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.traces)
-            lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads[j]) or "no overloads"
+            lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads_of(j)) or "no overloads"
             print(f"{name}={v:<12g} {finals}  {lamps}")
     return 0
 

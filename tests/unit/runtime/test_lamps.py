@@ -154,5 +154,5 @@ def test_a_sweep_whose_members_end_at_full_scale_lights_nothing():
         "operate 20",
     ), "full.board")
     r = board.sweep("k", np.linspace(0.01, 0.04, 5))
-    assert r.overloads == [[] for _ in range(5)]
+    assert r.overloads == [] and r.members == 5
     assert np.allclose(r.final["h"], 1.0, atol=1e-12)

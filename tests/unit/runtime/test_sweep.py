@@ -35,12 +35,12 @@ def test_each_member_follows_its_own_closed_form():
 def test_each_member_reports_its_own_overloads_at_the_crossing():
     ks = np.array([0.3, 0.5, 0.6])
     r = sweep_board(analogsim.loads(GROWTH), "k", ks)
-    assert r.overloads[0] == []  # 0.1 e^{1.5} < 1
-    assert [o.element for o in r.overloads[1]] == ["A1"]
-    assert r.overloads[1][0].time == pytest.approx(math.log(10) / 0.5, abs=1e-6)
+    assert r.overloads_of(0) == []  # 0.1 e^{1.5} < 1
+    assert [o.element for o in r.overloads_of(1)] == ["A1"]
+    assert r.overloads_of(1)[0].time == pytest.approx(math.log(10) / 0.5, abs=1e-6)
     # at k = 0.6 the inverter (-k x) passes 1 too, at x = 1/0.6
-    assert [o.element for o in r.overloads[2]] == ["A1", "A2"]
-    assert r.overloads[2][1].time == pytest.approx(math.log(1 / 0.06) / 0.6, abs=1e-6)
+    assert [o.element for o in r.overloads_of(2)] == ["A1", "A2"]
+    assert r.overloads_of(2)[1].time == pytest.approx(math.log(1 / 0.06) / 0.6, abs=1e-6)
 
 
 def test_sweep_of_an_initial_condition():
@@ -114,5 +114,5 @@ def test_a_sweep_of_a_frozen_altitude_settles_on_the_frozen_system_function():
         got = 0.2 * (r.final["Hr"][j] + 1j * r.final["Hi"][j])  # channel scales: Hm = 0.2
         assert abs(got - expected) < 1e-6 * 0.2, km
     # the record's one overload of the set-up: at 2 km the amplifiers of Hr' and Hi' pass full scale
-    assert sorted(o.element for o in r.overloads[0]) == ["A8", "A9"]
-    assert not any(r.overloads[1:])
+    assert sorted(o.element for o in r.overloads_of(0)) == ["A8", "A9"]
+    assert not any(r.overloads_of(j) for j in range(1, r.members))
