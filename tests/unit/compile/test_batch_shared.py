@@ -11,7 +11,7 @@ from analogsim.compile import compile_board
 from analogsim.elements.noise import BLOCK, NoiseSource
 from analogsim.errors import BoardError
 from analogsim.machine.profiles import get_profile
-from analogsim.runtime.sweep import _member_initial_state
+from analogsim.runtime.sweep import member_initial_state
 
 from tests.support import BOARDS, board_text
 
@@ -87,7 +87,7 @@ def test_sysfun_sweep_matches_one_compile_per_member():
     shared = {compiled.net_names[k] for k in compiled.batch.shared}
     assert {"h", "a0", "a1", "b0", "b1", "c6"} <= shared
     assert not shared & {"Hr", "dHr", "Hi", "dHi", "c2", "d6"}
-    x0 = _member_initial_state(compiled, board, {}, "omega", values)
+    x0 = member_initial_state(compiled, board, {}, "omega", values)
     x = _members_states(compiled, x0, len(values), seed=2)
     for t in (0.0, 3.3, 19.9):
         d = compiled.rhs_batch(t, x.reshape(-1)).reshape(compiled.n_states, -1)
@@ -105,7 +105,7 @@ def test_sysfun_sweep_on_the_real_machine_matches_one_compile_per_member():
     values = np.linspace(0.1, 0.9, 3)
     compiled = compile_board(board, profile=profile, sweep={"omega": values})
     assert compiled.batch.shared and compiled.batch.source
-    x0 = _member_initial_state(compiled, board, {}, "omega", values)
+    x0 = member_initial_state(compiled, board, {}, "omega", values)
     x = _members_states(compiled, x0, len(values), seed=3)
     d = compiled.rhs_batch(4.0, x.reshape(-1)).reshape(compiled.n_states, -1)
     for j, v in enumerate(values):
@@ -137,7 +137,7 @@ def test_an_integrator_whose_ic_depends_on_the_swept_param_keeps_varying():
     compiled = compile_board(board, sweep={"a": values})
     shared = {compiled.net_names[k] for k in compiled.batch.shared}
     assert shared == {"r", "p", "z", "w"}
-    x0 = _member_initial_state(compiled, board, {}, "a", values)
+    x0 = member_initial_state(compiled, board, {}, "a", values)
     for i in _shared_states(compiled):
         assert np.all(x0[i] == x0[i, 0])
     d = compiled.rhs_batch(0.5, x0.reshape(-1)).reshape(compiled.n_states, -1)
