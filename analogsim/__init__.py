@@ -7,10 +7,14 @@
 0.5
 """
 
+# each registers its formats (analogsim.io.formats), in the order the registry lists them
+from . import netlist, problem  # noqa: F401  isort: skip
+from . import interop  # noqa: F401  isort: skip
 from .check import check_board
 from .compile import compile_board
 from .errors import AnalogsimError
-from .netlist import Board, load_board, parse_board
+from .io import formats
+from .netlist import Board, parse_board
 from .netlist.ir import bind_pipeline
 from .runtime.ensemble import run_ensemble
 from .runtime.result import Overload, Result
@@ -32,9 +36,11 @@ __all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads"]
 __version__ = "0.1.0"
 
 
-def load(path) -> Board:
-    """Read a patchboard file (``.board``)."""
-    return load_board(path)
+def load(path):
+    """Read a file of any registered format (:mod:`analogsim.io.formats`): a
+    board (``.board``, or a DDA program or LUCIDAC configuration, by suffix or
+    content) or a problem file (``.problem``)."""
+    return formats.load(path)
 
 
 def loads(text: str, path: str = "<board>") -> Board:

@@ -51,9 +51,10 @@ from ..errors import (
     ParseError,
 )
 from ..expr import parse_expr, parse_source
+from ..io.files import read_text
 from ..netlist import grammar as g
 from ..netlist.ir import Board
-from ..netlist.parser import read_text, split_words
+from ..netlist.parser import split_words
 from ..netlist.writer import format_number
 from .build import CircuitBuilder, Statement
 

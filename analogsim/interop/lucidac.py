@@ -35,8 +35,8 @@ import math
 from pathlib import Path
 
 from ..errors import Location, ParseError
+from ..io.files import read_text
 from ..netlist.ir import Board
-from ..netlist.parser import read_text
 from ..netlist.writer import format_number
 from .build import CircuitBuilder, Statement
 

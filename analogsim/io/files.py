@@ -1,6 +1,13 @@
 """Where analogsim reads and writes files.
 
-**Reading.** A board or problem file names other files (``table ... file=``,
+**Reading.** :func:`read_text` reads every text file analogsim takes (boards,
+their blocks and tables, problem files, DDA programs, LUCIDAC configurations):
+only a regular file within its size limit, UTF-8, one error naming the file
+(and the line of a bad byte) for anything else.  What the errors say is the
+file's own (:class:`TextRules`); the default speaks of a "board file", or of
+the ``kind`` given.
+
+A board or problem file names other files (``table ... file=``,
 ``problem PATH``, ``include``); they resolve relative to the file that names
 them and may not lie outside its folder -- no absolute paths, no ``..`` out
 of it, no symbolic link pointing out of it -- so that a board received from
@@ -11,7 +18,8 @@ file) may lift this: ``--allow-outside`` on the command line, or
     with analogsim.io.files.allow_outside():
         board = analogsim.load("study/run3.board")   # its tables in ../data/
 
-Only regular files are read (a FIFO or a device would block or never end).
+:func:`resolve_inside` is that rule (the jail), with the naming file's own
+messages (:class:`FolderRules`).
 
 **Writing.** Nothing is written but the paths the user gives (``--csv``,
 ``--plot``, ``-o``); :func:`write_output` turns every way writing can fail
@@ -21,15 +29,185 @@ a file the command is reading.
 
 from __future__ import annotations
 
+import errno
 import os
+import stat
 from contextlib import contextmanager
 from contextvars import ContextVar
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-from ..errors import AnalogsimError, Location
+from ..errors import AnalogsimError, Location, ParseError
 
-__all__ = ["allow_outside", "outside_allowed", "write_output", "add_allow_outside"]
+__all__ = [
+    "TextRules",
+    "DOCUMENT",
+    "read_text",
+    "decode_text",
+    "FolderRules",
+    "resolve_inside",
+    "allow_outside",
+    "outside_allowed",
+    "write_output",
+    "add_allow_outside",
+    "MAX_FILE_BYTES",
+    "ABSENT",
+]
+
+#: The size limit of a text file (a board of the period had some tens of elements).
+MAX_FILE_BYTES = 1_000_000
+
+#: The failures of stat() that Path.exists() takes for "no such file" (a missing
+#: folder on the way, a symlink loop), for :attr:`TextRules.absent_errnos`.
+ABSENT = frozenset({errno.ENOENT, errno.ENOTDIR, errno.EBADF, errno.ELOOP})
+
+
+@dataclass(frozen=True)
+class TextRules:
+    """How one kind of text file is read, and what its errors say.
+
+    The messages are templates; they may use ``{kind}`` (the word the caller
+    names the file with), ``{path}`` (as given), ``{size}``, ``{limit}``,
+    ``{reason}`` (the system's), ``{byte}`` (the first one not UTF-8) and any
+    word the caller passes to :func:`read_text`.  Errors about the file as a
+    whole are of class ``error``; those at a line of it are ParseErrors.
+    """
+
+    missing: str
+    unreadable: str
+    too_big: str
+    not_utf8: str
+    folder: str = ""  # default: the irregular message
+    irregular: str = ""  # not a regular file (a FIFO, a device); default: the missing message
+    nul: str = ""  # empty: a NUL byte is left to the file's parser
+    nul_line: bool = True  # the NUL error names its line
+    utf8_column: bool = False  # the UTF-8 error names its column too
+    absent_errnos: frozenset = frozenset({errno.ENOENT})  # which failures of stat() mean "missing"
+    error: type[AnalogsimError] = ParseError
+    limit: int = MAX_FILE_BYTES
+
+
+#: Boards and the files read like them (blocks, a board's tables, DDA programs, LUCIDAC configurations).
+DOCUMENT = TextRules(
+    missing="no such {kind} file",
+    unreadable="cannot read {kind} file: {reason}",
+    too_big="{kind} file is {size} bytes, more than the limit of {limit}",
+    not_utf8="byte 0x{byte:02x} is not UTF-8 text",
+    folder="is a folder, expected a {kind} file",
+    irregular="is not a regular file, expected a {kind} file",
+    nul="a NUL byte: this is not a {kind} text file",
+)
+
+
+def read_text(
+    path: str | os.PathLike,
+    kind: str = "board",
+    rules: TextRules = DOCUMENT,
+    *,
+    where: Location | None = None,
+    shown: str | None = None,
+    **words,
+) -> str:
+    """The text of ``path``, or one error for every way reading it can fail.
+
+    Errors about the file as a whole are located at ``where`` (default: the
+    file); those at a line of it name ``shown`` (default: ``path``).
+    """
+    p = Path(path)
+    fields = {"kind": kind, "path": str(path), "limit": rules.limit, **words}
+    where = where or Location(str(path))
+
+    def fail(template: str, **more) -> AnalogsimError:
+        return rules.error(template.format(**fields, **more), where)
+
+    try:
+        st = p.stat()
+    except OSError as err:
+        if err.errno in rules.absent_errnos:
+            raise fail(rules.missing) from None
+        raise fail(rules.unreadable, reason=err.strerror or err) from None
+    except ValueError:  # a NUL in the name
+        raise fail(rules.missing) from None
+    irregular = rules.irregular or rules.missing
+    if stat.S_ISDIR(st.st_mode):
+        raise fail(rules.folder or irregular)
+    if not stat.S_ISREG(st.st_mode):  # a FIFO or a device would block or never end
+        raise fail(irregular)
+    if st.st_size > rules.limit:
+        raise fail(rules.too_big, size=st.st_size)
+    try:
+        data = p.read_bytes()
+    except OSError as err:
+        raise fail(rules.unreadable, reason=err.strerror or err) from None
+    return decode_text(data, shown or str(path), kind, rules, where=where, **words)
+
+
+def decode_text(
+    data: bytes, path: str, kind: str = "board", rules: TextRules = DOCUMENT, *, where: Location | None = None, **words
+) -> str:
+    """``data`` (the bytes of ``path``) as text: within the size limit, without
+    NUL bytes if the rules refuse them, UTF-8 (a byte-order mark dropped)."""
+    fields = {"kind": kind, "path": path, "limit": rules.limit, **words}
+    where = where or Location(path)
+    if len(data) > rules.limit:
+        raise rules.error(rules.too_big.format(**fields, size=len(data)), where)
+    if rules.nul and b"\x00" in data:
+        line = data.count(b"\n", 0, data.index(b"\x00")) + 1
+        raise ParseError(rules.nul.format(**fields), Location(path, line) if rules.nul_line else Location(path))
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        col = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1 if rules.utf8_column else None
+        message = rules.not_utf8.format(**fields, byte=data[err.start])
+        raise ParseError(message, Location(path, line, col)) from None
+
+
+@dataclass(frozen=True)
+class FolderRules:
+    """What the refusals of :func:`resolve_inside` say, for one kind of naming file.
+
+    Templates of ``{name}`` (the path as written), ``{root}`` (the folder) and,
+    for ``unresolvable``, ``{err}``.
+    """
+
+    outside: str
+    unresolvable: str
+    absolute: str = ""  # empty: an absolute path is refused as outside
+    empty: str = ""  # empty: an empty name is left to the reader (it names the folder)
+
+
+def resolve_inside(
+    name: str,
+    where: Location,
+    rules: FolderRules,
+    *,
+    beside: str | None = None,
+    folder: str | os.PathLike | None = None,
+    allow: bool = False,
+) -> Path:
+    """The file ``name`` names, relative to ``folder`` (or to the folder of the
+    file ``beside``, or the current folder), refused if it lies outside it --
+    unless the user allows that (``allow``, :func:`allow_outside`)."""
+    if rules.empty and (not name or "\x00" in name):
+        raise ParseError(rules.empty.format(name=name), where)
+    allowed = allow or outside_allowed()
+    if rules.absolute and not allowed and Path(name).is_absolute():
+        raise ParseError(rules.absolute.format(name=name), where)
+    try:
+        if folder is not None:
+            root = Path(folder).resolve()
+        elif beside and not beside.startswith("<"):
+            root = Path(beside).resolve().parent
+        else:
+            root = Path.cwd()
+        target = (root / name).resolve()
+    except (OSError, RuntimeError, ValueError) as err:  # a symlink loop, a name too long
+        raise ParseError(rules.unresolvable.format(name=name, err=err), where) from None
+    if not allowed and not target.is_relative_to(root):
+        raise ParseError(rules.outside.format(name=name, root=str(root)), where)
+    return target
 
 _ALLOW_OUTSIDE: ContextVar[bool] = ContextVar("analogsim_allow_outside", default=False)
 

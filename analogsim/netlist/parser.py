@@ -10,7 +10,6 @@ semantic checks (nets, loops, profile limits) come later, in
 
 from __future__ import annotations
 
-import csv
 import io
 import math
 import os
@@ -21,52 +20,41 @@ from pathlib import Path
 from ..elements import ELEMENTS, element_rule
 from ..errors import AnalogsimError, Location, ParseError
 from ..expr import parse_expr
-from ..io.files import outside_allowed
+from ..io.files import FolderRules, read_text, resolve_inside
+from ..io.tables import CsvRules, csv_rows
 from . import grammar as g
 from .ir import Board, Channel, Comment, Element, Include, Input, Param, Table, TimeBase
 
-__all__ = ["load_board", "parse_board", "read_text", "Word", "split_words", "resolve_beside"]
+__all__ = ["load_board", "parse_board", "Word", "split_words", "resolve_beside", "BOARD_FOLDER", "BOARD_CSV"]
+
+#: What a board says of a file it names that lies outside its folder.
+BOARD_FOLDER = FolderRules(
+    outside="file {name!r} lies outside the board's folder",
+    unresolvable="file {name!r}: cannot resolve the path ({err})",
+)
+
+
+def _to_float(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _is_number(text: str) -> bool:
+    return _to_float(text) is not None
+
+
+#: What a board says of a table CSV it cannot split (at the `table` line); its numbers are Python's.
+BOARD_CSV = CsvRules(
+    bad_line="table CSV {target} cannot be read: {err}", empty="table CSV {target} is empty", is_number=_is_number
+)
 
 
 @dataclass(frozen=True)
 class Word:
     text: str
     col: int  # 1-based
-
-
-def read_text(path: str | os.PathLike, kind: str = "board", max_bytes: int = g.MAX_FILE_BYTES) -> str:
-    """Read a text file, turning every way it can fail into one clear error."""
-    p = Path(path)
-    loc = Location(str(path))
-    try:
-        size = p.stat().st_size
-    except FileNotFoundError:
-        raise ParseError(f"no such {kind} file", loc) from None
-    except OSError as err:
-        raise ParseError(f"cannot read {kind} file: {err.strerror}", loc) from None
-    if p.is_dir():
-        raise ParseError(f"is a folder, expected a {kind} file", loc)
-    if not p.is_file():  # a FIFO or a device would block or never end
-        raise ParseError(f"is not a regular file, expected a {kind} file", loc)
-    if size > max_bytes:
-        raise ParseError(f"{kind} file is {size} bytes, more than the limit of {max_bytes}", loc)
-    try:
-        data = p.read_bytes()
-    except OSError as err:
-        raise ParseError(f"cannot read {kind} file: {err.strerror}", loc) from None
-    return decode_text(data, str(path), kind)
-
-
-def decode_text(data: bytes, path: str, kind: str = "board") -> str:
-    if b"\x00" in data:
-        line = data[: data.index(b"\x00")].count(b"\n") + 1
-        raise ParseError(f"a NUL byte: this is not a {kind} text file", Location(path, line))
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        line = data[: err.start].count(b"\n") + 1
-        raise ParseError(f"byte 0x{data[err.start]:02x} is not UTF-8 text", Location(path, line)) from None
-    return text
 
 
 def split_words(line: str) -> tuple[list[Word], str]:
@@ -102,14 +90,7 @@ def parse_board(text: str, path: str = "<board>") -> Board:
 
 def resolve_beside(path: str, relative: str, loc: Location, allow_outside: bool = False) -> Path:
     """A file named in a board, resolved beside it; it may not leave the board's folder."""
-    try:
-        base = Path(path).resolve().parent if path and not path.startswith("<") else Path.cwd()
-        target = (base / relative).resolve()
-    except (OSError, RuntimeError, ValueError) as err:  # a symlink loop, a name too long
-        raise ParseError(f"file {relative!r}: cannot resolve the path ({err})", loc) from None
-    if not (allow_outside or outside_allowed()) and base not in target.parents and target != base:
-        raise ParseError(f"file {relative!r} lies outside the board's folder", loc)
-    return target
+    return resolve_inside(relative, loc, BOARD_FOLDER, beside=path, allow=allow_outside)
 
 
 class _BoardParser:
@@ -205,7 +186,7 @@ class _BoardParser:
         )
 
     # -- generic binding of words to a rule's fields ---------------------------------
-    def bind(self, rule: g.StatementRule, words: list[Word], lineno: int) -> dict[str, tuple[object, Location]]:
+    def bind(self, rule: g.BoardRule, words: list[Word], lineno: int) -> dict[str, tuple[object, Location]]:
         positional = [f for f in rule.fields if not f.keyword]
         keywords = {f.name: f for f in rule.fields if f.keyword}
         bound: dict[str, tuple[object, Location]] = {}
@@ -347,15 +328,9 @@ class _BoardParser:
         self.add_table(name, [x * xscale for x in xs], [y * yscale for y in ys], source, comment, lineno)
 
     def csv_columns(self, text: str, b, loc: Location, target: str):
-        try:  # any line ending; a malformed field (or one beyond the csv module's limit) is one error
-            rows = [r for r in csv.reader(io.StringIO(text, newline=None)) if r and not r[0].lstrip().startswith("#")]
-        except csv.Error as err:
-            raise ParseError(f"table CSV {target} cannot be read: {err}", loc) from None
-        if not rows:
-            raise ParseError(f"table CSV {target} is empty", loc)
-        header = [c.strip() for c in rows[0]]
-        has_header = any(not _is_number(c) for c in header)
-        body = rows[1:] if has_header else rows
+        table = csv_rows(text, target, BOARD_CSV, where=loc, target=target)
+        header = table.first()
+        has_header = table.header is not None
 
         def column(key: str, default: int) -> int:
             if key not in b:
@@ -367,7 +342,7 @@ class _BoardParser:
 
         ix, iy = column("x", 0), column("y", 1)
         xs, ys = [], []
-        for n, row in enumerate(body, start=2 if has_header else 1):
+        for n, (_, row) in enumerate(table.rows, start=2 if has_header else 1):
             if max(ix, iy) >= len(row) or not row[ix].strip() or not row[iy].strip():
                 continue  # a short or blank cell: no point in this row
             for i in (ix, iy):
@@ -621,13 +596,3 @@ def _rename_names(text: str, mapping: dict[str, str]) -> str:
         return text
     return "".join(out) + text[last:]
 
-
-def _to_float(text: str) -> float | None:
-    try:
-        return float(text)
-    except ValueError:
-        return None
-
-
-def _is_number(text: str) -> bool:
-    return _to_float(text) is not None

@@ -7,16 +7,13 @@ checks that it matches the table the parser uses.
 from __future__ import annotations
 
 from ..elements import ELEMENTS
+from ..io.grammar import markdown_cell as _cell
 from .grammar import ELEMENT_FORM, STATEMENTS
 
 __all__ = ["grammar_markdown", "BEGIN", "END"]
 
 BEGIN = "<!-- grammar table: generated from analogsim/netlist/grammar.py -->"
 END = "<!-- end of grammar table -->"
-
-
-def _cell(text: str) -> str:
-    return text.replace("|", "\\|")
 
 
 def grammar_markdown() -> str:

@@ -12,7 +12,8 @@ way an engineer writes it before scaling it for the machine (see
 
 :func:`load_problem` reads one into a :class:`Problem`; :func:`solve_exact`
 solves it digitally to a tight tolerance, as the reference every analog run
-is compared against.
+is compared against.  Importing the package registers the problem format
+(``.problem``) with :mod:`analogsim.io.formats`.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import Location, ProblemError
+from ..io.formats import PROBLEM, Format, register
 from .build import build_problem
 from .exact import ExactSolution, solve_exact
 from .formula import Formula, parse_formula
@@ -85,3 +87,26 @@ def parse_problem(text: str | bytes, path: str = "<string>", *, base_dir: str | 
         raise ProblemError(f"problem text is longer than the {MAX_FILE_BYTES} bytes allowed", Location(path))
     statements = parse_statements(text, path, Path(base_dir) if base_dir is not None else None)
     return build_problem(statements, path)
+
+
+def _runs(problem: Problem) -> Problem:
+    problem.rhs(problem.independent.start, problem.initial_state())  # the built right-hand side runs
+    return problem
+
+
+def _write(problem: Problem, **options) -> str:
+    return format_problem(problem)
+
+
+register(
+    Format(
+        "problem",
+        (FILE_EXTENSION,),
+        PROBLEM,
+        "problem file",
+        read=load_problem,
+        check=_runs,
+        write=_write,
+        as_board="a problem file: `analogsim scale` makes a board of it",
+    )
+)

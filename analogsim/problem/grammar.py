@@ -1,16 +1,18 @@
 """The problem-file grammar, as a table of rules.
 
-One :class:`StatementRule` per keyword.  The generic parser in :mod:`.parser`
-looks up a line's first word here and reads the rest of the line as the
-rule's head fields, then either ``= EXPR`` (``value``) or ``key=value``
-options.  ``docs/problem-format.md`` shows :func:`rules_markdown` (a test keeps
-the two in step).
+One :class:`ProblemRule` per keyword (built on
+:class:`analogsim.io.grammar.StatementRule`, which the board grammar shares).
+The generic parser in :mod:`.parser` looks up a line's first word here and
+reads the rest of the line as the rule's head fields, then either ``= EXPR``
+(``value``) or ``key=value`` options.  ``docs/problem-format.md`` shows
+:func:`rules_markdown` (a test keeps the two in step).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..io.grammar import MAX_FILE_BYTES, MAX_STATEMENTS, Field, StatementRule, markdown_cell, rule_table
 from .statements import (
     EqStatement,
     FunctionStatement,
@@ -28,20 +30,21 @@ from .statements import (
 __all__ = [
     "Field",
     "StatementRule",
+    "ProblemRule",
     "STATEMENTS",
     "FILE_EXTENSION",
     "MAX_FILE_BYTES",
     "MAX_STATEMENTS",
     "FIELD_TYPES",
+    "DERIVATIVE",
     "rules_markdown",
     "field_types_markdown",
 ]
 
 #: The one extension of problem files.
 FILE_EXTENSION = ".problem"
-#: Resource limits: a problem of the period fitted on a page.
-MAX_FILE_BYTES = 1_000_000
-MAX_STATEMENTS = 5_000
+# Resource limits (a problem of the period fitted on a page): MAX_FILE_BYTES and
+# MAX_STATEMENTS, those of every file (analogsim.io.grammar).
 
 #: What each field type accepts.
 FIELD_TYPES: dict[str, str] = {
@@ -57,30 +60,14 @@ FIELD_TYPES: dict[str, str] = {
 
 
 @dataclass(frozen=True)
-class Field:
-    """One field of a statement: positional, the ``= EXPR`` value, or a ``key=value`` option."""
+class ProblemRule(StatementRule):
+    """A problem-file statement: its head fields, then ``= EXPR`` (``value``)
+    and/or ``key=value`` options, read into a ``statement``."""
 
-    name: str
-    type: str
-    required: bool = True
-    doc: str = ""
-    attr: str = ""  # statement attribute; default: name
-
-    @property
-    def attribute(self) -> str:
-        return self.attr or self.name
-
-
-@dataclass(frozen=True)
-class StatementRule:
-    keyword: str
-    statement: type[Statement]
-    doc: str
-    example: str
+    statement: type[Statement] = Statement
     head: tuple[Field, ...] = ()
     value: Field | None = None  # "= EXPR" after the head
     options: tuple[Field, ...] = ()  # key=value after the head
-    block: str = ""  # when it opens a block: what the block holds
     repeat: str = "any number"  # "once", "at most once", "any number"
 
     @property
@@ -91,32 +78,33 @@ class StatementRule:
         if self.value is not None:
             parts.append("= EXPR")
         for f in self.options:
-            word = f"{f.name}={f.type.upper()}"
-            parts.append(word if f.required else f"[{word}]")
+            parts.append(f.shown(f"{f.name}={f.type.upper()}"))
         return " ".join(parts)
 
 
-_HEAD_FORMS = {"name": "NAME", "ref": "NAME'…", "signature": "NAME(ARG)", "text": "TEXT…"}
+#: The field type of a variable written with primes for a derivative (``x''``).
+DERIVATIVE = "ref"
+
+_HEAD_FORMS = {"name": "NAME", DERIVATIVE: "NAME'…", "signature": "NAME(ARG)", "text": "TEXT…"}
 
 _NAME = Field("name", "name", doc="the name being declared")
-_REF = Field("name", "ref", doc="variable and derivative order (primes)")
+_REF = Field("name", DERIVATIVE, doc="variable and derivative order (primes)")
 
-STATEMENTS: dict[str, StatementRule] = {
-    rule.keyword: rule
-    for rule in (
-        StatementRule(
+STATEMENTS: dict[str, ProblemRule] = rule_table(
+    (
+        ProblemRule(
             "title",
-            TitleStatement,
             "a one-line description of the problem",
             "title Damped mass-spring oscillator",
+            statement=TitleStatement,
             head=(Field("text", "text", doc="the title"),),
             repeat="at most once",
         ),
-        StatementRule(
+        ProblemRule(
             "independent",
-            IndependentStatement,
             "the independent variable (time, altitude ...) and the range to solve over, from < to",
             "independent t unit=s from=0 to=20",
+            statement=IndependentStatement,
             head=(_NAME,),
             options=(
                 Field("unit", "unit", False, "its unit (default: none)"),
@@ -125,47 +113,47 @@ STATEMENTS: dict[str, StatementRule] = {
             ),
             repeat="once",
         ),
-        StatementRule(
+        ProblemRule(
             "param",
-            ParamStatement,
             "a named constant; its expression may use numbers, pi, e and params declared above it",
             "param w = 2*pi*0.5",
+            statement=ParamStatement,
             head=(_NAME,),
             value=Field("value", "expr", doc="its value"),
         ),
-        StatementRule(
+        ProblemRule(
             "var",
-            VarStatement,
             "a dependent variable; its order comes from its eq",
             "var x unit=m max=1",
+            statement=VarStatement,
             head=(_NAME,),
             options=(
                 Field("unit", "unit", False, "its unit (default: none)"),
                 Field("max", "expr", False, "estimated maximum magnitude of the variable (numbers and params)"),
             ),
         ),
-        StatementRule(
+        ProblemRule(
             "max",
-            MaxStatement,
             "estimated maximum magnitude of a derivative, for derivatives 0 .. n of a variable of order n",
             "max x' = 2",
+            statement=MaxStatement,
             head=(_REF,),
             value=Field("value", "expr", doc="a positive number (numbers and params)"),
         ),
-        StatementRule(
+        ProblemRule(
             "init",
-            InitStatement,
             "initial value of a variable or of a derivative below its order (default 0)",
             "init x' = 0",
+            statement=InitStatement,
             head=(_REF,),
             value=Field("value", "expr", doc="numbers and params"),
         ),
-        StatementRule(
+        ProblemRule(
             "table",
-            TableStatement,
             "a piecewise-linear coefficient of the independent variable, constant beyond its ends; "
             "with file= the points come from a CSV file, without it from the lines up to `end`",
             "table a0 file=coeffs.csv x=altitude_km y=a0",
+            statement=TableStatement,
             head=(_NAME,),
             options=(
                 Field("file", "file", False, "CSV file beside the problem file"),
@@ -175,19 +163,19 @@ STATEMENTS: dict[str, StatementRule] = {
             ),
             block="inline form: lines of two numbers `x y` (or `x, y`), then a line `end`",
         ),
-        StatementRule(
+        ProblemRule(
             "function",
-            FunctionStatement,
             "a coefficient given by an expression of the independent variable",
             "function u(t) = sin(2*t)",
+            statement=FunctionStatement,
             head=(Field("name", "signature", doc="name and argument"),),
             value=Field("value", "expr", doc="numbers, params, the argument, tables and functions declared above"),
         ),
-        StatementRule(
+        ProblemRule(
             "eq",
-            EqStatement,
             "the equation of one variable: its highest derivative on the left; one per variable",
             "eq x'' = -2*zeta*w*x' - w**2*x + u(t)",
+            statement=EqStatement,
             head=(_REF,),
             value=Field(
                 "value",
@@ -197,12 +185,12 @@ STATEMENTS: dict[str, StatementRule] = {
             ),
         ),
         # outputs (issue 13): algebraic combinations of the state, e.g. a bending moment
-        StatementRule(
+        ProblemRule(
             "output",
-            OutputStatement,
             "an algebraic output: a named expression of the state, not a state itself; the exact solver traces it "
             "and a scaled board forms it with a summer",
             "output BM = 2*x + x'",
+            statement=OutputStatement,
             head=(_NAME,),
             value=Field(
                 "value",
@@ -216,7 +204,7 @@ STATEMENTS: dict[str, StatementRule] = {
             ),
         ),
     )
-}
+)
 
 
 def rules_markdown() -> str:
@@ -236,7 +224,7 @@ def rules_markdown() -> str:
             fields.append(f"`{f.name}=` ({f.type}, {need}): {f.doc}")
         meaning = rule.doc + (f"; {rule.block}" if rule.block else "")
         lines.append(
-            f"| `{rule.keyword}` | `{rule.form}` | {_cell('<br>'.join(fields))} | {_cell(meaning)} | {rule.repeat} "
+            f"| `{rule.keyword}` | `{rule.form}` | {markdown_cell('<br>'.join(fields))} | {markdown_cell(meaning)} | {rule.repeat} "
             f"| `{rule.example}` |"
         )
     return "\n".join(lines)
@@ -245,9 +233,5 @@ def rules_markdown() -> str:
 def field_types_markdown() -> str:
     """The field-type table of ``docs/problem-format.md``."""
     lines = ["| type | accepts |", "| --- | --- |"]
-    lines += [f"| {name} | {_cell(doc)} |" for name, doc in FIELD_TYPES.items()]
+    lines += [f"| {name} | {markdown_cell(doc)} |" for name, doc in FIELD_TYPES.items()]
     return "\n".join(lines)
-
-
-def _cell(text: str) -> str:
-    return text.replace("|", "\\|")

@@ -13,19 +13,35 @@ import re
 from pathlib import Path
 
 from ..errors import Location, ParseError, ProblemError
+from ..io.files import ABSENT, TextRules, decode_text, read_text
+from ..io.tables import read_csv_table
 from .formula import parse_formula
-from .grammar import MAX_FILE_BYTES, MAX_STATEMENTS, STATEMENTS, Field, StatementRule
+from .grammar import DERIVATIVE, MAX_FILE_BYTES, MAX_STATEMENTS, STATEMENTS, Field, ProblemRule
 from .names import MAX_ORDER, check_name
 from .statements import Statement
-from .tables import read_csv_table, read_inline_table
+from .tables import read_inline_table
 
-__all__ = ["parse_statements", "read_problem_text"]
+__all__ = ["parse_statements", "read_problem_text", "decode_problem_bytes", "PROBLEM_TEXT"]
 
 _WORD = re.compile(r"\S+")
 # a key=value option: the key starts the text or follows a space; "==" is not "="
 _OPTION = re.compile(r"(?:(?<=\s)|^)([A-Za-z_][A-Za-z0-9_]*)\s*=(?!=)")
 _REF = re.compile(r"([^\s=']*)('*)")
 _SIGNATURE = re.compile(r"([^\s=(]*)\s*\(\s*([^\s)]*)\s*\)")
+
+
+#: How a problem file is read, and what is said when it cannot be.
+PROBLEM_TEXT = TextRules(
+    missing="problem file not found: {path!r}",
+    unreadable="cannot read problem file: {reason}",
+    too_big="file is {size} bytes, more than the {limit} allowed",
+    not_utf8="byte {byte:#04x} is not UTF-8 text; a problem file is plain UTF-8 text",
+    irregular="{path!r} is not a file; expected a .problem file",
+    utf8_column=True,
+    absent_errnos=ABSENT,
+    error=ProblemError,
+    limit=MAX_FILE_BYTES,
+)
 
 
 def read_problem_text(path: str | Path) -> str:
@@ -37,36 +53,12 @@ def read_problem_text(path: str | Path) -> str:
         the file cannot be read, or is not a text file of at most
         :data:`MAX_FILE_BYTES` bytes.
     """
-    shown = str(path)
-    p = Path(path)
-    try:
-        if not p.exists():
-            raise ProblemError(f"problem file not found: {shown!r}", Location(shown))
-        if not p.is_file():
-            raise ProblemError(f"{shown!r} is not a file; expected a {'.problem'} file", Location(shown))
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise ProblemError(f"file is {size} bytes, more than the {MAX_FILE_BYTES} allowed", Location(shown))
-        data = p.read_bytes()
-    except OSError as err:
-        raise ProblemError(f"cannot read problem file: {err.strerror or err}", Location(shown)) from None
-    return decode_problem_bytes(data, shown)
+    return read_text(path, "problem", PROBLEM_TEXT)
 
 
 def decode_problem_bytes(data: bytes, path: str) -> str:
     """``data`` as text, or one error naming the line and column of the first bad byte."""
-    if len(data) > MAX_FILE_BYTES:
-        raise ProblemError(f"file is {len(data)} bytes, more than the {MAX_FILE_BYTES} allowed", Location(path))
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        col = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
-        raise ParseError(
-            f"byte {data[err.start]:#04x} is not UTF-8 text; a problem file is plain UTF-8 text",
-            Location(path, line, col),
-        ) from None
-    return text
+    return decode_text(data, path, "problem", PROBLEM_TEXT)
 
 
 def parse_statements(text: str, path: str = "<string>", base_dir: Path | None = None) -> tuple[Statement, ...]:
@@ -144,7 +136,7 @@ def _unknown_keyword(word: str, loc: Location) -> ParseError:
     )
 
 
-def _read_fields(rule: StatementRule, line: str, pos: int, loc: Location):
+def _read_fields(rule: ProblemRule, line: str, pos: int, loc: Location):
     values: dict[str, object] = {}
     cols: dict[str, int] = {}
     for f in rule.head:
@@ -223,10 +215,10 @@ def _read_head(rule, f: Field, line: str, pos: int, loc: Location, values: dict,
         raise ParseError(f"expected a name after {rule.keyword!r}; form: {rule.form}", where)
     if f.type == "name" and primes:
         raise ParseError(f"{rule.keyword} declares a name; {word + primes!r} has primes, expected just {word!r}", where)
-    check_name(word, "variable" if f.type == "ref" else rule.keyword, where)
+    check_name(word, "variable" if f.type == DERIVATIVE else rule.keyword, where)
     values["name"] = word
     cols["name"] = pos + 1
-    if f.type == "ref":
+    if f.type == DERIVATIVE:
         if len(primes) > MAX_ORDER:
             raise ParseError(f"derivative of order {len(primes)}: at most {MAX_ORDER} primes", where)
         values["order"] = len(primes)
@@ -236,7 +228,7 @@ def _read_head(rule, f: Field, line: str, pos: int, loc: Location, values: dict,
     return end
 
 
-def _read_options(rule: StatementRule, line: str, pos: int, loc: Location, values: dict, cols: dict) -> None:
+def _read_options(rule: ProblemRule, line: str, pos: int, loc: Location, values: dict, cols: dict) -> None:
     known = {f.name: f for f in rule.options}
     matches = list(_OPTION.finditer(line, pos))
     first = matches[0].start() if matches else len(line)

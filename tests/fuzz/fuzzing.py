@@ -3,7 +3,7 @@ the rule every outcome must follow.
 
 Seeds are the files of the project's input folders (``patchboards/``,
 ``examples/``, ``benchmarks/``) whose suffix a loader of
-:data:`analogsim.io.loaders.LOADERS` reads, plus the CSV tables they name; the
+format of :mod:`analogsim.io.formats` reads on its own (:data:`LOADERS`), plus the CSV tables they name; the
 corpus is built when the tests run, so new boards, problems and formats join
 it by existing.  Each mutant is written into a copy of the seed's folder (so
 its tables, blocks and problem resolve as the seed's do) and handed to
@@ -34,7 +34,17 @@ from pathlib import Path
 
 from analogsim.cli import main
 from analogsim.errors import AnalogsimError, DiagnosticsError
-from analogsim.io.loaders import Loader, loader_for
+from analogsim.io.formats import Format, format_for, formats
+
+#: The formats read on their own, each fuzzed with its full check; a table is fuzzed through the files naming it.
+LOADERS = [f for f in formats() if f.standalone]
+
+
+def loader_for(path) -> Format | None:
+    """The format that reads ``path`` on its own; None for a table or an unknown suffix."""
+    fmt = format_for(path)
+    return fmt if fmt is not None and fmt.standalone else None
+
 
 ROOT = Path(__file__).resolve().parents[2]
 SEED_FOLDERS = ("patchboards", "examples", "benchmarks")
@@ -52,7 +62,7 @@ WATCHDOG = 20.0
 @dataclass(frozen=True)
 class Seed:
     path: Path  # in the repository
-    loader: Loader | None  # None: a CSV table, fuzzed through the files that name it
+    loader: Format | None  # None: a CSV table, fuzzed through the files that name it
     users: tuple[Path, ...] = ()  # for a CSV: the seeds that name it
 
 
@@ -429,16 +439,16 @@ class FuzzRun:
             fresh.write_bytes(original)
             os.replace(fresh, self.ws.place(seed.path))
 
-    def check(self, loader: Loader, path: Path, seed: str, ops: list[str], data: bytes) -> None:
-        """One input: ``analogsim lint`` (for the kinds it takes), the loader's full
-        check (for the inputs lint passes, and every input of other kinds), and for
-        every ``run_every``-th loadable board ``analogsim run`` under tight guards."""
+    def check(self, loader: Format, path: Path, seed: str, ops: list[str], data: bytes) -> None:
+        """One input: ``analogsim lint`` (every ``lint_every``-th), the loader's full
+        check (for the inputs lint passes or did not see), and for every
+        ``run_every``-th loadable board ``analogsim run`` under tight guards."""
         self.count += 1
         COUNTS[loader.name] += 1
         try:
             with watchdog(WATCHDOG):
                 linted = None
-                if loader.lint and self.count % self.lint_every == 0:
+                if self.count % self.lint_every == 0:
                     linted = self._cli(["lint", path], seed, ops, data)
                 ok = False
                 if linted in (None, 0, 1):

@@ -16,9 +16,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from analogsim.io.loaders import LOADERS, loader_for
-
 from tests.fuzz import fuzzing as fz
+from tests.fuzz.fuzzing import LOADERS, loader_for
 
 LONG = os.environ.get("ANALOGSIM_FUZZ", "") == "long"
 #: Mutants of the shipped files in the CI-sized run (the hypothesis inputs come on top).

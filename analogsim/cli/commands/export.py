@@ -1,21 +1,25 @@
-"""`analogsim export`: a board written as a traditional DDA program."""
+"""`analogsim export`: a file written in another format (a board as a DDA program ...)."""
 
 from __future__ import annotations
 
+from ...errors import AnalogsimError
 from ...io.files import write_output
-
-from ._common import load_any as _load_any
+from ...io.formats import formats, read_as, writable
 
 
 def run(args) -> int:
     from pathlib import Path
 
-    from ...interop import write_dda
-
-    board = _load_any(args.board)
-    text = write_dda(board, dt=args.dt)
+    written = ", ".join(f.name for f in writable())
+    target = next((f for f in formats() if f.name == args.to), None)
+    if target is None:
+        raise AnalogsimError(f"--to {args.to}: no such format (analogsim writes {written})")
+    if target.write is None:
+        raise AnalogsimError(f"--to {target.name}: analogsim reads {target.what}s but does not write them (it writes {written})")
+    source = read_as(args.board, target.makes)
+    text = target.write(source, dt=args.dt)
     if args.output:
-        write_output(args.output, "DDA program", lambda: Path(args.output).write_text(text), reading=[args.board])  # (analogsim.io.files)
+        write_output(args.output, target.what, lambda: Path(args.output).write_text(text), reading=[args.board])
         print(f"wrote {args.output}")
     else:
         print(text, end="")
@@ -23,9 +27,15 @@ def run(args) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("export", help="write a board as a traditional DDA program")
-    p.add_argument("board", help="a board (or a DDA program or LUCIDAC configuration)")
-    p.add_argument("--to", required=True, choices=["dda"], help="the format to write")
+    names = ", ".join(f.name for f in formats())
+    p = sub.add_parser("export", help="write a board or problem file in another format (--to)")
+    p.add_argument("board", help="a board (or a DDA program or LUCIDAC configuration; a problem file for --to problem)")
+    p.add_argument(
+        "--to",
+        required=True,
+        metavar="FORMAT",
+        help=f"the format to write: {', '.join(f.name for f in writable())} (of the formats {names})",
+    )
     p.add_argument("-o", "--output", help="the file to write (default: standard output)")
     p.add_argument("--dt", type=float, default=1e-3, help="the DDA time step, machine seconds (default 0.001)")
     p.set_defaults(func=run)

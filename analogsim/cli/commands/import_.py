@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from ...io.files import write_output
-
 import sys
 
 from ...errors import AnalogsimError
+from ...io.files import write_output
+from ...io.formats import formats
 
 
 def run(args) -> int:
@@ -37,6 +37,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser("import", help="write a DDA program or LUCIDAC configuration (JSON) as a board")
     p.add_argument("file", help="a traditional DDA program (.dda) or a LUCIDAC circuit configuration (.json)")
     p.add_argument("-o", "--output", required=True, help="the board to write (.board)")
-    p.add_argument("--format", choices=["dda", "lucidac"], help="the file's format (default: by extension, else by content)")
+    p.add_argument(
+        "--format",
+        choices=[f.name for f in formats() if f.imported],
+        help="the file's format (default: by extension, else by content)",
+    )
     p.add_argument("--profile", help="the machine to patch it for (default ideal); refused if it has too few elements")
     p.set_defaults(func=run)

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-from ...io.files import add_allow_outside
-
-
 from ...errors import AnalogsimError, Diagnostic, DiagnosticsError
-
+from ...io.files import add_allow_outside
+from ...io.formats import BOARD, format_for
 from ._common import load_any as _load_any
 
 
@@ -24,14 +22,9 @@ def run(args) -> int:
 
 
 def _lint_one(path: str, profile: str | None) -> list[Diagnostic]:
-    if str(path).endswith(".problem"):
-        from ...problem import load_problem
-
-        return _errors_of(load_problem, path)
-    if str(path).endswith(".csv"):  # a data table beside the boards
-        from ...problem.tables import check_csv_file
-
-        return _errors_of(check_csv_file, path)
+    fmt = format_for(path)
+    if fmt is not None and fmt.makes != BOARD:  # a problem file, a data table beside the boards
+        return _errors_of(fmt.read, path)
     try:
         board = _load_any(path)
         return board.lint(profile=profile)
