@@ -7,7 +7,7 @@ import networkx as nx
 from ..check import SettingResolver
 from ..elements import ELEMENTS
 from ..errors import BoardError
-from ..netlist.ir import Board, Element
+from ..netlist.ir import Element
 from .codegen import Emitted
 from .context import EmitContext
 
