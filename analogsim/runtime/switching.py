@@ -87,7 +87,9 @@ class Switches:
             rule = ELEMENTS[el.kind]
             if rule.switching is None or el.output in compiled.freeze or self.lock is None:
                 continue
-            slot = self.lock.index[el.designator]
+            slot = self.lock.index.get(el.designator)
+            if slot is None:  # it locks no position (an element with memory switches through that instead)
+                continue
             for terms, offset, what in rule.switching(el, resolver):
                 index = np.array([compiled.net_index(net) for net, _ in terms], dtype=int)
                 coef = np.array([c for _, c in terms], dtype=float)
