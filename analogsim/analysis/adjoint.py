@@ -50,8 +50,9 @@ from ..errors import ProblemError
 from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, prime_name, split_name
-from ..scaling.terms import expand_terms
 from .linear import LinearSystem, LinearTerm, dependencies
+from .maxima import MARGIN, nice_ceiling
+from .terms import expand_terms
 
 __all__ = [
     "LinearTerm",
@@ -344,8 +345,6 @@ class AdjointProblem:
         instants spread evenly over the forward range (its top included): the largest |value| of each
         variable and of g, times ``margin``, rounded up to 1, 2, 2.5 or 5 × 10ⁿ; the count-down's
         maximum covers the forward range."""
-        from ..scaling.scaler import nice_ceiling
-
         names = self.names
         peaks: dict[str, float] = {}
         for t1 in np.linspace(self.t0, self.t_top, ESTIMATE_RUNS + 1)[1:]:
@@ -381,8 +380,6 @@ def adjoint_problem(problem: Problem, input: str, output: str, intensity: float 
         as :func:`linear_system`, for an intensity that is not a positive
         number, or if the adjoint cannot be solved.
     """
-    from ..scaling.scaler import MARGIN
-
     if not (isinstance(intensity, (int, float)) and math.isfinite(intensity) and intensity > 0):
         raise ProblemError(f"--intensity {intensity!r}: expected a positive number")
     margin = MARGIN if margin is None else float(margin)

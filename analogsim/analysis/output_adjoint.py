@@ -10,8 +10,7 @@ output instant:
 
 Everything else is the state adjoint's: the reversed variable ``T``, the
 count-down ``tau``, the coefficient tables as sums of hinges of ``T``, the
-estimate runs for the maxima, and the board of
-:func:`analogsim.scaling.adjoint_board.adjoint_board`.  What changes:
+estimate runs for the maxima.  What changes:
 
 * **the start.**  ``C(t1)`` depends on the output instant, which is a param
   (``t1``), and a problem's ``init`` takes numbers and params only.  Each
@@ -19,8 +18,9 @@ estimate runs for the maxima, and the board of
   same hinge sum, ``c0 + Σ dₖ·|t1 - tₖ|`` (split over several params when it
   is long) -- and ``init lam_s = ...`` uses it.  So ``--set t1=60`` moves the
   start with the output instant, on the board and in the problem alike.
-* **the board.**  The λ integrators' ICs are those params over each λ's
-  maximum (``ic=lam0_p/2e8``, negated on an integrator that holds ``-λ``): the
+* **the board** (:func:`analogsim.scaling.adjoint_board.output_adjoint_board`).
+  The λ integrators' ICs are those params over each λ's maximum
+  (``ic=lam0_p/2e8``, negated on an integrator that holds ``-λ``): the
   operator's IC pots, set from the output coefficients at ``t1`` for each run.
 
 An output term must be a coefficient times one state; its coefficient may be
@@ -31,21 +31,18 @@ no value at ``t1`` a param can express).
 from __future__ import annotations
 
 import math
-import textwrap
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import partial
 
 from ..errors import ProblemError
-from ..expr import parse_expr
-from ..netlist.ir import Comment, Param
-from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem
 from ..problem.names import call_name, split_name
-from ..scaling.terms import expand_terms
 from .adjoint import AdjointProblem, adjoint_names, adjoint_text, fresh_name, hinge_sums, linear_system, signed_sum
 from .linear import LinearTerm
+from .maxima import MARGIN
+from .terms import expand_terms
 
-__all__ = ["OutputAdjoint", "output_adjoint_problem", "output_adjoint_board", "maxima_of"]
+__all__ = ["OutputAdjoint", "output_adjoint_problem", "maxima_of"]
 
 
 @dataclass(frozen=True)
@@ -163,8 +160,6 @@ def output_adjoint_problem(problem: Problem, input: str, output: str, intensity:
         term of it that is not a coefficient (numbers, params, tables, the
         independent variable) times one state.
     """
-    from ..scaling.scaler import MARGIN
-
     if not (isinstance(intensity, (int, float)) and math.isfinite(intensity) and intensity > 0):
         raise ProblemError(f"--intensity {intensity!r}: expected a positive number")
     margin = MARGIN if margin is None else float(margin)
@@ -200,56 +195,3 @@ def maxima_of(adjoint_problem: Problem, g_max: float) -> dict[str, float]:
     out = {name: v.max for name, v in adjoint_problem.variables.items() if v.max is not None}
     out["g"] = float(g_max)
     return out
-
-
-def output_adjoint_board(adjoint: OutputAdjoint, *, time_scale: float | None = None, problem_ref: str = ""):
-    """The board of an :class:`OutputAdjoint`: the state adjoint's board
-    (:func:`analogsim.scaling.adjoint_board.adjoint_board`) with λ(0) = C(t1)
-    as IC formulas of the start params (which become board params, formulas
-    of ``t1``), and its title and header naming the output."""
-    from ..scaling.adjoint_board import AdjointBoard, adjoint_board
-
-    made = adjoint_board(adjoint, time_scale=time_scale, problem_ref=problem_ref)
-    board = made.board
-    names = adjoint.names
-    lam_m = {j: adjoint.maxima[names.lam[j]] for j in range(len(names.lam))}
-    elements = []
-    for el in board.elements:
-        base = el.output.lstrip("-")
-        if el.kind == "int" and base in names.lam:
-            j = names.lam.index(base)
-            sign = "-" if el.output.startswith("-") else ""
-            ic = f"{sign}{adjoint.start_params[j]}/{format_number(lam_m[j])}" if j in adjoint.start_params else "0"
-            el = replace(el, params=tuple((k, ic if k == "ic" else v) for k, v in el.params))
-        elements.append(el)
-    start_params = []
-    for line in adjoint.setup:
-        name, expr = line[len("param "):].split(" = ", 1)
-        start_params.append(Param(name, parse_expr(expr), ""))
-    params = board.params + tuple(start_params)
-    out = adjoint.output
-    p = adjoint.system.problem
-    formula = p.outputs[out].formula.text
-    header = textwrap.wrap(
-        f"The adjoint of {p.title or p.path} for the output {out} = {formula}, written by "
-        f"analogsim.analysis.output_adjoint (edit the forward problem, not this board).  One run gives the weighting "
-        f"function and the variance of {out} at one output instant {names.t1}: the count-down time base starts at "
-        f"{names.t1} and runs down to {names.t0} while machine time runs forward; the adjoint integrators start from "
-        f"the output's coefficients at {names.t1}, lam(0) = C({names.t1}) (board params of {names.t1}: "
-        + ", ".join(f"{names.lam[j]}(0) = {adjoint.start_params[j]}" for j in sorted(adjoint.start_params))
-        + f"); at the end of the run the integrator of {names.sigma2} holds the variance of {out}({names.t1}) for "
-        f"white noise {adjoint.system.input} of intensity {adjoint.intensity:g} switched on at {names.t0} with the "
-        "state at rest.  Maxima (problem units per machine unit): "
-        + ", ".join(f"{k} {v:g}" for k, v in made.maxima.items()) + ".",
-        width=94,
-    )
-    comments = tuple(Comment(f" {line}") for line in header)
-    order = [("comment", i) for i in range(len(comments))]
-    order += [(k, 0) for k in ("title", "profile", "operate", "time", "problem")]
-    order += [("blank", 0)] + [("param", i) for i in range(len(params))]
-    order += [("blank", 0)] + [("table", i) for i in range(len(board.tables))]
-    order += [("blank", 0)] + [("element", i) for i in range(len(elements))]
-    order += [("blank", 0)] + [("channel", i) for i in range(len(board.channels))]
-    title = f"Adjoint of {p.title or out}: weighting function and variance of {out} at {names.t1}"
-    board = replace(board, title=title, elements=tuple(elements), params=params, comments=comments, order=tuple(order))
-    return AdjointBoard(board, made.time_scale, made.maxima, made.warnings)

@@ -60,6 +60,7 @@ from ..problem.writer import format_statement
 from ..problem.statements import FunctionStatement, ParamStatement, TableStatement
 from . import sysfun as _sysfun
 from .linear import Coefficient, LinearSystem, needs_parentheses
+from .terms import MAX_DEGREE, expand_terms
 
 __all__ = [
     "Coefficient",
@@ -537,8 +538,6 @@ def _j_power(p: int) -> tuple[int, int]:
 
 def _patchable(coefficient: Coefficient, problem: Problem) -> bool:
     """Whether the scaler can patch ``coefficient · state`` as written."""
-    from ..scaling.terms import MAX_DEGREE, expand_terms
-
     factors = {problem.independent.name, *(call_name(n) for n in (*problem.tables, *problem.functions))}
     try:
         poly = expand_terms(coefficient.expr.tree, dict(problem.params), factors, "coefficient")

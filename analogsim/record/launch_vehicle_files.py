@@ -284,9 +284,11 @@ def generate(folder: str | Path, data: VehicleData | None = None, adjoint_maxima
 
     ``adjoint_maxima`` (see :func:`shipped_adjoint_maxima`) skips the adjoint's
     estimate runs, which take minutes."""
-    from ..analysis.output_adjoint import output_adjoint_board, output_adjoint_problem
+    from ..analysis.output_adjoint import output_adjoint_problem
     from ..problem import load_problem, parse_problem, solve_exact
-    from ..scaling.scaler import MARGIN, nice_ceiling, scale_problem
+    from ..analysis.maxima import MARGIN, nice_ceiling
+    from ..scaling.adjoint_board import output_adjoint_board
+    from ..scaling.scaler import scale_problem
 
     folder = Path(folder)
     data = data or load_vehicle_data()

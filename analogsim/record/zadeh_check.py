@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..analysis.maxima import MARGIN, nice_ceiling
 from ..analysis.sysfun import solve_system_function
 from ..analysis.wind import WindModel
 from ..netlist import load_board
 from ..io.resources import patchboards_dir
 from ..scaling.adjoint_board import with_transform
-from ..scaling.scaler import MARGIN, nice_ceiling
 from . import Reproduction
 from .sysfun_boards import BOARD_FILES, load_sysfun_board
 from .wind_filter import ADJOINT_BOARD, H0

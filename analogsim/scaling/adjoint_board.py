@@ -25,6 +25,11 @@ express.  The steps are the scaler's all the same (docs/scaling.md):
    with a negative scale).
 4. **Signs.**  Every choice of sign for the λ integrators and the g summer is
    tried; the one needing fewest inverters is kept.
+
+:func:`output_adjoint_board` patches the adjoint of an output
+(:mod:`analogsim.analysis.output_adjoint`) on the same board, its λ
+integrators started from the output's coefficients; :func:`with_playback` and
+:func:`with_transform` add circuits to a generated board.
 """
 
 from __future__ import annotations
@@ -32,17 +37,19 @@ from __future__ import annotations
 import itertools
 import math
 import textwrap
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
+from ..netlist.writer import format_number
 from ..problem.names import split_name
-from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, ScaledBoard, setting_text, nice_ceiling, nice_floor
+from ..analysis.maxima import nice_ceiling, nice_floor
+from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, ScaledBoard, setting_text
 
-__all__ = ["AdjointBoard", "adjoint_board"]
+__all__ = ["AdjointBoard", "adjoint_board", "output_adjoint_board", "with_playback", "with_transform"]
 
 
 class AdjointBoard(ScaledBoard):
@@ -127,8 +134,6 @@ class _Extension:
         return Input(out, gain)
 
     def board_with(self, tables=(), channels=()) -> Board:
-        from dataclasses import replace
-
         return replace(self.board, elements=self.board.elements + tuple(self.elements),
                        tables=self.board.tables + tuple(tables), channels=self.board.channels + tuple(channels),
                        order=())
@@ -348,6 +353,62 @@ def _g(x: float) -> str:
 def _shown(factor: str, ind: str) -> str:
     kind, base, _ = split_name(factor)
     return f"{base}(tau)" if kind == "call" else ("tau" if factor == ind else factor)
+
+
+# ---------------------------------------------------------------------------
+# The adjoint of an output: lambda(0) = C(t1)
+# ---------------------------------------------------------------------------
+
+
+def output_adjoint_board(adjoint: OutputAdjoint, *, time_scale: float | None = None, problem_ref: str = ""):
+    """The board of an :class:`OutputAdjoint`: the state adjoint's board
+    (:func:`adjoint_board`) with λ(0) = C(t1)
+    as IC formulas of the start params (which become board params, formulas
+    of ``t1``), and its title and header naming the output."""
+    made = adjoint_board(adjoint, time_scale=time_scale, problem_ref=problem_ref)
+    board = made.board
+    names = adjoint.names
+    lam_m = {j: adjoint.maxima[names.lam[j]] for j in range(len(names.lam))}
+    elements = []
+    for el in board.elements:
+        base = el.output.lstrip("-")
+        if el.kind == "int" and base in names.lam:
+            j = names.lam.index(base)
+            sign = "-" if el.output.startswith("-") else ""
+            ic = f"{sign}{adjoint.start_params[j]}/{format_number(lam_m[j])}" if j in adjoint.start_params else "0"
+            el = replace(el, params=tuple((k, ic if k == "ic" else v) for k, v in el.params))
+        elements.append(el)
+    start_params = []
+    for line in adjoint.setup:
+        name, expr = line[len("param "):].split(" = ", 1)
+        start_params.append(Param(name, parse_expr(expr), ""))
+    params = board.params + tuple(start_params)
+    out = adjoint.output
+    p = adjoint.system.problem
+    formula = p.outputs[out].formula.text
+    header = textwrap.wrap(
+        f"The adjoint of {p.title or p.path} for the output {out} = {formula}, written by "
+        f"analogsim.analysis.output_adjoint (edit the forward problem, not this board).  One run gives the weighting "
+        f"function and the variance of {out} at one output instant {names.t1}: the count-down time base starts at "
+        f"{names.t1} and runs down to {names.t0} while machine time runs forward; the adjoint integrators start from "
+        f"the output's coefficients at {names.t1}, lam(0) = C({names.t1}) (board params of {names.t1}: "
+        + ", ".join(f"{names.lam[j]}(0) = {adjoint.start_params[j]}" for j in sorted(adjoint.start_params))
+        + f"); at the end of the run the integrator of {names.sigma2} holds the variance of {out}({names.t1}) for "
+        f"white noise {adjoint.system.input} of intensity {adjoint.intensity:g} switched on at {names.t0} with the "
+        "state at rest.  Maxima (problem units per machine unit): "
+        + ", ".join(f"{k} {v:g}" for k, v in made.maxima.items()) + ".",
+        width=94,
+    )
+    comments = tuple(Comment(f" {line}") for line in header)
+    order = [("comment", i) for i in range(len(comments))]
+    order += [(k, 0) for k in ("title", "profile", "operate", "time", "problem")]
+    order += [("blank", 0)] + [("param", i) for i in range(len(params))]
+    order += [("blank", 0)] + [("table", i) for i in range(len(board.tables))]
+    order += [("blank", 0)] + [("element", i) for i in range(len(elements))]
+    order += [("blank", 0)] + [("channel", i) for i in range(len(board.channels))]
+    title = f"Adjoint of {p.title or out}: weighting function and variance of {out} at {names.t1}"
+    board = replace(board, title=title, elements=tuple(elements), params=params, comments=comments, order=tuple(order))
+    return AdjointBoard(board, made.time_scale, made.maxima, made.warnings)
 
 
 # ---------------------------------------------------------------------------

@@ -24,9 +24,10 @@ import math
 
 import numpy as np
 
+from ..analysis.maxima import nice_ceiling
+from ..analysis.terms import expand_terms
 from ..errors import ProblemError
 from ..netlist.ir import Channel
-from .terms import expand_terms
 
 __all__ = ["output_terms", "patch_outputs"]
 
@@ -61,7 +62,7 @@ def patch_outputs(problem, terms: dict[str, dict], factors: dict, plan, builder,
     scaler places them afterwards) and each output's maximum to ``maxima``.
     """
     from ..problem.names import display_name
-    from .scaler import MAX_COEFFICIENT, term_source, nice_ceiling
+    from .scaler import MAX_COEFFICIENT, term_source
 
     ind = problem.independent.name
     channels = []

@@ -32,46 +32,21 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.maxima import MARGIN, nice_ceiling, nice_floor
+from ..analysis.terms import expand_terms
 from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Element, Input, Table, TimeBase
 from ..netlist.writer import format_number
-from .terms import expand_terms
 
-__all__ = ["ScaledBoard", "scale_problem", "nice_ceiling", "nice_floor", "MARGIN", "SMALL_POT"]
+__all__ = ["ScaledBoard", "scale_problem", "setting_text", "term_source", "SMALL_POT", "MAX_COEFFICIENT", "FUNCTION_POINTS"]
 
-#: Margin on maxima taken from the estimate run (stated in every such warning).
-MARGIN = 1.25
 #: Pot settings below this lose precision on a 4-digit dial.
 SMALL_POT = 0.05
 #: The largest coefficient one pot and a gain-10 input make.
 MAX_COEFFICIENT = 10.0
 #: Points of a table sampled from a function expression.
 FUNCTION_POINTS = 401
-
-_NICE = (1.0, 2.0, 2.5, 5.0, 10.0)
-
-
-def nice_ceiling(x: float) -> float:
-    """The smallest of 1, 2, 2.5, 5 × 10ⁿ that is ≥ x."""
-    if x <= 0:
-        return 1.0
-    e = math.floor(math.log10(x))
-    for m in _NICE:
-        v = m * 10.0**e
-        if v >= x * (1 - 1e-12):
-            return float(f"{v:.12g}")
-    return 10.0 ** (e + 1)
-
-
-def nice_floor(x: float) -> float:
-    """The largest of 1, 2, 2.5, 5 × 10ⁿ that is ≤ x."""
-    e = math.floor(math.log10(x))
-    for m in reversed(_NICE):
-        v = m * 10.0**e
-        if v <= x * (1 + 1e-12):
-            return float(f"{v:.12g}")
-    return 10.0 ** (e - 1)
 
 
 @dataclass

@@ -25,10 +25,12 @@ from typing import Mapping
 
 import numpy as np
 
+from ..analysis.maxima import MARGIN, nice_ceiling
+from ..analysis.zadeh import SystemFunctionProblem, frozen_system_function, linear_system, system_function_problem
 from ..errors import ProblemError
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import prime_name
-from .scaler import MARGIN, ScaledBoard, nice_ceiling, scale_problem
+from .scaler import ScaledBoard, scale_problem
 
 __all__ = ["MAX_ORDER", "SystemFunctionBoard", "system_function_board", "estimate_maxima"]
 
@@ -48,7 +50,7 @@ class SystemFunctionBoard:
     lists the k whose maximum was estimated (with the reason in ``warnings``).
     """
 
-    sfp: object  # analogsim.analysis.zadeh.SystemFunctionProblem
+    sfp: SystemFunctionProblem
     scaled: ScaledBoard
     maxima: dict[int, float]
     estimated: list[int] = field(default_factory=list)
@@ -83,8 +85,6 @@ def estimate_maxima(sfp, given: Mapping[int, float] | None = None, margin: float
     Returns ``(maxima, estimated, notes)``.  Raises :class:`ProblemError` if a
     maximum is missing and the estimate run fails.
     """
-    from ..analysis.zadeh import frozen_system_function
-
     system = sfp.system
     n = system.n
     given = {int(k): float(v) for k, v in (given or {}).items()}
@@ -170,8 +170,6 @@ def system_function_board(
         For a source the system function cannot be built from, or one the
         scaler cannot patch.
     """
-    from ..analysis.zadeh import linear_system, system_function_problem
-
     system = linear_system(source, input=input, output=output)
     if system.n > MAX_ORDER:
         raise ProblemError(

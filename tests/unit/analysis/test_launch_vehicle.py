@@ -357,7 +357,8 @@ output y = c(t)*u + 0.5*u
 
 
 def test_output_adjoint_on_a_closed_form(tmp_path):
-    from analogsim.analysis.output_adjoint import output_adjoint_board, output_adjoint_problem
+    from analogsim.analysis.output_adjoint import output_adjoint_problem
+    from analogsim.scaling.adjoint_board import output_adjoint_board
     from analogsim.problem import parse_problem
 
     forward = parse_problem(OU, str(tmp_path / "ou.problem"))

@@ -14,7 +14,8 @@ from analogsim.errors import ProblemError
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem, parse_problem
 from analogsim.scaling import scaling_table
-from analogsim.scaling.scaler import nice_ceiling, nice_floor, scale_problem
+from analogsim.analysis.maxima import nice_ceiling, nice_floor
+from analogsim.scaling.scaler import scale_problem
 
 from tests.support import BOARDS, ROOT
 

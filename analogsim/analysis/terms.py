@@ -1,10 +1,12 @@
 """An equation's right side as a sum of terms ``c · f1 · f2 · …``.
 
-The scaler can patch sums of products: each term becomes one input of an
-integrator (through a pot), each product of two or more factors a chain of
-multipliers.  Factors are states (a variable or one of its derivatives),
-coefficient tables or functions of the independent variable, or the
-independent variable itself; params and constants fold into ``c``.
+Factors are states (a variable or one of its derivatives), coefficient
+tables or functions of the independent variable, or the independent
+variable itself; params and constants fold into ``c``.  The adjoint reads
+its rows ``s' = A(t) s + B(t) x`` in this form, and the scaler patches it:
+each term becomes one input of an integrator (through a pot), each product
+of two or more factors a chain of multipliers -- hence at most
+:data:`MAX_DEGREE` factors, and the refusals name the scaler.
 """
 
 from __future__ import annotations
