@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
 import analogsim  # noqa: E402
-from analogsim.analysis.wind import WindModel  # noqa: E402
+from analogsim.record.wind_model import WindModel  # noqa: E402
 from analogsim.compile import compile_board  # noqa: E402
 from analogsim.runtime.sweep import sweep_board  # noqa: E402
 

@@ -11,9 +11,10 @@ real pair (28)-(29) the report patched on the REAC.  This module gives
 
 * :func:`frozen_system_function` -- (30), the coefficients frozen at ``h``;
 * :func:`solve_system_function` -- the exact digital solution of (28)-(29);
-* :func:`successive_approximations` -- the slowly-varying series (32)-(33);
-* :func:`euler_system_function` and :func:`solve_euler_system_function` --
-  the closed form (24) of the report's first-order Euler example.
+* :func:`successive_approximations` -- the slowly-varying series (32)-(33).
+
+The closed form (24) of the report's first-order Euler example is
+:mod:`analogsim.record.euler_model`.
 
 Units: altitude (the report's ``t``) in km, ``ω`` in rad/km, ``H`` in the
 units of ``y`` per unit white-noise intensity.
@@ -27,10 +28,9 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 from numpy.polynomial import Chebyshev
-from scipy.integrate import solve_ivp
 
-from ..errors import ProblemError, RunError
-from ._segments import DEFAULT_ATOL, grid_with_corners, integrate_pieces
+from ..errors import ProblemError
+from .segments import DEFAULT_ATOL, grid_with_corners, integrate_pieces
 
 __all__ = [
     "SystemFunctionSolution",
@@ -39,8 +39,7 @@ __all__ = [
     "solve_system_function",
     "SuccessiveApproximations",
     "successive_approximations",
-    "euler_system_function",
-    "solve_euler_system_function",
+    "check_omega",
 ]
 
 
@@ -62,7 +61,8 @@ class SystemFunctionSolution(NamedTuple):
         return self.Hr + 1j * self.Hi
 
 
-def _check_omega(omega: float) -> float:
+def check_omega(omega: float) -> float:
+    """``omega`` as a float; refused when it is not finite."""
     omega = float(omega)
     if not math.isfinite(omega):
         raise ProblemError(f"omega must be finite, got {omega}")
@@ -184,7 +184,7 @@ def solve_system_function(
     RunError
         If the solver fails.
     """
-    omega = _check_omega(omega)
+    omega = check_omega(omega)
     h0, h1 = float(h0), float(h1)
     if not h1 > h0:
         raise ProblemError(f"solve_system_function runs upwards: need h1 > h0, got {h0:g}, {h1:g}")
@@ -344,7 +344,7 @@ def successive_approximations(
     defined across the kinks of a piecewise-linear table (there ``d^k H_0``
     has delta functions), so apply it segment by segment there if at all.
     """
-    omega = _check_omega(omega)
+    omega = check_omega(omega)
     if len(a_coeffs) < 2 or len(b_coeffs) < 1:
         raise ProblemError("a_coeffs needs at least [alpha_0, alpha_1]; b_coeffs at least [beta_0]")
     if order < 0:
@@ -372,95 +372,3 @@ def successive_approximations(
 
         terms.append(_interpolate(next_term, span, degree, f"H_{i}", scale))
     return SuccessiveApproximations(omega, span, tuple(terms))
-
-
-# ---------------------------------------------------------------------------
-# The Euler equation closed form (§ IV.5)
-# ---------------------------------------------------------------------------
-
-
-def _check_euler(omega, t, a) -> tuple[np.ndarray, np.ndarray]:
-    omega_arr = np.asarray(omega, dtype=float)
-    t_arr = np.asarray(t, dtype=float)
-    if np.any(omega_arr == 0):
-        raise ProblemError("the Euler system function (24) has a double pole at omega = 0")
-    if np.any(a + t_arr <= 0):
-        raise ProblemError(f"the Euler equation needs a + t > 0 (a = {a:g})")
-    return omega_arr, t_arr
-
-
-def euler_system_function(omega, t, a: float = 1.0):
-    """System function (24) of ``Y' + Y/(a + t) = X``.
-
-    ``H(jω, t) = 1/(jω) - 1/((a + t)(jω)²) = 1/((a + t)ω²) - j/ω``.
-
-    Parameters
-    ----------
-    omega : float or array_like
-        Frequency (rad per unit t), nonzero.
-    t : float or array_like
-        Time, with ``a + t > 0``; broadcast against ``omega``.
-    a : float
-        The equation's constant (the report's Figure 19 uses ``a = 1``).
-
-    Returns
-    -------
-    complex or numpy.ndarray of complex
-    """
-    omega_arr, t_arr = _check_euler(omega, t, a)
-    value = 1.0 / ((a + t_arr) * omega_arr**2) - 1j / omega_arr
-    return complex(value) if np.ndim(value) == 0 else value
-
-
-def solve_euler_system_function(
-    omega: float,
-    t0: float,
-    t1: float,
-    a: float = 1.0,
-    H0: complex | None = None,
-    t_eval=None,
-    rtol: float = 1e-11,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Digitally solve (26) for the Euler equation: ``H' + (jω + 1/(a + t)) H = 1``.
-
-    In real form ``Hr' = 1 - Hr/(a+t) + ω Hi``, ``Hi' = -ω Hr - Hi/(a+t)``.
-
-    Parameters
-    ----------
-    omega : float
-        Frequency, nonzero.
-    t0, t1 : float
-        Span, ``t1 > t0`` and ``a + t0 > 0``.
-    a : float
-        The equation's constant.
-    H0 : complex, optional
-        ``H(t0)``; default the closed form (24), on which the solution stays.
-        Started elsewhere, the error decays only like ``1/(a + t)``.
-    t_eval : array_like, optional
-        Sample times (default 201 even points).
-    rtol : float
-        Relative tolerance.
-
-    Returns
-    -------
-    t, H : numpy.ndarray
-        Sample times and complex ``H``.
-    """
-    omega = _check_omega(omega)
-    _check_euler(omega, t0, a)
-    if not t1 > t0:
-        raise ProblemError(f"need t1 > t0, got {t0:g}, {t1:g}")
-    start = euler_system_function(omega, t0, a) if H0 is None else complex(H0)
-    grid = np.linspace(t0, t1, 201) if t_eval is None else np.asarray(t_eval, dtype=float)
-
-    def rhs(t, y):
-        decay = 1.0 / (a + t)
-        return [1.0 - decay * y[0] + omega * y[1], -omega * y[0] - decay * y[1]]
-
-    sol = solve_ivp(
-        rhs, (t0, t1), [start.real, start.imag], method="DOP853",
-        t_eval=grid, rtol=rtol, atol=DEFAULT_ATOL,
-    )
-    if not sol.success:
-        raise RunError(f"Euler system-function run failed: {sol.message}")
-    return sol.t, sol.y[0] + 1j * sol.y[1]

@@ -32,7 +32,7 @@ from scipy.linalg import expm
 from scipy.stats import chi2
 
 from ..errors import ProblemError
-from ._segments import DEFAULT_ATOL, SegmentedSolution, grid_with_corners, integrate_pieces
+from .segments import DEFAULT_ATOL, SegmentedSolution, grid_with_corners, integrate_pieces
 
 __all__ = [
     "StateSpace",

@@ -12,7 +12,7 @@ pendulum digitally; here the same equations are patched on the machine twice
   (``patchboards/balloon_modal*.board``).
 
 Three results are reproduced beside the report and the digital solvers of
-:mod:`analogsim.analysis.modal`:
+:mod:`analogsim.record.balloon_model`:
 
 1. **Tables II-III**: each board released in each mode shape (theta1(0) = 1
    deg, theta2(0) = shape x 1 deg); the period from the zero crossings of
@@ -20,12 +20,12 @@ Three results are reproduced beside the report and the digital solvers of
    through crossing time against crossing number), the mode shape as the
    least-squares ratio theta2/theta1 over the run;
 2. **Appendix II**: the straight line ``x'' = c0 + c1 t`` against its closed
-   form (:func:`~analogsim.analysis.modal.appendix2_response`), error in % of
+   form (:func:`~analogsim.record.balloon_model.appendix2_response`), error in % of
    each channel's full scale;
 3. **gust response**: both flight segments of the synthetic record on both
    boards, peak |theta| beside the exact solver
-   (:func:`~analogsim.analysis.modal.exact_response`) and the report's
-   trapezoidal convolution (:func:`~analogsim.analysis.modal.trapezoid_response`).
+   (:func:`~analogsim.record.balloon_model.exact_response`) and the report's
+   trapezoidal convolution (:func:`~analogsim.record.balloon_model.trapezoid_response`).
 """
 
 from __future__ import annotations
@@ -35,7 +35,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.modal import (
+from ..errors import RunError
+from ..machine.profiles import get_profile
+from ..netlist import load_board
+from ..io.resources import patchboards_dir
+from . import Reproduction
+from .balloon_model import (
     GUST_SEGMENTS,
     appendix2_closed_form,
     appendix2_response,
@@ -45,11 +50,6 @@ from ..analysis.modal import (
     report_tables,
     trapezoid_response,
 )
-from ..errors import RunError
-from ..machine.profiles import get_profile
-from ..netlist import load_board
-from ..io.resources import patchboards_dir
-from . import Reproduction
 
 __all__ = [
     "NAME",

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..analysis.modal import free_mode_response  # noqa: E402
+from .balloon_model import free_mode_response  # noqa: E402
 
 __all__ = ["free_modes_figure", "appendix2_figure", "gust_figure"]
 

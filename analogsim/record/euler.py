@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.sysfun import euler_system_function
 from ..netlist import load_board
 from ..problem import load_problem
 from ..io.resources import patchboards_dir
 from ..scaling.sysfun import system_function_board
 from . import Reproduction
+from .euler_model import euler_system_function
 from .zadeh_runs import run_traces, values_at
 
 NAME = "euler"

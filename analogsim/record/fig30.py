@@ -27,9 +27,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.sysfun import frozen_system_function, solve_system_function
-from ..analysis.wind import WindModel
 from . import Reproduction
 from .sysfun_boards import BOARD_FILES, HM, beyond_full_scale, channel_scale, clamp_ics, load_sysfun_board, overload_dicts
+from .wind_model import WindModel
 
 NAME = "fig30"
 TITLE = "Figure 30: time-varying system function on the Figure 25/26 boards, 2 to 20 km, vs the exact solution and H_f"

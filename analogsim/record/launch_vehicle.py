@@ -12,13 +12,13 @@ output says so.
   pitch plane (45) driven by the design-wind stand-in, the bending moment an
   ``output`` formed by a summer) is run once; its BM channel is set beside the
   exact digital solution of the reconstruction itself
-  (:func:`~analogsim.analysis.launch_vehicle.mean_response`, smooth
+  (:func:`~analogsim.record.launch_vehicle_model.mean_response`, smooth
   coefficients, not the sampled tables), and ``check`` compares the board with
   its problem file.
 * **3σ envelope.**  ``patchboards/launch_vehicle_adjoint.board`` (the adjoint
   of (48) for the output BM) is run once per flight time ``t1``; its variance
   integrator's end value gives σ_BM(t1), set beside the Lyapunov equation of
-  the reconstruction (:func:`~analogsim.analysis.launch_vehicle.bending_moment_variance`).
+  the reconstruction (:func:`~analogsim.record.launch_vehicle_model.bending_moment_variance`).
   The wind model's amplitude is the one Table 1 implies (unit white noise per
   km; ``wind_model_scale`` m/s per model unit), so σ_BM is that model's, not a
   design value: the notes give the scale the 3σ peak would need to match the
@@ -29,12 +29,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.launch_vehicle import bending_moment_variance, fly_ascent, load_vehicle_data, mean_response
 from ..verify.compare import check_board
 from ..netlist import load_board
 from ..io.resources import patchboards_dir
 from . import Reproduction
 from .launch_vehicle_files import ADJOINT_BOARD, FORWARD_BOARD
+from .launch_vehicle_model import bending_moment_variance, fly_ascent, load_vehicle_data, mean_response
 
 NAME = "launch-vehicle"
 TITLE = ("Launch vehicle (§ V, reconstruction): bending moment for a design wind (Figure 32) and its 3-sigma "

@@ -4,7 +4,7 @@ The report's § V system, set up for the emulated machine:
 
 * ``launch_vehicle_coefficients.csv`` -- every coefficient of (45), (46) and
   (48) as a function of flight time, sampled from the reconstruction
-  (:mod:`analogsim.analysis.launch_vehicle`) every :data:`STEP` s, at the
+  (:mod:`analogsim.record.launch_vehicle_model`) every :data:`STEP` s, at the
   noise start, and at every time where a coefficient has a kink (the wind
   table's corner altitudes, the tropopause, the design wind's peak).  The
   wind filter's ``wb2`` jumps at the corners (``db1/dh`` does); each jump is a
@@ -35,21 +35,21 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.launch_vehicle import (
-    TROPOPAUSE_M,
-    VehicleData,
-    _climb,
-    _Consts,
-    _flight,
-    _rows,
-    design_wind,
-    fly_ascent,
-    load_vehicle_data,
-    wind_in_time,
-)
-from ..analysis.wind import WindModel
 from ..netlist.writer import format_number
 from ..io.resources import patchboards_dir
+from .launch_vehicle_model import (
+    TROPOPAUSE_M,
+    VehicleConstants,
+    VehicleData,
+    climb_rate,
+    design_wind,
+    flight_state,
+    fly_ascent,
+    load_vehicle_data,
+    pitch_rows,
+    wind_in_time,
+)
+from .wind_model import WindModel
 
 __all__ = [
     "COEFFICIENTS_FILE", "FORWARD_PROBLEM", "FORWARD_BOARD", "COMBINED_PROBLEM", "ADJOINT_PROBLEM", "ADJOINT_BOARD",
@@ -112,7 +112,7 @@ def coefficient_rows(data: VehicleData | None = None, ascent=None, model=None) -
     data = data or load_vehicle_data()
     ascent = ascent or fly_ascent(data)
     model = model or WindModel.interim()
-    k = _Consts.of(data)
+    k = VehicleConstants.of(data)
     scale = data["wind_model_scale"]
     t_lo = ascent.time_at_altitude(1000.0 * data["noise_start_km"])
     t_hi = data["time_end_s"]
@@ -129,11 +129,11 @@ def coefficient_rows(data: VehicleData | None = None, ascent=None, model=None) -
     for t in sorted(grid):
         side = grid[t]
         h, v, g = (float(x) for x in ascent.state(t))
-        f = _flight(k, t, h, v, g)
-        r = _rows(k, f.m, f.thrust, f.drag, f.q, v)
+        f = flight_state(k, t, h, v, g)
+        r = pitch_rows(k, f.m, f.thrust, f.drag, f.q, v)
         hk = h / 1000.0
         piece = model.piece(hk + 1e-7 * side)  # at a corner: the segment above; just below it: the one below
-        rate, accel = _climb(f, v, g)
+        rate, accel = climb_rate(f, v, g)
         w = wind_in_time(piece, hk, rate / 1000.0, accel / 1000.0, scale)
         rows.append({
             "t_s": t, "h_km": hk, "v_mps": v, "q_pa": f.q,

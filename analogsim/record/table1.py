@@ -23,10 +23,10 @@ import csv
 import numpy as np
 
 from ..analysis.sysfun import frozen_system_function
-from ..analysis.wind import TABLE1_FILE, WindModel, recover_coefficients
 from ..io.resources import data_path
 from . import Reproduction
 from .sysfun_boards import BOARD_FILES, HM, MAX_TIME, frozen_run, load_sysfun_board, overload_dicts
+from .wind_model import TABLE1_FILE, WindModel, recover_coefficients
 
 NAME = "table1"
 TITLE = "Table 1: frozen system function H_f = Hr + j Hi, emulator (frozen Figure 25/26 boards) vs the report and formula (30)"

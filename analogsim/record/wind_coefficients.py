@@ -4,8 +4,8 @@ cannot be used flagged and the reason given."""
 
 from __future__ import annotations
 
-from ..analysis.wind import recover_coefficients
 from . import Reproduction
+from .wind_model import recover_coefficients
 
 NAME = "wind-coefficients"
 TITLE = "Interim wind-model coefficients recovered from Table 1 (a0 per km², a1, b0, b1 per km)"

@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.wind import WindModel
 from ..elements.noise import NoiseSource
 from ..netlist.writer import format_number
 from ..io.resources import patchboards_dir
+from .wind_model import WindModel
 
 __all__ = [
     "FORWARD_BOARD",

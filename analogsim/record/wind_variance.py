@@ -31,7 +31,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.variance import adjoint_covariance, adjoint_variance, lyapunov_covariance, lyapunov_variance
-from ..analysis.wind import WindModel
 from ..compile import compile_board
 from ..runtime.ensemble import run_ensemble
 from ..netlist import load_board
@@ -39,6 +38,7 @@ from ..io.resources import patchboards_dir
 from ..scaling.adjoint_board import with_playback
 from . import Reproduction
 from .wind_filter import ADJOINT_BOARD, DT, FORWARD_BOARD, H0, SEED, XM
+from .wind_model import WindModel
 
 NAME = "wind-variance"
 TITLE = "Nonstationary variance of the wind filter: adjoint runs on the emulated machine vs Lyapunov and Monte Carlo"

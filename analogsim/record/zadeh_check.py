@@ -26,7 +26,6 @@ import numpy as np
 
 from ..analysis.maxima import MARGIN, nice_ceiling
 from ..analysis.sysfun import solve_system_function
-from ..analysis.wind import WindModel
 from ..netlist import load_board
 from ..io.resources import patchboards_dir
 from ..scaling.adjoint_board import with_transform
@@ -34,6 +33,7 @@ from . import Reproduction
 from .sysfun_boards import BOARD_FILES, load_sysfun_board
 from .wind_filter import ADJOINT_BOARD, H0
 from .wind_variance import GRID
+from .wind_model import WindModel
 
 NAME = "zadeh-check"
 TITLE = "Zadeh cross-check: the transform (5) of the weighting function vs the zero-state solution of (28)-(29)"

@@ -16,7 +16,7 @@ import pytest
 
 import analogsim
 from analogsim.analysis.sysfun import solve_system_function
-from analogsim.analysis.wind import WindModel, load_wind_coefficients
+from analogsim.record.wind_model import WindModel, load_wind_coefficients
 from analogsim.check import check_board as lint_board
 from analogsim.verify.compare import check_board
 from analogsim.problem import load_problem

@@ -10,7 +10,7 @@ import pytest
 
 from analogsim.analysis.sysfun import solve_system_function
 from analogsim.analysis.variance import lyapunov_covariance, lyapunov_variance
-from analogsim.analysis.wind import WindModel
+from analogsim.record.wind_model import WindModel
 from analogsim.record import REGISTRY, reproduce
 from analogsim.record.wind_variance import GRID
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from analogsim.analysis.coefficients import FunctionModel
 from analogsim.analysis.sysfun import solve_system_function
 from analogsim.analysis.variance import (
     adjoint_covariance,
@@ -16,8 +17,8 @@ from analogsim.analysis.variance import (
     weighting_function,
     zadeh_from_weighting,
 )
-from analogsim.analysis.wind import FunctionModel, WindModel
 from analogsim.errors import ProblemError
+from analogsim.record.wind_model import WindModel
 
 H0 = 2.0
 H1S = [5.0, 7.0, 9.0]

@@ -14,7 +14,7 @@ import pytest
 
 from analogsim.analysis import sysfun, variance
 from analogsim.analysis import zadeh
-from analogsim.analysis.wind import WindModel
+from analogsim.record.wind_model import WindModel
 from analogsim.errors import ProblemError
 from analogsim.problem import load_problem, parse_problem
 

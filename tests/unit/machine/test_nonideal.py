@@ -430,7 +430,7 @@ def test_potset_from_the_cli(cli):
 
 
 def test_frozen_run_with_multiplier_error_matches_its_closed_form():
-    from analogsim.analysis.wind import WindModel
+    from analogsim.record.wind_model import WindModel
     from analogsim.record.sysfun_boards import frozen_run, load_sysfun_board
 
     eps, h, omega = 0.005, 4.0, 0.1

@@ -12,7 +12,7 @@ from scipy.linalg import expm
 import analogsim
 from analogsim.analysis.adjoint import adjoint_problem, hinge_terms, linear_system
 from analogsim.analysis.variance import lyapunov_covariance, weighting_function
-from analogsim.analysis.wind import WindModel
+from analogsim.record.wind_model import WindModel
 from analogsim.verify.compare import check_board
 from analogsim.errors import ProblemError
 from analogsim.netlist import load_board

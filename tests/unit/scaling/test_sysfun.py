@@ -5,14 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analogsim.analysis.sysfun import (
-    euler_system_function,
-    frozen_system_function,
-    solve_euler_system_function,
-    solve_system_function,
-    successive_approximations,
-)
-from analogsim.analysis.wind import FunctionModel, WindModel, recover_coefficients
+from analogsim.analysis.sysfun import frozen_system_function, solve_system_function, successive_approximations
+from analogsim.analysis.coefficients import FunctionModel
+from analogsim.record.euler_model import euler_system_function, solve_euler_system_function
+from analogsim.record.wind_model import WindModel, recover_coefficients
 from analogsim.errors import ProblemError
 
 # The 5 km row of the interim model, rounded: a stable, lightly damped filter.

@@ -3,8 +3,8 @@
 The wind-model coefficients are piecewise linear, so every right-hand side
 has a kink (and ``b1'`` a jump) at each table corner.  A high-order solver
 stepping across a kink loses its order there; restarting at each corner keeps
-every step inside one smooth piece.  This module is private: the public
-solvers in :mod:`sysfun` and :mod:`variance` call it.
+every step inside one smooth piece.  The solvers of :mod:`sysfun` and
+:mod:`variance` call it.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ProblemError, RunError
 
-__all__ = ["SegmentedSolution", "integrate_pieces", "grid_with_corners"]
+__all__ = ["DEFAULT_ATOL", "SegmentedSolution", "integrate_pieces", "grid_with_corners"]
 
 #: Default absolute tolerance: the wind problems' states are O(1e-4 .. 1).
 DEFAULT_ATOL = 1e-15

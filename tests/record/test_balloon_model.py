@@ -1,4 +1,4 @@
-"""The balloon platform's digital side (analogsim.analysis.modal).
+"""The balloon platform's digital side (analogsim.record.balloon_model).
 
 Reference values come from closed forms, from the report's printed tables
 (NASA CR-168947) or from independent routes (solve_ivp, the direct O(n²)
@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp, trapezoid
 
 from analogsim.errors import ParseError, ProblemError
-from analogsim.analysis import modal as md
+from analogsim.record import balloon_model as md
 from analogsim.io.resources import data_path
 
 TABLE_I = dict(l1=75 * 0.3048, l2=15 * 0.3048, m1=135 * 0.45359237, m2=375 * 0.45359237, g=9.80665)

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson, solve_ivp
 
-from analogsim.analysis.launch_vehicle import (
+from analogsim.analysis.variance import lyapunov_variance
+from analogsim.record.launch_vehicle_model import (
     G0,
     TROPOPAUSE_M,
     PitchPlane,
@@ -25,8 +26,7 @@ from analogsim.analysis.launch_vehicle import (
     weighting_function,
     wind_in_time,
 )
-from analogsim.analysis.variance import lyapunov_variance
-from analogsim.analysis.wind import WindModel
+from analogsim.record.wind_model import WindModel
 from analogsim.verify.compare import check_board
 from analogsim.errors import ProblemError
 from analogsim.netlist import load_board

@@ -47,17 +47,23 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import Location, ProblemError
 from ..io.resources import data_path
-from .wind import WindModel
+from .wind_model import WindModel
 
 __all__ = [
     "G0",
     "TROPOPAUSE_M",
     "REQUIRED",
     "VehicleData",
+    "VehicleConstants",
     "load_vehicle_data",
     "atmosphere",
+    "FlightState",
+    "flight_state",
+    "climb_rate",
     "Ascent",
     "fly_ascent",
+    "PitchRows",
+    "pitch_rows",
     "PitchPlane",
     "design_wind",
     "wind_in_time",
@@ -209,7 +215,7 @@ def _atmosphere1(h: float) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class _Consts:
+class VehicleConstants:
     """The parameter set as plain floats, in SI."""
 
     f_sl: float
@@ -233,7 +239,7 @@ class _Consts:
     bm_b: float
 
     @classmethod
-    def of(cls, d: VehicleData) -> "_Consts":
+    def of(cls, d: VehicleData) -> "VehicleConstants":
         f_sl = d["engines"] * d["thrust_sl_per_engine"]
         f0 = d["normal_force_slope"] * d["reference_area"]
         return cls(
@@ -246,7 +252,7 @@ class _Consts:
         )
 
 
-class _Flight(NamedTuple):
+class FlightState(NamedTuple):
     dh: float
     dv: float
     dgamma: float
@@ -256,7 +262,7 @@ class _Flight(NamedTuple):
     q: float
 
 
-def _flight(k: _Consts, t: float, h: float, v: float, gamma: float) -> _Flight:
+def flight_state(k: VehicleConstants, t: float, h: float, v: float, gamma: float) -> FlightState:
     """The ascent's right-hand side and the quantities the vehicle equations need."""
     rho, p = _atmosphere1(h)
     thrust = k.f_vac - (k.f_vac - k.f_sl) * p / P0
@@ -270,10 +276,10 @@ def _flight(k: _Consts, t: float, h: float, v: float, gamma: float) -> _Flight:
         dgamma = -k.kick_rate
     else:  # zero-lift gravity turn: the path bends under gravity alone
         dgamma = -G0 * math.cos(gamma) / v
-    return _Flight(v * math.sin(gamma), dv, dgamma, m, thrust, drag, q)
+    return FlightState(v * math.sin(gamma), dv, dgamma, m, thrust, drag, q)
 
 
-def _climb(f: _Flight, v: float, gamma: float) -> tuple[float, float]:
+def climb_rate(f: FlightState, v: float, gamma: float) -> tuple[float, float]:
     """The altitude rate dh/dt = v sin(gamma) and its derivative (m/s, m/s²)."""
     return f.dh, f.dv * math.sin(gamma) + v * math.cos(gamma) * f.dgamma
 
@@ -297,7 +303,7 @@ class Ascent:
     drag: np.ndarray
     q: np.ndarray
     mach: np.ndarray
-    consts: _Consts = field(repr=False, default=None)
+    consts: VehicleConstants = field(repr=False, default=None)
     segments: tuple = field(repr=False, default=())
 
     def state(self, t) -> np.ndarray:
@@ -312,9 +318,9 @@ class Ascent:
             out[:, mask] = sol(np.clip(t_arr[mask], a, b))
         return out[:, 0] if np.ndim(t) == 0 else out
 
-    def flight(self, t: float) -> _Flight:
+    def flight(self, t: float) -> FlightState:
         h, v, g = self.state(float(t))
-        return _flight(self.consts, float(t), float(h), float(v), float(g))
+        return flight_state(self.consts, float(t), float(h), float(v), float(g))
 
     def at(self, name: str, t):
         """``h``, ``v``, ``gamma``, ``m``, ``thrust``, ``drag``, ``q`` or ``dv`` (dv/dt) at time ``t``."""
@@ -329,7 +335,7 @@ class Ascent:
     def climb(self, t: float) -> tuple[float, float]:
         """``(dh/dt, d²h/dt²)`` at time ``t``: the altitude rate the wind filter is converted with."""
         h, v, g = (float(x) for x in self.state(float(t)))
-        return _climb(_flight(self.consts, float(t), h, v, g), v, g)
+        return climb_rate(flight_state(self.consts, float(t), h, v, g), v, g)
 
     @cached_property
     def max_q(self) -> tuple[float, float, float]:
@@ -359,13 +365,13 @@ def fly_ascent(data: VehicleData, t_end: float = 110.0) -> Ascent:
     ProblemError
         if the solver fails or the vehicle does not climb (thrust below weight).
     """
-    k = _Consts.of(data)
+    k = VehicleConstants.of(data)
     if k.f_sl <= k.m0 * G0:
         raise ProblemError(f"liftoff thrust {k.f_sl:.4g} N does not exceed the weight {k.m0 * G0:.4g} N",
                            Location(data.path))
 
     def rhs(t, y):
-        f = _flight(k, t, y[0], y[1], y[2])
+        f = flight_state(k, t, y[0], y[1], y[2])
         return [f.dh, f.dv, f.dgamma]
 
     def tropopause(t, y):
@@ -390,7 +396,7 @@ def fly_ascent(data: VehicleData, t_end: float = 110.0) -> Ascent:
     t = np.linspace(0.0, t_end, int(round(t_end / 0.05)) + 1)
     asc = Ascent(t, *(np.zeros(t.size) for _ in range(8)), consts=k, segments=tuple(segments))
     h, v, g = asc.state(t)
-    flights = [_flight(k, float(ti), float(hi), float(vi), float(gi)) for ti, hi, vi, gi in zip(t, h, v, g)]
+    flights = [flight_state(k, float(ti), float(hi), float(vi), float(gi)) for ti, hi, vi, gi in zip(t, h, v, g)]
     _, a_sound, _ = atmosphere(h)
     asc.h, asc.v, asc.gamma = h, v, g
     asc.m, asc.thrust, asc.drag, asc.q = (np.array([getattr(f, n) for f in flights]) for n in ("m", "thrust", "drag", "q"))
@@ -406,7 +412,7 @@ def fly_ascent(data: VehicleData, t_end: float = 110.0) -> Ascent:
 # ---------------------------------------------------------------------------
 
 
-class _Rows(NamedTuple):
+class PitchRows(NamedTuple):
     """``p' = A[0]·x + b[0] v_w``, ``r' = A[2]·x + b[2] v_w``, ``BM = c·x + d v_w`` (x = [p, φ, r])."""
 
     a11: float
@@ -423,7 +429,7 @@ class _Rows(NamedTuple):
     a64: float
 
 
-def _rows(k: _Consts, m: float, thrust: float, drag: float, q: float, v: float) -> _Rows:
+def pitch_rows(k: VehicleConstants, m: float, thrust: float, drag: float, q: float, v: float) -> PitchRows:
     """(39)-(43) solved for the state form (45)-(46), with the accelerometer loop.
 
     With ``D = m - Fs g2`` (the accelerometer makes β depend on Ÿ):
@@ -440,7 +446,7 @@ def _rows(k: _Consts, m: float, thrust: float, drag: float, q: float, v: float) 
     b1, b2, b3, bw = k.a1 + g2 * y1, k.a0 - g2 * G0 + g2 * y2, g2 * y3, g2 * yw
     mb, ma = fs * k.bm_b, qf0 * k.bm_a
     ctl, aero = -fs * k.xe / inertia, -q * k.f1 / inertia
-    return _Rows(
+    return PitchRows(
         ctl * b1, ctl * b2 + aero, ctl * b3 - aero / v, ctl * bw + aero / v,
         y1, y2, y3, yw,
         mb * b1, mb * b2 + ma, mb * b3 - ma / v, mb * bw + ma / v,
@@ -460,7 +466,7 @@ class PitchPlane:
 
     def __init__(self, data: VehicleData, ascent: Ascent):
         self.data, self.ascent = data, ascent
-        self.consts = _Consts.of(data)
+        self.consts = VehicleConstants.of(data)
 
     def coefficients(self, t: float) -> dict[str, float]:
         """The physical coefficients of (39)-(43) at time ``t`` (SI)."""
@@ -473,9 +479,9 @@ class PitchPlane:
             "Mb": fs * k.bm_b, "Ma": f.q * k.f0 * k.bm_a,
         }
 
-    def rows(self, t: float) -> _Rows:
+    def rows(self, t: float) -> PitchRows:
         f = self.ascent.flight(t)
-        return _rows(self.consts, f.m, f.thrust, f.drag, f.q, float(self.ascent.state(t)[1]))
+        return pitch_rows(self.consts, f.m, f.thrust, f.drag, f.q, float(self.ascent.state(t)[1]))
 
     def matrices(self, t: float):
         """``(A, b, c, d)`` at time ``t``."""
@@ -518,7 +524,7 @@ def wind_in_time(piece, h_km: float, v_kms: float, dv_kms2: float, scale: float 
     ``Ḃ1 = b1 v̇/(2√v) + v^{3/2} db1/dh``.
 
     ``piece`` gives ``coefficients(h)`` and ``b1_slope(h)`` (a
-    :class:`~analogsim.analysis.wind.LinearPiece` or a ``FunctionModel``);
+    :class:`~analogsim.record.wind_model.LinearPiece` or a :class:`~analogsim.analysis.coefficients.FunctionModel`);
     ``v_kms`` (dh/dt) in km/s, ``dv_kms2`` (d²h/dt²) in km/s²; ``scale`` multiplies the output
     (m/s per unit of the model).  Returns ``(A0, A1, B1, B2)``, B scaled.
     """
@@ -533,7 +539,7 @@ def wind_in_time(piece, h_km: float, v_kms: float, dv_kms2: float, scale: float 
     return A0, A1, scale * B1, scale * (B0 - dB1 - A1 * B1)
 
 
-def _assemble(r: _Rows, w: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _assemble(r: PitchRows, w: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     A0, A1, B1, B2 = w
     A = np.array([
         [r.a11, r.a12, r.a13, r.c1, 0.0],
@@ -553,13 +559,13 @@ def combined_system(data: VehicleData, ascent: Ascent, model=None, t: float = 60
     altitude at ``t``; at a corner, the segment above it).
     """
     model = model or WindModel.interim()
-    k = _Consts.of(data)
+    k = VehicleConstants.of(data)
     h, v, g = (float(x) for x in ascent.state(float(t)))
-    f = _flight(k, float(t), h, v, g)
+    f = flight_state(k, float(t), h, v, g)
     piece = piece or _piece(model, h / 1000.0)
-    rate, accel = _climb(f, v, g)
+    rate, accel = climb_rate(f, v, g)
     w = wind_in_time(piece, h / 1000.0, rate / 1000.0, accel / 1000.0, data["wind_model_scale"])
-    return _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, v), w)
+    return _assemble(pitch_rows(k, f.m, f.thrust, f.drag, f.q, v), w)
 
 
 # ---------------------------------------------------------------------------
@@ -593,7 +599,7 @@ def mean_response(data: VehicleData, ascent: Ascent | None = None, t0: float | N
     (default the set's ``time_start_s``), exact digital (DOP853, restarted at
     the tropopause and at the wind's peak)."""
     ascent = ascent or fly_ascent(data)
-    k = _Consts.of(data)
+    k = VehicleConstants.of(data)
     t0 = data["time_start_s"] if t0 is None else float(t0)
     t1 = data["time_end_s"] if t1 is None else float(t1)
     t_eval = np.linspace(t0, t1, 501) if t_eval is None else np.asarray(t_eval, dtype=float)
@@ -603,8 +609,8 @@ def mean_response(data: VehicleData, ascent: Ascent | None = None, t0: float | N
         return peak * max(h / at if h <= at else 2.0 - h / at, 0.0)
 
     def rhs(t, y):
-        f = _flight(k, t, y[0], y[1], y[2])
-        r = _rows(k, f.m, f.thrust, f.drag, f.q, y[1])
+        f = flight_state(k, t, y[0], y[1], y[2])
+        r = pitch_rows(k, f.m, f.thrust, f.drag, f.q, y[1])
         vw = wind(y[0])
         p, phi, lat = y[3], y[4], y[5]
         return [f.dh, f.dv, f.dgamma, r.a11 * p + r.a12 * phi + r.a13 * lat + r.c1 * vw, p,
@@ -626,8 +632,8 @@ def mean_response(data: VehicleData, ascent: Ascent | None = None, t0: float | N
     vw = np.empty(t_eval.size)
     for i, t in enumerate(t_eval):
         h, v, g = out[:3, i]
-        f = _flight(k, float(t), h, v, g)
-        r = _rows(k, f.m, f.thrust, f.drag, f.q, v)
+        f = flight_state(k, float(t), h, v, g)
+        r = pitch_rows(k, f.m, f.thrust, f.drag, f.q, v)
         vw[i] = wind(h)
         bm[i] = r.a61 * out[3, i] + r.a62 * out[4, i] + r.a63 * out[5, i] + r.a64 * vw[i]
     return MeanResponse(t_eval, out[3:], bm, vw)
@@ -670,7 +676,7 @@ def bending_moment_variance(data: VehicleData, ascent: Ascent | None = None, mod
     """
     ascent = ascent or fly_ascent(data)
     model = model or WindModel.interim()
-    k = _Consts.of(data)
+    k = VehicleConstants.of(data)
     scale = data["wind_model_scale"]
     t_start = ascent.time_at_altitude(1000.0 * data["noise_start_km"])
     t_eval = np.linspace(data["time_start_s"], data["time_end_s"], 11) if t_eval is None else np.atleast_1d(
@@ -680,10 +686,10 @@ def bending_moment_variance(data: VehicleData, ascent: Ascent | None = None, mod
 
     def rhs_for(piece):
         def rhs(t, y):
-            f = _flight(k, t, y[0], y[1], y[2])
-            rate, accel = _climb(f, y[1], y[2])
+            f = flight_state(k, t, y[0], y[1], y[2])
+            rate, accel = climb_rate(f, y[1], y[2])
             w = wind_in_time(piece, y[0] / 1000.0, rate / 1000.0, accel / 1000.0, scale)
-            A, B, _ = _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, y[1]), w)
+            A, B, _ = _assemble(pitch_rows(k, f.m, f.thrust, f.drag, f.q, y[1]), w)
             P = np.empty((5, 5))
             P[_IU] = y[3:]
             P.T[_IU] = y[3:]
@@ -713,8 +719,8 @@ def bending_moment_variance(data: VehicleData, ascent: Ascent | None = None, mod
         P[i][_IU] = states[i, 3:]
         P[i].T[_IU] = states[i, 3:]
         h, v, g = states[i, :3]
-        f = _flight(k, float(t), h, v, g)
-        C = _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, v), (0.0, 0.0, 0.0, 0.0))[2]
+        f = flight_state(k, float(t), h, v, g)
+        C = _assemble(pitch_rows(k, f.m, f.thrust, f.drag, f.q, v), (0.0, 0.0, 0.0, 0.0))[2]
         var[i] = float(C @ P[i] @ C)
     return BendingMomentVariance(t_eval, np.sqrt(np.maximum(var, 0.0)), var, t_start, P)
 
@@ -728,7 +734,7 @@ def weighting_function(data: VehicleData, ascent: Ascent, t1: float, model=None,
     The ascent is read from its dense output (it runs backwards here).
     """
     model = model or WindModel.interim()
-    k = _Consts.of(data)
+    k = VehicleConstants.of(data)
     scale = data["wind_model_scale"]
     t_start = ascent.time_at_altitude(1000.0 * data["noise_start_km"])
     segments = _wind_segments(model, ascent, t_start, float(t1))
@@ -736,10 +742,10 @@ def weighting_function(data: VehicleData, ascent: Ascent, t1: float, model=None,
 
     def system(t, piece):
         h, v, g = (float(x) for x in ascent.state(t))
-        f = _flight(k, t, h, v, g)
-        rate, accel = _climb(f, v, g)
+        f = flight_state(k, t, h, v, g)
+        rate, accel = climb_rate(f, v, g)
         w = wind_in_time(piece, h / 1000.0, rate / 1000.0, accel / 1000.0, scale)
-        return _assemble(_rows(k, f.m, f.thrust, f.drag, f.q, v), w)
+        return _assemble(pitch_rows(k, f.m, f.thrust, f.drag, f.q, v), w)
 
     lam = system(float(t1), last)[2]
     y = np.concatenate([lam, [0.0]])

@@ -8,16 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analogsim.analysis.wind import (
+from analogsim.record.wind_model import (
     SCALING_MAXIMA,
     CoefficientRow,
-    FunctionModel,
     WindModel,
     coefficients_from_frozen,
     load_wind_coefficients,
     recover_coefficients,
     write_wind_coefficients,
 )
+from analogsim.analysis.coefficients import FunctionModel
 from analogsim.errors import ProblemError
 from analogsim.io.resources import data_path
 
