@@ -38,6 +38,9 @@ from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Element, Input, Table, TimeBase
 from ..netlist.writer import format_number
+from ..problem import solve_exact
+from ..problem.names import call_name, derivative_name, display_name, prime_name
+from .outputs import output_terms, patch_outputs
 
 __all__ = ["ScaledBoard", "scale_problem", "setting_text", "term_source", "SMALL_POT", "MAX_COEFFICIENT", "FUNCTION_POINTS"]
 
@@ -72,16 +75,35 @@ class _Factor:
 class _Builder:
     """Collects elements with designators in the period's lettering."""
 
-    def __init__(self):
+    def __init__(self, warnings: list[str]):
         self.elements: list[Element] = []
         self.counts = {"A": 0, "P": 0, "M": 0, "F": 0, "R": 0}
         self.pot_nets = 0
+        self.warnings = warnings
 
     def add(self, letter: str, kind: str, output: str, inputs=(), params=(), comment: str = "") -> str:
         self.counts[letter] += 1
         des = f"{letter}{self.counts[letter]}"
         self.elements.append(Element(des, kind, output, tuple(inputs), tuple(params), comment))
         return des
+
+    def coefficient_input(self, source: str, g: float, what: str) -> Input:
+        """An input worth ``g`` times ``source``: direct, or through a pot."""
+        if g <= 0:
+            raise AssertionError(g)
+        for gain in (1.0, 10.0):
+            if math.isclose(g, gain, rel_tol=1e-12):
+                return Input(source, gain)
+        gain = 1.0 if g <= 1 else 10.0
+        k = g / gain
+        if g > MAX_COEFFICIENT * (1 + 1e-12):
+            raise ProblemError(f"coefficient {g:.4g} of {what} is above {MAX_COEFFICIENT:g}")
+        self.pot_nets += 1
+        out = f"p{self.pot_nets}"
+        des = self.add("P", "pot", out, [Input(source)], [("k", setting_text(k))], f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
+        if k < SMALL_POT * (1 - 1e-9):
+            self.warnings.append(f"pot {des} setting {k:.4g} is below {SMALL_POT:g}: {what} loses precision (rescale)")
+        return Input(out, gain)
 
 
 def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str = "", margin: float = MARGIN) -> ScaledBoard:
@@ -90,26 +112,78 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
     ``problem_ref`` is how the board names its problem file (relative to the
     board).  Raises :class:`ProblemError` for equations the scaler cannot patch.
     """
-    from ..problem import solve_exact
-    from ..problem.names import call_name, derivative_name, prime_name
-
     warnings: list[str] = []
     ind = problem.independent
     variables = list(problem.variables.values())
     if not variables:
         raise ProblemError("the problem has no variables to scale", problem.location)
 
-    # -- 1. maxima --------------------------------------------------------------------
+    # 1. maxima, and the factors the terms are products of
+    observed = _estimate_peaks(problem, variables)
+    maxima = _state_maxima(variables, observed, margin, warnings)
+    factors, t_max = _factors(problem, variables, maxima)
+    terms = _equation_terms(problem, variables, factors)
+    # outputs (output NAME = EXPR): their coefficient tables need function generators too (scaling/outputs.py)
+    out_terms = output_terms(problem, set(factors)) if problem.outputs else {}
+    states = _state_keys(variables)
+    used_calls = {f for poly in (*terms.values(), *out_terms.values()) for key in poly for f in key if f not in states}
+
+    # 2. time scale, 4. signs
+    beta = _time_scale(variables, terms, factors, maxima, t_max if used_calls else None, time_scale)
+    plan = _best_signs(variables, terms, factors, beta, maxima)
+
+    # 5. elements
+    b = _Builder(warnings)
+    refs_needed = {"+ref": False, "-ref": False}
+    tables = _time_base_and_generators(problem, b, factors, used_calls, beta, t_max, refs_needed)
+    for v in variables:
+        _integrator_chain(v, terms[v.name], factors, maxima, plan, beta, b, refs_needed)
+    output_channels: list[Channel] = []
+    if problem.outputs:  # one summer per output, before the inverters are placed (scaling/outputs.py)
+        output_channels = patch_outputs(problem, out_terms, factors, plan, b, refs_needed, observed, margin, warnings,
+                                        b.coefficient_input, maxima)
+    for (key, sign) in sorted(plan.inverters):
+        b.add("A", "inv", plan.net_of[(key, sign)], [Input(plan.net_of[(key, -sign)])], (), "sign change")
+    if refs_needed["+ref"]:
+        b.add("R", "ref", "+ref", (), [("value", "+1")], "+100 V")
+    if refs_needed["-ref"]:
+        b.add("R", "ref", "-ref", (), [("value", "-1")], "-100 V")
+
+    channels = [*_state_channels(problem, variables, plan, maxima), *output_channels]
+    if used_calls:
+        channels.append(Channel(ind.name, factors[ind.name].net, t_max, ind.unit))
+    operate = (ind.stop - ind.start) / beta
+    board = Board(
+        path=None,
+        title=f"{problem.title or Path(problem.path).stem} (scaled by analogsim scale)",
+        profile="ideal",
+        operate=parse_expr(format_number(float(f"{operate:.12g}"))),
+        time=TimeBase(ind.unit or "s", beta, ind.start),
+        problem=problem_ref,
+        tables=tuple(tables),
+        elements=tuple(b.elements),
+        channels=tuple(channels),
+    )
+    return ScaledBoard(board, beta, maxima, warnings)
+
+
+def _estimate_peaks(problem, variables) -> dict[str, float]:
+    """The largest ``|x|`` of every trace of an exact digital run ({} if it fails and no maximum is missing)."""
+    ind = problem.independent
     needs_estimate = any(v.maxima.get(k) is None for v in variables for k in range(v.order))
     needs_estimate = needs_estimate or any(o.max is None for o in problem.outputs.values())
-    observed: dict[str, float] = {}
     try:
         grid = np.linspace(ind.start, ind.stop, 2001)
         estimate = solve_exact(problem, t_eval=grid)
-        observed = {name: float(np.max(np.abs(tr))) for name, tr in estimate.traces.items()}
+        return {name: float(np.max(np.abs(tr))) for name, tr in estimate.traces.items()}
     except ProblemError as err:
         if needs_estimate:
             raise ProblemError(f"a maximum is missing and the estimate run failed: {err.message}", problem.location) from None
+    return {}
+
+
+def _state_maxima(variables, observed: dict[str, float], margin: float, warnings: list[str]) -> dict[str, float]:
+    """Each variable's and derivative's maximum: as stated, or the estimate's peak times the margin."""
     maxima: dict[str, float] = {}
     for v in variables:
         for k in range(v.order):
@@ -129,23 +203,36 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
                         f"the estimate run reaches |{name}| = {seen:.4g}, above its stated maximum {given:g}: "
                         "the board will overload"
                     )
+    return maxima
 
+
+def _coefficient_table(problem, name: str):
+    """``(xs, ys)`` of a coefficient: a table's rows, a function sampled over the range."""
+    if name in problem.tables:
+        return problem.tables[name]
+    ind = problem.independent
+    xs = np.linspace(ind.start, ind.stop, FUNCTION_POINTS)
+    return xs, np.asarray(problem.coefficient(name, xs), dtype=float)
+
+
+def _factors(problem, variables, maxima: dict[str, float]) -> tuple[dict[str, _Factor], float]:
+    """Every factor a term may hold (states, coefficients, the independent variable), and the time base's maximum."""
+    ind = problem.independent
     factors: dict[str, _Factor] = {}
     for v in variables:
         for k in range(v.order):
             factors[derivative_name(v.name, k)] = _Factor(derivative_name(v.name, k), prime_name(v.name, k), maxima[prime_name(v.name, k)])
     t_max = nice_ceiling(max(abs(ind.start), abs(ind.stop)))
     factors[ind.name] = _Factor(ind.name, ind.name, t_max)
-    samples = np.linspace(ind.start, ind.stop, FUNCTION_POINTS)
     for name in [*problem.tables, *problem.functions]:
-        if name in problem.tables:
-            xs, ys = problem.tables[name]
-        else:
-            xs, ys = samples, np.asarray(problem.coefficient(name, samples), dtype=float)
+        _, ys = _coefficient_table(problem, name)
         peak = float(np.max(np.abs(ys)))
         factors[call_name(name)] = _Factor(call_name(name), name, nice_ceiling(peak) if peak > 0 else 1.0)
+    return factors, t_max
 
-    # -- terms of each equation ---------------------------------------------------------
+
+def _equation_terms(problem, variables, factors: dict[str, _Factor]) -> dict[str, dict]:
+    """Each variable's equation as ``{(factor, ...): coefficient}``."""
     terms: dict[str, dict] = {}
     for v in variables:
         where = f"{problem.path}: eq {prime_name(v.name, v.order)}"
@@ -154,16 +241,15 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
             terms[v.name] = expand_terms(problem.equations[v.name].tree, dict(problem.params), set(factors), where)
         except ProblemError as err:
             raise ProblemError(err.message.split(": ", 1)[-1] if err.message.startswith(where) else err.message, loc) from None
-    used_calls = {f for poly in terms.values() for key in poly for f in key if f not in _state_keys(variables)}
-    # outputs (output NAME = EXPR): their coefficient tables need function generators too (scaling/outputs.py)
-    out_terms: dict[str, dict] = {}
-    if problem.outputs:
-        from .outputs import output_terms
+    return terms
 
-        out_terms = output_terms(problem, set(factors))
-        used_calls |= {f for poly in out_terms.values() for key in poly for f in key if f not in _state_keys(variables)}
 
-    # -- 2. time scale ------------------------------------------------------------------
+def _time_scale(variables, terms, factors, maxima, t_max: float | None, time_scale: float | None) -> float:
+    """β: as given (checked), or real time unless a coefficient would pass :data:`MAX_COEFFICIENT`.
+
+    ``t_max`` is the time base's maximum when the board has one, else None.
+    """
+
     def coefficients(beta: float) -> list[float]:
         out = []
         for v in variables:
@@ -172,108 +258,77 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
                 out.append(beta * maxima[prime_name(v.name, k + 1)] / maxima[prime_name(v.name, k)])
             for key, c in terms[v.name].items():
                 out.append(beta * abs(c) * math.prod(factors[f].maximum for f in key) / top)
-        if used_calls:
+        if t_max is not None:
             out.append(beta / t_max)
         return out
 
     g1 = max(coefficients(1.0), default=1.0)
     if time_scale is None:
-        beta = 1.0 if g1 <= MAX_COEFFICIENT else nice_floor(MAX_COEFFICIENT / g1)
-    else:
-        beta = float(time_scale)
-        if not beta > 0:
-            raise ProblemError(f"time scale {time_scale!r}: expected a positive number of problem units per machine second")
-        if beta * g1 > MAX_COEFFICIENT * (1 + 1e-12):
-            raise ProblemError(
-                f"time scale {beta:g} makes a coefficient of {beta * g1:.4g}, above the {MAX_COEFFICIENT:g} a pot on a "
-                f"gain-10 input can make; use at most {MAX_COEFFICIENT / g1:.4g}"
-            )
+        return 1.0 if g1 <= MAX_COEFFICIENT else nice_floor(MAX_COEFFICIENT / g1)
+    beta = float(time_scale)
+    if not beta > 0:
+        raise ProblemError(f"time scale {time_scale!r}: expected a positive number of problem units per machine second")
+    if beta * g1 > MAX_COEFFICIENT * (1 + 1e-12):
+        raise ProblemError(
+            f"time scale {beta:g} makes a coefficient of {beta * g1:.4g}, above the {MAX_COEFFICIENT:g} a pot on a "
+            f"gain-10 input can make; use at most {MAX_COEFFICIENT / g1:.4g}"
+        )
+    return beta
 
-    # -- 4. signs --------------------------------------------------------------------------
-    plan = _best_signs(variables, terms, factors, beta, maxima, prime_name, derivative_name)
 
-    # -- 5. elements -------------------------------------------------------------------------
-    b = _Builder()
-    net_of = plan.net_of
-    refs_needed = {"+ref": False, "-ref": False}
-
-    def coefficient_input(source: str, g: float, what: str) -> Input:
-        """An input worth ``g`` times ``source``: direct, or through a pot."""
-        if g <= 0:
-            raise AssertionError(g)
-        for gain in (1.0, 10.0):
-            if math.isclose(g, gain, rel_tol=1e-12):
-                return Input(source, gain)
-        gain = 1.0 if g <= 1 else 10.0
-        k = g / gain
-        if g > MAX_COEFFICIENT * (1 + 1e-12):
-            raise ProblemError(f"coefficient {g:.4g} of {what} is above {MAX_COEFFICIENT:g}")
-        b.pot_nets += 1
-        out = f"p{b.pot_nets}"
-        des = b.add("P", "pot", out, [Input(source)], [("k", setting_text(k))], f"{what}: coefficient {g:.6g}" + (" (gain 10)" if gain == 10 else ""))
-        if k < SMALL_POT * (1 - 1e-9):
-            warnings.append(f"pot {des} setting {k:.4g} is below {SMALL_POT:g}: {what} loses precision (rescale)")
-        return Input(out, gain)
-
-    # references, time base and function generators
+def _time_base_and_generators(problem, b: _Builder, factors, used_calls: set[str], beta: float, t_max: float,
+                              refs_needed: dict) -> list[Table]:
+    """The time base and one function generator per coefficient the terms use; returns their tables."""
     tables: list[Table] = []
-    if used_calls:
-        refs_needed["-ref"] = True
-        tb_net = factors[ind.name].net
-        rate = beta / t_max
-        b.add("A", "int", tb_net, [coefficient_input("-ref", rate, f"time base {ind.name}/{t_max:g}")],
-              [("ic", setting_text(ind.start / t_max))], f"time base: {ind.name}/{t_max:g} {ind.unit}")
-        for key in sorted(used_calls):
-            f = factors[key]
-            if key == ind.name:
-                continue
-            name = f.net
-            if name in problem.tables:
-                xs, ys = problem.tables[name]
-            else:
-                xs, ys = samples, np.asarray(problem.coefficient(name, samples), dtype=float)
-            tables.append(Table(f"{name}_bar", tuple(float(x) / t_max for x in xs), tuple(float(y) / f.maximum for y in ys),
-                                (), f"{name}({ind.name}) / {f.maximum:g}"))
-            b.add("F", "fgen", f.net, [Input(tb_net)], [("table", f"{name}_bar")], f"{name}({ind.name}) / {f.maximum:g}")
+    if not used_calls:
+        return tables
+    ind = problem.independent
+    refs_needed["-ref"] = True
+    tb_net = factors[ind.name].net
+    rate = beta / t_max
+    b.add("A", "int", tb_net, [b.coefficient_input("-ref", rate, f"time base {ind.name}/{t_max:g}")],
+          [("ic", setting_text(ind.start / t_max))], f"time base: {ind.name}/{t_max:g} {ind.unit}")
+    for key in sorted(used_calls):
+        f = factors[key]
+        if key == ind.name:
+            continue
+        name = f.net
+        xs, ys = _coefficient_table(problem, name)
+        tables.append(Table(f"{name}_bar", tuple(float(x) / t_max for x in xs), tuple(float(y) / f.maximum for y in ys),
+                            (), f"{name}({ind.name}) / {f.maximum:g}"))
+        b.add("F", "fgen", f.net, [Input(tb_net)], [("table", f"{name}_bar")], f"{name}({ind.name}) / {f.maximum:g}")
+    return tables
 
-    # the integrator chains
-    for v in variables:
-        n = v.order
-        top = prime_name(v.name, n - 1)
-        for k in range(n - 1, -1, -1):
-            key = derivative_name(v.name, k)
-            out = net_of[(key, plan.state_sign[key])]
-            ic = plan.state_sign[key] * v.initial[k] / maxima[prime_name(v.name, k)]
-            if k == n - 1:
-                inputs = []
-                for term_key, c in terms[v.name].items():
-                    g = beta * c * math.prod(factors[f].maximum for f in term_key) / maxima[top]
-                    sigma = -int(np.sign(plan.state_sign[key] * g))
-                    source = term_source(term_key, sigma, plan, b, factors, refs_needed)
-                    inputs.append(coefficient_input(source, abs(g), _describe(term_key, c, prime_name, v, n)))
-                comment = f"{prime_name(v.name, k)} = ∫ {prime_name(v.name, n)} (the eq), over {maxima[top]:g}"
-            else:
-                above = derivative_name(v.name, k + 1)
-                g = beta * maxima[prime_name(v.name, k + 1)] / maxima[prime_name(v.name, k)]
-                inputs = [coefficient_input(net_of[(above, plan.state_sign[above])], g, f"{prime_name(v.name, k + 1)} -> {prime_name(v.name, k)}")]
-                comment = f"{prime_name(v.name, k)} = ∫ {prime_name(v.name, k + 1)}, over {maxima[prime_name(v.name, k)]:g}"
-            sign_text = "-" if plan.state_sign[key] < 0 else ""
-            b.add("A", "int", out, inputs, [("ic", setting_text(ic))], f"{sign_text}{comment}")
-            if abs(ic) > 1:
-                warnings.append(f"initial {prime_name(v.name, k)} is {abs(ic):.4g} machine units: beyond full scale")
-    output_channels: list[Channel] = []
-    if problem.outputs:  # one summer per output, before the inverters are placed (scaling/outputs.py)
-        from .outputs import patch_outputs
 
-        output_channels = patch_outputs(problem, out_terms, factors, plan, b, refs_needed, observed, margin, warnings,
-                                        coefficient_input, maxima)
-    for (key, sign) in sorted(plan.inverters):
-        b.add("A", "inv", net_of[(key, sign)], [Input(net_of[(key, -sign)])], (), "sign change")
-    if refs_needed["+ref"]:
-        b.add("R", "ref", "+ref", (), [("value", "+1")], "+100 V")
-    if refs_needed["-ref"]:
-        b.add("R", "ref", "-ref", (), [("value", "-1")], "-100 V")
+def _integrator_chain(v, terms: dict, factors, maxima, plan: _Plan, beta: float, b: _Builder, refs_needed: dict) -> None:
+    """The chain of ``v.order`` integrators, the top one summing the terms of the equation."""
+    n = v.order
+    top = prime_name(v.name, n - 1)
+    for k in range(n - 1, -1, -1):
+        key = derivative_name(v.name, k)
+        out = plan.net_of[(key, plan.state_sign[key])]
+        ic = plan.state_sign[key] * v.initial[k] / maxima[prime_name(v.name, k)]
+        if k == n - 1:
+            inputs = []
+            for term_key, c in terms.items():
+                g = beta * c * math.prod(factors[f].maximum for f in term_key) / maxima[top]
+                sigma = -int(np.sign(plan.state_sign[key] * g))
+                source = term_source(term_key, sigma, plan, b, factors, refs_needed)
+                inputs.append(b.coefficient_input(source, abs(g), _describe(term_key, c, v, n)))
+            comment = f"{prime_name(v.name, k)} = ∫ {prime_name(v.name, n)} (the eq), over {maxima[top]:g}"
+        else:
+            above = derivative_name(v.name, k + 1)
+            g = beta * maxima[prime_name(v.name, k + 1)] / maxima[prime_name(v.name, k)]
+            inputs = [b.coefficient_input(plan.net_of[(above, plan.state_sign[above])], g, f"{prime_name(v.name, k + 1)} -> {prime_name(v.name, k)}")]
+            comment = f"{prime_name(v.name, k)} = ∫ {prime_name(v.name, k + 1)}, over {maxima[prime_name(v.name, k)]:g}"
+        sign_text = "-" if plan.state_sign[key] < 0 else ""
+        b.add("A", "int", out, inputs, [("ic", setting_text(ic))], f"{sign_text}{comment}")
+        if abs(ic) > 1:
+            b.warnings.append(f"initial {prime_name(v.name, k)} is {abs(ic):.4g} machine units: beyond full scale")
 
+
+def _state_channels(problem, variables, plan: _Plan, maxima) -> list[Channel]:
+    """One recorder channel per variable and derivative."""
     channels = []
     for v in variables:
         for k in range(v.order):
@@ -283,24 +338,9 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
             sign = plan.state_sign[key]
             if sign < 0 and (key, 1) in plan.inverters:
                 sign = 1  # record the positive net where an inverter makes one anyway
-            channels.append(Channel(name, net_of[(key, sign)], sign * maxima[prime_name(v.name, k)], unit.replace(" ", ""),
+            channels.append(Channel(name, plan.net_of[(key, sign)], sign * maxima[prime_name(v.name, k)], unit.replace(" ", ""),
                                     "" if k == 0 else prime_name(v.name, k)))
-    channels += output_channels
-    if used_calls:
-        channels.append(Channel(ind.name, factors[ind.name].net, t_max, ind.unit))
-    operate = (ind.stop - ind.start) / beta
-    board = Board(
-        path=None,
-        title=f"{problem.title or Path(problem.path).stem} (scaled by analogsim scale)",
-        profile="ideal",
-        operate=parse_expr(format_number(float(f"{operate:.12g}"))),
-        time=TimeBase(ind.unit or "s", beta, ind.start),
-        problem=problem_ref,
-        tables=tuple(tables),
-        elements=tuple(b.elements),
-        channels=tuple(channels),
-    )
-    return ScaledBoard(board, beta, maxima, warnings)
+    return channels
 
 
 def setting_text(x: float) -> str:
@@ -309,14 +349,10 @@ def setting_text(x: float) -> str:
 
 
 def _state_keys(variables) -> set[str]:
-    from ..problem.names import derivative_name
-
     return {derivative_name(v.name, k) for v in variables for k in range(v.order)}
 
 
-def _describe(key, c, prime_name, v, n) -> str:
-    from ..problem.names import display_name
-
+def _describe(key, c, v, n) -> str:
     names = " ".join(display_name(f) for f in key) or "1"
     return f"{c:.6g} {names} in {prime_name(v.name, n)}"
 
@@ -334,7 +370,7 @@ def _available(key: str, state_sign: dict[str, int]) -> int:
     return state_sign.get(key, 1)
 
 
-def _best_signs(variables, terms, factors, beta, maxima, prime_name, derivative_name) -> _Plan:
+def _best_signs(variables, terms, factors, beta, maxima) -> _Plan:
     """Try every choice of sign for each chain's top; keep the one needing fewest inverters."""
     best = None
     for tops in itertools.product((1, -1), repeat=len(variables)) if len(variables) <= 10 else [(1,) * len(variables)]:
