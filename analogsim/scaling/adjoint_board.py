@@ -38,15 +38,18 @@ import itertools
 import math
 import textwrap
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 
+from ..analysis.adjoint import AdjointProblem
+from ..analysis.maxima import nice_ceiling, nice_floor
+from ..analysis.output_adjoint import OutputAdjoint
 from ..errors import ProblemError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Channel, Comment, Element, Input, Param, Table, TimeBase
 from ..netlist.writer import format_number
 from ..problem.names import split_name
-from ..analysis.maxima import nice_ceiling, nice_floor
 from .scaler import FUNCTION_POINTS, MAX_COEFFICIENT, SMALL_POT, ScaledBoard, setting_text
 
 __all__ = ["AdjointBoard", "adjoint_board", "output_adjoint_board", "with_playback", "with_transform"]
@@ -139,7 +142,56 @@ class _Extension:
                        order=())
 
 
-def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str = "") -> AdjointBoard:
+@dataclass
+class _Scales:
+    """The adjoint board's maxima (problem units per machine unit) and its time scale."""
+
+    tau: float
+    g: float
+    sigma2: float
+    lam: list[float]
+    factors: dict[str, float]  # by factor: its function generator's maximum (the count-down's for the variable)
+    beta: float = 1.0
+
+    def term(self, t) -> float:
+        """``c · Π fm``: a term's coefficient times the maxima of its factors."""
+        return t.coefficient * math.prod(self.factors[f] for f in t.factors)
+
+
+class _Patch:
+    """The nets of the adjoint board, and the products feeding its inputs."""
+
+    def __init__(self, b: _Extension, names, ind: str, choice: dict):
+        self.b, self.names, self.ind, self.choice = b, names, ind, choice
+        self.products: dict[tuple, str] = {}
+
+    def lam_net(self, i: int, sign: int) -> str:
+        return self.names.lam[i] if sign > 0 else f"-{self.names.lam[i]}"
+
+    def factor_net(self, f: str, sign: int = 1) -> str:
+        net = "tau" if f == self.ind else f"{split_name(f)[1]}bar"
+        return net if sign > 0 else f"-{net}"
+
+    def source(self, need: _Need) -> str:
+        """The net carrying ``need``: λ̄ times its factors, through multipliers (each product patched once)."""
+        state_sign, *factor_signs = self.choice[need]
+        nets = [self.lam_net(need.state, state_sign), *(self.factor_net(f, s) for f, s in zip(need.factors, factor_signs))]
+        product = nets[0]
+        for k in range(1, len(nets)):
+            key = tuple(nets[: k + 1])
+            if key not in self.products:
+                out = ".".join(key)
+                self.b.add("M", "mul", out, [Input(product), Input(nets[k])], (), f"product {' · '.join(key)}")
+                self.products[key] = out
+            product = self.products[key]
+        return product
+
+    def describe(self, t, lhs: str) -> str:
+        words = [_shown(f, self.ind) for f in t.factors] + [self.names.lam[t.state]]
+        return f"{t.coefficient:.6g} {' '.join(words)} in {lhs}"
+
+
+def adjoint_board(adjoint: AdjointProblem, *, time_scale: float | None = None, problem_ref: str = "") -> AdjointBoard:
     """Patch the adjoint problem ``adjoint`` (:class:`AdjointProblem`) as a board (see the module doc).
 
     Raises
@@ -149,21 +201,38 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
         whose coefficient is above 10.
     """
     system, names = adjoint.system, adjoint.names
+    n = len(system.keys)
+    warnings: list[str] = []
+    direct, tables, fmax = _coefficient_tables(adjoint)
+    mx = adjoint.maxima
+    scales = _Scales(mx[names.tau], mx["g"], mx[names.sigma2], [mx[name] for name in names.lam], fmax)
+    scales.beta = _adjoint_time_scale(system, scales, adjoint.intensity, time_scale)
+    signs, g_sign, choice, inverters = _plan(partial(_needs, system), n)
+    patch = _Patch(_Extension(Board(), "", warnings), names, system.problem.independent.name, choice)
+    g_net = _patch_adjoint(patch, adjoint, scales, [f for f in direct if f in tables], signs, g_sign, inverters)
+    board_tables = tuple(
+        Table(f"{split_name(f)[1]}_bar", tuple(float(x) / scales.tau for x in xs), tuple(float(y) / fmax[f] for y in ys), (),
+              f"{split_name(f)[1]}(x · {_g(scales.tau)}) / {_g(fmax[f])}")
+        for f, (xs, ys) in tables.items()
+    )
+    channels = _adjoint_channels(adjoint, scales, signs, inverters, g_sign, g_net)
+    board = _adjoint_board_text(adjoint, scales, [f for f in direct if f in tables], board_tables,
+                                tuple(patch.b.elements), channels, problem_ref)
+    maxima = {names.tau: scales.tau, "g": scales.g, names.sigma2: scales.sigma2, **dict(zip(names.lam, scales.lam)),
+              **{split_name(f)[1]: fmax[f] for f in tables}}
+    return AdjointBoard(board, scales.beta, maxima, warnings)
+
+
+def _coefficient_tables(adjoint) -> tuple[list[str], dict, dict[str, float]]:
+    """The factors the terms use (sorted), the tables of the coefficients among them, and each factor's maximum."""
+    system = adjoint.system
     p = system.problem
     ind = p.independent
-    n = len(system.keys)
-    mx = adjoint.maxima
-    tau_m, g_m, s_m = mx[names.tau], mx["g"], mx[names.sigma2]
-    lam_m = [mx[name] for name in names.lam]
-    q = adjoint.intensity
-    warnings: list[str] = []
-
-    # -- coefficient function generators -----------------------------------------------------
-    direct = sorted({f for t in (*_all_adjoint(system, n), *system.weighting_terms()) for f in t.factors})
+    direct = sorted({f for t in (*_all_adjoint(system, len(system.keys)), *system.weighting_terms()) for f in t.factors})
     fmax, tables = {}, {}
     for f in direct:
         if f == ind.name:
-            fmax[f] = tau_m
+            fmax[f] = adjoint.maxima[adjoint.names.tau]
             continue
         base = split_name(f)[1]
         if base in p.tables:
@@ -174,18 +243,18 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
         peak = float(np.max(np.abs(ys)))
         fmax[f] = nice_ceiling(peak) if peak > 0 else 1.0
         tables[f] = (xs, ys)
+    return direct, tables, fmax
 
-    def scale(t) -> float:
-        return t.coefficient * math.prod(fmax[f] for f in t.factors)
 
-    # -- time scale -------------------------------------------------------------------------------
-    def integrator_coefficients(beta: float) -> list[float]:
-        out = [beta / tau_m, beta * q * g_m**2 / s_m]
-        for j in range(n):
-            out += [abs(beta * scale(t) * lam_m[t.state] / lam_m[j]) for t in system.adjoint_terms(j)]
-        return out
-
-    g1 = max(integrator_coefficients(1.0))
+def _adjoint_time_scale(system, scales: _Scales, q: float, time_scale: float | None) -> float:
+    """β: as given (checked), or real time unless an integrator's coefficient would pass 10; and refuse
+    a term of g whose summer coefficient is above 10."""
+    n = len(system.keys)
+    lam_m = scales.lam
+    out = [1.0 / scales.tau, q * scales.g**2 / scales.sigma2]
+    for j in range(n):
+        out += [abs(scales.term(t) * lam_m[t.state] / lam_m[j]) for t in system.adjoint_terms(j)]
+    g1 = max(out)
     if time_scale is None:
         beta = 1.0 if g1 <= MAX_COEFFICIENT else nice_floor(MAX_COEFFICIENT / g1)
     else:
@@ -198,102 +267,98 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
                 f"gain-10 input can make; use at most {MAX_COEFFICIENT / g1:.4g}"
             )
     for t in system.weighting_terms():
-        cg = abs(scale(t) * lam_m[t.state] / g_m)
+        cg = abs(scales.term(t) * lam_m[t.state] / scales.g)
         if cg > MAX_COEFFICIENT * (1 + 1e-12):
             raise ProblemError(
                 f"a term of g has the coefficient {cg:.4g} on the board, above {MAX_COEFFICIENT:g}: the terms of g "
                 "cancel; state the maxima by hand or rescale the problem"
             )
+    return beta
 
-    # -- signs --------------------------------------------------------------------------------------
-    def needs_of(signs, g_sign) -> list[_Need]:
-        out = []
-        for j in range(n):
-            for t in system.adjoint_terms(j):
-                out.append(_Need(-signs[j] * _sgn(t.coefficient), t.state, tuple(sorted(t.factors))))
-        for t in system.weighting_terms():
-            out.append(_Need(-g_sign * _sgn(t.coefficient), t.state, tuple(sorted(t.factors))))
-        return out
 
-    signs, g_sign, choice, inverters = _plan(needs_of, n)
+def _needs(system, signs, g_sign) -> list[_Need]:
+    """The inputs the λ integrators and the g summer need, for these signs of theirs."""
+    out = []
+    for j in range(len(system.keys)):
+        for t in system.adjoint_terms(j):
+            out.append(_Need(-signs[j] * _sgn(t.coefficient), t.state, tuple(sorted(t.factors))))
+    for t in system.weighting_terms():
+        out.append(_Need(-g_sign * _sgn(t.coefficient), t.state, tuple(sorted(t.factors))))
+    return out
 
-    # -- elements ----------------------------------------------------------------------------------
-    b = _Extension(Board(), "", warnings)
-    coefficient_input = b.coefficient
 
-    def lam_net(i: int, sign: int) -> str:
-        return names.lam[i] if sign > 0 else f"-{names.lam[i]}"
-
-    def factor_net(f: str, sign: int = 1) -> str:
-        net = "tau" if f == ind.name else f"{split_name(f)[1]}bar"
-        return net if sign > 0 else f"-{net}"
-
-    products: dict[tuple, str] = {}
-
-    def source(need: _Need) -> str:
-        state_sign, *factor_signs = choice[need]
-        nets = [lam_net(need.state, state_sign), *(factor_net(f, s) for f, s in zip(need.factors, factor_signs))]
-        product = nets[0]
-        for k in range(1, len(nets)):
-            key = tuple(nets[: k + 1])
-            if key not in products:
-                out = ".".join(key)
-                b.add("M", "mul", out, [Input(product), Input(nets[k])], (), f"product {' · '.join(key)}")
-                products[key] = out
-            product = products[key]
-        return product
-
-    def describe(t, lhs: str) -> str:
-        words = [_shown(f, ind.name) for f in t.factors] + [names.lam[t.state]]
-        return f"{t.coefficient:.6g} {' '.join(words)} in {lhs}"
-
+def _patch_adjoint(patch: _Patch, adjoint, scales: _Scales, generated: list[str], signs, g_sign: int, inverters) -> str:
+    """The elements: count-down, function generators, λ integrators, inverters, g, g² and σ²; returns g's net."""
+    system, names, b = adjoint.system, adjoint.names, patch.b
+    beta, tau_m, g_m, s_m, lam_m, q = scales.beta, scales.tau, scales.g, scales.sigma2, scales.lam, adjoint.intensity
     b.add("R", "ref", "+ref", (), [("value", "+1")], "+100 V")
-    b.add("A", "int", "tau", [coefficient_input("+ref", beta / tau_m, f"count-down {names.tau}/{_g(tau_m)}")],
+    b.add("A", "int", "tau", [b.coefficient("+ref", beta / tau_m, f"count-down {names.tau}/{_g(tau_m)}")],
           [("ic", f"{names.t1}/{setting_text(tau_m)}")], f"count-down time base: {names.tau}/{_g(tau_m)} = ({names.t1} - {names.T})/{_g(tau_m)}")
-    for f in direct:
-        if f in tables:
-            base = split_name(f)[1]
-            b.add("F", "fgen", factor_net(f), [Input("tau")], [("table", f"{base}_bar")], f"{base}({names.tau}) / {_g(fmax[f])}")
-    for j in range(n):
+    for f in generated:
+        base = split_name(f)[1]
+        b.add("F", "fgen", patch.factor_net(f), [Input("tau")], [("table", f"{base}_bar")], f"{base}({names.tau}) / {_g(scales.factors[f])}")
+    for j in range(len(system.keys)):
         inputs = []
         for t in system.adjoint_terms(j):
             need = _Need(-signs[j] * _sgn(t.coefficient), t.state, tuple(sorted(t.factors)))
-            g = abs(beta * scale(t) * lam_m[t.state] / lam_m[j])
-            inputs.append(coefficient_input(source(need), g, describe(t, f"{names.lam[j]}'")))
+            g = abs(beta * scales.term(t) * lam_m[t.state] / lam_m[j])
+            inputs.append(b.coefficient(patch.source(need), g, patch.describe(t, f"{names.lam[j]}'")))
         ic = signs[j] * (1.0 if j == system.output_state else 0.0) / lam_m[j]
         sign_text = "-" if signs[j] < 0 else ""
-        b.add("A", "int", lam_net(j, signs[j]), inputs, [("ic", setting_text(ic))],
+        b.add("A", "int", patch.lam_net(j, signs[j]), inputs, [("ic", setting_text(ic))],
               f"{sign_text}{names.lam[j]}/{_g(lam_m[j])}: d{names.lam[j]}/d{names.T} = (A^T lam)_{system.names[j]}")
     g_inputs = []
     for t in system.weighting_terms():
         need = _Need(-g_sign * _sgn(t.coefficient), t.state, tuple(sorted(t.factors)))
-        g_inputs.append(coefficient_input(source(need), abs(scale(t) * lam_m[t.state] / g_m), describe(t, "g")))
-    for kind, what in sorted(inverters):
-        if kind == "state":
-            b.add("A", "inv", lam_net(what, -signs[what]), [Input(lam_net(what, signs[what]))], (), "sign change")
+        g_inputs.append(b.coefficient(patch.source(need), abs(scales.term(t) * lam_m[t.state] / g_m), patch.describe(t, "g")))
+    for group, what in sorted(inverters):
+        if group == "state":
+            b.add("A", "inv", patch.lam_net(what, -signs[what]), [Input(patch.lam_net(what, signs[what]))], (), "sign change")
         else:
-            b.add("A", "inv", factor_net(what, -1), [Input(factor_net(what))], (), "sign change")
+            b.add("A", "inv", patch.factor_net(what, -1), [Input(patch.factor_net(what))], (), "sign change")
     g_net = "g" if g_sign > 0 else "-g"
     b.add("A", "sum", g_net, g_inputs, (), f"{'-' if g_sign < 0 else ''}g/{_g(g_m)}: the weighting function g({names.t1}, {names.tau}) = lam . B")
     b.add("M", "mul", "g2", [Input(g_net), Input(g_net)], (), f"g^2/{_g(g_m)}^2: the squaring multiplier")
-    s_in = coefficient_input("g2", beta * q * g_m**2 / s_m, f"{names.q} g^2 in {names.sigma2}'")
+    s_in = b.coefficient("g2", beta * q * g_m**2 / s_m, f"{names.q} g^2 in {names.sigma2}'")
     b.add("A", "int", f"-{names.sigma2}", [s_in], [("ic", "0")],
           f"-{names.sigma2}/{_g(s_m)} = -∫ {names.q} g^2 d{names.T}: holds the variance at the end of the run")
+    return g_net
 
-    board_tables = tuple(
-        Table(f"{split_name(f)[1]}_bar", tuple(float(x) / tau_m for x in xs), tuple(float(y) / fmax[f] for y in ys), (),
-              f"{split_name(f)[1]}(x · {_g(tau_m)}) / {_g(fmax[f])}")
-        for f, (xs, ys) in tables.items()
-    )
-    channels = [Channel("tau", "tau", tau_m, ind.unit.replace(" ", ""), names.tau)]
+
+def _adjoint_channels(adjoint, scales: _Scales, signs, inverters, g_sign: int, g_net: str) -> list[Channel]:
+    names, n = adjoint.names, len(adjoint.system.keys)
+    unit = adjoint.system.problem.independent.unit
+    channels = [Channel("tau", "tau", scales.tau, unit.replace(" ", ""), names.tau)]
     for j in range(n):
         sign = 1 if ("state", j) in inverters or signs[j] > 0 else -1
-        channels.append(Channel(names.lam[j], lam_net(j, sign), sign * lam_m[j]))
+        lam_net = names.lam[j] if sign > 0 else f"-{names.lam[j]}"
+        channels.append(Channel(names.lam[j], lam_net, sign * scales.lam[j]))
     channels += [
-        Channel("g", g_net, g_sign * g_m, "", "g"),
-        Channel("g2", "g2", q * g_m**2, "", f"{names.sigma2}'"),
-        Channel(names.sigma2, f"-{names.sigma2}", -s_m, "", names.sigma2),
+        Channel("g", g_net, g_sign * scales.g, "", "g"),
+        Channel("g2", "g2", adjoint.intensity * scales.g**2, "", f"{names.sigma2}'"),
+        Channel(names.sigma2, f"-{names.sigma2}", -scales.sigma2, "", names.sigma2),
     ]
+    return channels
+
+
+def _file_order(comments: int, params: int, tables: int, elements: int, channels: int) -> tuple:
+    """How a generated adjoint board is laid out: header, settings, params, tables, elements, channels."""
+    order = [("comment", i) for i in range(comments)]
+    order += [(k, 0) for k in ("title", "profile", "operate", "time", "problem")]
+    order += [("blank", 0)] + [("param", i) for i in range(params)]
+    order += [("blank", 0)] + [("table", i) for i in range(tables)]
+    order += [("blank", 0)] + [("element", i) for i in range(elements)]
+    order += [("blank", 0)] + [("channel", i) for i in range(channels)]
+    return tuple(order)
+
+
+def _adjoint_board_text(adjoint, scales: _Scales, generated: list[str], board_tables, elements, channels,
+                        problem_ref: str) -> Board:
+    """The board: its params, header comment and layout around the patched elements."""
+    system, names = adjoint.system, adjoint.names
+    p = system.problem
+    ind = p.independent
+    beta, q, n = scales.beta, adjoint.intensity, len(system.keys)
     params = (
         Param(names.t1, parse_expr(setting_text(adjoint.t_top)), f"the output instant, {ind.unit or 'units'} (--set {names.t1}=...)"),
         Param(names.t0, parse_expr(setting_text(adjoint.t0)), "the noise is switched on here, the state at rest"),
@@ -306,20 +371,14 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
         f"time base starts at {names.t1} and runs down to {names.t0} while machine time t runs forward "
         f"({names.tau} = {names.t1} - {_g(beta)}·t); at the end of the run the integrator of {names.sigma2} holds the "
         f"variance of {out_name}({names.t1}) for white noise {system.input} of intensity {_g(q)} switched on at "
-        f"{names.t0} with the state at rest.  Maxima (problem units per machine unit): {names.tau} {_g(tau_m)}, "
-        + ", ".join(f"{names.lam[j]} {_g(lam_m[j])}" for j in range(n))
-        + f", g {_g(g_m)}, {names.sigma2} {_g(s_m)}"
-        + "".join(f", {split_name(f)[1]} {_g(fmax[f])}" for f in direct if f in tables) + ".",
+        f"{names.t0} with the state at rest.  Maxima (problem units per machine unit): {names.tau} {_g(scales.tau)}, "
+        + ", ".join(f"{names.lam[j]} {_g(scales.lam[j])}" for j in range(n))
+        + f", g {_g(scales.g)}, {names.sigma2} {_g(scales.sigma2)}"
+        + "".join(f", {split_name(f)[1]} {_g(scales.factors[f])}" for f in generated) + ".",
         width=94,
     )
     header = [f" {line}" for line in header]
-    order = [("comment", i) for i in range(len(header))]
-    order += [(k, 0) for k in ("title", "profile", "operate", "time", "problem")]
-    order += [("blank", 0)] + [("param", i) for i in range(len(params))]
-    order += [("blank", 0)] + [("table", i) for i in range(len(board_tables))]
-    order += [("blank", 0)] + [("element", i) for i in range(len(b.elements))]
-    order += [("blank", 0)] + [("channel", i) for i in range(len(channels))]
-    board = Board(
+    return Board(
         path=None,
         title=f"Adjoint of {p.title or out_name}: weighting function and variance of {out_name} at {names.t1}",
         profile="ideal",
@@ -328,14 +387,11 @@ def adjoint_board(adjoint, *, time_scale: float | None = None, problem_ref: str 
         problem=problem_ref,
         params=params,
         tables=board_tables,
-        elements=tuple(b.elements),
+        elements=elements,
         channels=tuple(channels),
         comments=tuple(Comment(text) for text in header),
-        order=tuple(order),
+        order=_file_order(len(header), len(params), len(board_tables), len(elements), len(channels)),
     )
-    maxima = {names.tau: tau_m, "g": g_m, names.sigma2: s_m, **dict(zip(names.lam, lam_m)),
-              **{split_name(f)[1]: fmax[f] for f in tables}}
-    return AdjointBoard(board, beta, maxima, warnings)
 
 
 def _all_adjoint(system, n: int):
@@ -400,14 +456,9 @@ def output_adjoint_board(adjoint: OutputAdjoint, *, time_scale: float | None = N
         width=94,
     )
     comments = tuple(Comment(f" {line}") for line in header)
-    order = [("comment", i) for i in range(len(comments))]
-    order += [(k, 0) for k in ("title", "profile", "operate", "time", "problem")]
-    order += [("blank", 0)] + [("param", i) for i in range(len(params))]
-    order += [("blank", 0)] + [("table", i) for i in range(len(board.tables))]
-    order += [("blank", 0)] + [("element", i) for i in range(len(elements))]
-    order += [("blank", 0)] + [("channel", i) for i in range(len(board.channels))]
+    order = _file_order(len(comments), len(params), len(board.tables), len(elements), len(board.channels))
     title = f"Adjoint of {p.title or out}: weighting function and variance of {out} at {names.t1}"
-    board = replace(board, title=title, elements=tuple(elements), params=params, comments=comments, order=tuple(order))
+    board = replace(board, title=title, elements=tuple(elements), params=params, comments=comments, order=order)
     return AdjointBoard(board, made.time_scale, made.maxima, made.warnings)
 
 
