@@ -601,12 +601,28 @@ def system_function_problem(
     """
     omega = _finite(omega, "omega")
     problem = system.problem
-    ind = problem.independent
-    n = system.n
     taken = _declared(problem)
     real, imag = names or (_fresh("Hr", taken), _fresh("Hi", taken))
     w = _fresh("omega", taken)
+    values, start_text = _start_values(system, omega, start, init, real, imag)
+    alpha, beta, wrapped, functions = _spelled_coefficients(system, taken)
+    lines = [
+        *_header_lines(system, omega, w, real, imag, start_text, source),
+        *_source_lines(problem, w, omega, functions),
+        "",
+        *_variable_lines(system, real, imag, values, maxima),
+        "",
+        *_equation_lines(alpha, beta, system.n, real, imag, w),
+    ]
+    text = "\n".join(lines) + "\n"
+    parsed = parse_problem(text, f"<system function of {source or problem.path}>")
+    return SystemFunctionProblem(text, parsed, system, omega, real, imag, values, start, w, wrapped)
 
+
+def _start_values(system: LinearSystem, omega: float, start: str, init, real: str, imag: str) -> tuple[np.ndarray, str]:
+    """``H^(k)`` at the start, k = 0..n-1, with the given ``init`` values put in; and the start in words."""
+    ind = system.problem.independent
+    n = system.n
     if start == "zero":
         values = zero_state_start(system, omega)
         start_text = f"zero state: the input switched on at {ind.name} = {ind.start:g} with the system at rest"
@@ -625,24 +641,96 @@ def system_function_problem(
             v = _finite(value, f"init {key}")
             values[k] = complex(v, values[k].imag) if part == "r" else complex(values[k].real, v)
         start_text += "; given: " + ", ".join(f"{k} = {_number(float(v))}" for k, v in init.items())
+    return values, start_text
 
-    # coefficients: as written where the scaler can patch them, else a function of the independent variable
+
+def _spelled_coefficients(system: LinearSystem, taken: set[str]):
+    """``(alpha, beta, wrapped, functions)``: each coefficient as written where the scaler can patch it,
+    else as a ``function`` of the independent variable (its declaration in ``functions``); ``""`` for 1,
+    None for an absent one."""
+    problem = system.problem
+    ind = problem.independent
     wrapped: dict[str, str] = {}
     functions: list[str] = []
 
-    def spelled(coef: Coefficient, kind: str, k: int) -> str:
+    def spelled(coef: Coefficient, prefix: str, k: int) -> str:
         if coef.is_one:
             return ""
         if _patchable(coef, problem):
             return coef.text if not needs_parentheses(coef.text) else f"({coef.text})"
-        name = _fresh(f"{kind}{k}", taken)
+        name = _fresh(f"{prefix}{k}", taken)
         wrapped[name] = coef.text
         functions.append(f"function {name}({ind.name}) = {coef.text}")
         return f"{name}({ind.name})"
 
     alpha = [spelled(c, "alpha", k) if c is not None else None for k, c in enumerate(system.alpha)]
     beta = [spelled(c, "beta", k) if c is not None else None for k, c in enumerate(system.beta)]
+    return alpha, beta, wrapped, functions
 
+
+def _header_lines(system: LinearSystem, omega: float, w: str, real: str, imag: str, start_text: str, source) -> list[str]:
+    problem = system.problem
+    ind = problem.independent
+    title = problem.title or (source or "the problem")
+    return [
+        f"# Zadeh's system function H(j {w}, {ind.name}) = {real} + j {imag} of",
+        f"#   {system.describe()}",
+        f"# ({source or problem.path}), at {w} = {_number(omega)}: equation (26),",
+        "#   sum_k (1/k!) d^k A(j w, t)/d(j w)^k * d^k H/dt^k = B(j w, t),",
+        "# split into its real and imaginary parts (the general form of (28)-(29)).",
+        f"# Start: {start_text}.",
+        "# Written by analogsim sysfun; the params, tables and functions are the source problem's.",
+        "",
+        f"title System function (26) of {title}, {w} = {_number(omega)}",
+        "",
+        f"independent {ind.name}{f' unit={ind.unit}' if ind.unit else ''} from={_number(ind.start)} to={_number(ind.stop)}",
+        "",
+    ]
+
+
+def _source_lines(problem: Problem, w: str, omega: float, functions: list[str]) -> list[str]:
+    """The source problem's params (overrides as set), ω, its tables and functions, and the wrapped coefficients."""
+    lines = []
+    for st in problem.statements:
+        if isinstance(st, ParamStatement):
+            if st.name in problem.overrides:
+                lines.append(f"param {st.name} = {float(problem.overrides[st.name])!r}")
+            else:
+                lines.append(format_statement(st))
+    lines.append(f"param {w} = {_number(omega)}")
+    for st in problem.statements:
+        if isinstance(st, (TableStatement, FunctionStatement)):
+            lines.append(format_statement(st))
+    if functions:
+        lines.append("# coefficients the scaler patches as function generators")
+        lines += functions
+    return lines
+
+
+def _variable_lines(system: LinearSystem, real: str, imag: str, values: np.ndarray, maxima) -> list[str]:
+    """``var``, ``max`` and ``init`` statements of the two parts."""
+    problem, n = system.problem, system.n
+    y = problem.variables[system.output] if system.output in problem.variables else None
+    if system.input in problem.variables:
+        x_unit = problem.variables[system.input].unit
+    else:
+        x_unit = problem.tables[system.input].unit if system.input in problem.tables else ""
+    unit = _unit_of_ratio(y.unit if y else "", x_unit or "")
+    lines = []
+    for name in (real, imag):
+        lines.append(f"var {name}{f' unit={unit}' if unit else ''}" + (f" max={_number(maxima[0])}" if maxima and maxima.get(0) else ""))
+        for k in range(1, n + 1):
+            if maxima and maxima.get(k):
+                lines.append(f"max {prime_name(name, k)} = {_number(maxima[k])}")
+    lines.append("")
+    for k in range(n):
+        lines.append(f"init {prime_name(real, k)} = {float(values[k].real)!r}")
+        lines.append(f"init {prime_name(imag, k)} = {float(values[k].imag)!r}")
+    return lines
+
+
+def _equation_lines(alpha, beta, n: int, real: str, imag: str, w: str) -> list[str]:
+    """The real form of (26): ``Hr^(n) = Br - Σ (R_k Hr^(k) - I_k Hi^(k))`` and its imaginary twin."""
     real_terms, imag_terms = [], []  # (number, omega power, coefficient text, state)
     for mm, b in enumerate(beta):
         if b is None:
@@ -660,72 +748,25 @@ def system_function_problem(
             p = mm - k
             real_terms += [(-c * re, p, a, prime_name(real, k)), (c * im, p, a, prime_name(imag, k))]
             imag_terms += [(-c * re, p, a, prime_name(imag, k)), (-c * im, p, a, prime_name(real, k))]
+    return [f"eq {prime_name(real, n)} = {_equation_text(real_terms, w)}",
+            f"eq {prime_name(imag, n)} = {_equation_text(imag_terms, w)}"]
 
-    def equation(terms) -> str:
-        out = ""
-        for number, p, coef, state in terms:
-            if number == 0:
-                continue
-            factors = [f for f in ((w if p == 1 else f"{w}**{p}") if p else "", coef, state) if f]
-            mag = abs(number)
-            body = "*".join(factors)
-            text = body if body and mag == 1 else (f"{_number(mag)}*{body}" if body else _number(mag))
-            if not out:
-                out = ("-" if number < 0 else "") + text
-            else:
-                out += f" {'-' if number < 0 else '+'} {text}"
-        return out or "0"
 
-    y = problem.variables[system.output] if system.output in problem.variables else None
-    if system.input in problem.variables:
-        x_unit = problem.variables[system.input].unit
-    else:
-        x_unit = problem.tables[system.input].unit if system.input in problem.tables else ""
-    unit = _unit_of_ratio(y.unit if y else "", x_unit or "")
-    title = problem.title or (source or "the problem")
-    lines = [
-        f"# Zadeh's system function H(j {w}, {ind.name}) = {real} + j {imag} of",
-        f"#   {system.describe()}",
-        f"# ({source or problem.path}), at {w} = {_number(omega)}: equation (26),",
-        "#   sum_k (1/k!) d^k A(j w, t)/d(j w)^k * d^k H/dt^k = B(j w, t),",
-        "# split into its real and imaginary parts (the general form of (28)-(29)).",
-        f"# Start: {start_text}.",
-        "# Written by analogsim sysfun; the params, tables and functions are the source problem's.",
-        "",
-        f"title System function (26) of {title}, {w} = {_number(omega)}",
-        "",
-        f"independent {ind.name}{f' unit={ind.unit}' if ind.unit else ''} from={_number(ind.start)} to={_number(ind.stop)}",
-        "",
-    ]
-    for st in problem.statements:
-        if isinstance(st, ParamStatement):
-            if st.name in problem.overrides:
-                lines.append(f"param {st.name} = {float(problem.overrides[st.name])!r}")
-            else:
-                lines.append(format_statement(st))
-    lines.append(f"param {w} = {_number(omega)}")
-    for st in problem.statements:
-        if isinstance(st, (TableStatement, FunctionStatement)):
-            lines.append(format_statement(st))
-    if functions:
-        lines.append("# coefficients the scaler patches as function generators")
-        lines += functions
-    lines.append("")
-    for name in (real, imag):
-        lines.append(f"var {name}{f' unit={unit}' if unit else ''}" + (f" max={_number(maxima[0])}" if maxima and maxima.get(0) else ""))
-        for k in range(1, n + 1):
-            if maxima and maxima.get(k):
-                lines.append(f"max {prime_name(name, k)} = {_number(maxima[k])}")
-    lines.append("")
-    for k in range(n):
-        lines.append(f"init {prime_name(real, k)} = {float(values[k].real)!r}")
-        lines.append(f"init {prime_name(imag, k)} = {float(values[k].imag)!r}")
-    lines.append("")
-    lines.append(f"eq {prime_name(real, n)} = {equation(real_terms)}")
-    lines.append(f"eq {prime_name(imag, n)} = {equation(imag_terms)}")
-    text = "\n".join(lines) + "\n"
-    parsed = parse_problem(text, f"<system function of {source or problem.path}>")
-    return SystemFunctionProblem(text, parsed, system, omega, real, imag, values, start, w, wrapped)
+def _equation_text(terms, w: str) -> str:
+    """``number · ω^p · coefficient · state + ...`` with the signs written as operators."""
+    out = ""
+    for number, p, coef, state in terms:
+        if number == 0:
+            continue
+        factors = [f for f in ((w if p == 1 else f"{w}**{p}") if p else "", coef, state) if f]
+        mag = abs(number)
+        body = "*".join(factors)
+        text = body if body and mag == 1 else (f"{_number(mag)}*{body}" if body else _number(mag))
+        if not out:
+            out = ("-" if number < 0 else "") + text
+        else:
+            out += f" {'-' if number < 0 else '+'} {text}"
+    return out or "0"
 
 
 # ---------------------------------------------------------------------------
