@@ -318,6 +318,7 @@ def _pct(value, reference):
 
 
 def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
+    """Run both set-ups' boards: free modes, the Appendix II line and the gust record, beside the exact and the report."""
     analysis = modal_analysis()
     report = {r.name: r.value for r in report_tables()}
     free = {(kind, mode): free_oscillation(kind, mode, profile) for kind in KINDS for mode in (0, 1)}
@@ -325,8 +326,21 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
     series = load_gust_series()
     gust = {(kind, seg.number): gust_run(kind, seg.number, profile, series=series) for kind in KINDS for seg in GUST_SEGMENTS}
 
+    rows = [*_mode_rows(analysis, report, free), *_line_rows(line), *_gust_rows(gust)]
+    rep = Reproduction(NAME, TITLE, rows, _notes(profile, free, line, gust), _extra(profile, analysis, report, free, line, gust, rows))
+    if plot_dir is not None:
+        from .balloon_figures import appendix2_figure, free_modes_figure, gust_figure
+
+        rep.plots.append(str(free_modes_figure(free, plot_dir)))
+        rep.plots.append(str(appendix2_figure(line, plot_dir)))
+        for seg in GUST_SEGMENTS:
+            rep.plots.append(str(gust_figure({k: gust[(k, seg.number)] for k in KINDS}, seg.number, plot_dir)))
+    return rep
+
+
+def _mode_rows(analysis, report: dict, free: dict) -> list[dict]:
+    """Tables II-III: periods, frequencies and mode shapes of the free runs against the eigen-solution."""
     rows = []
-    # Tables II-III
     for mode in (0, 1):
         i = mode + 1
         period = {k: free[(k, mode)].period for k in KINDS}
@@ -345,7 +359,12 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
                          "% of exact", _pct(w["coupled"] ** 2, exact_w2), _pct(w["modal"] ** 2, exact_w2), ok_p))
         rows.append(_row("modes", f"mode {i} shape theta2/theta1", "", report[f"shape_{i}"], exact_r, None, ratio["coupled"], ratio["modal"],
                          "% of exact", _pct(ratio["coupled"], exact_r), _pct(ratio["modal"], exact_r), ok_r))
-    # Appendix II
+    return rows
+
+
+def _line_rows(line: dict) -> list[dict]:
+    """Appendix II: the peaks on the straight-line input against the closed form."""
+    rows = []
     for ch in ("theta1", "theta2", "xi1"):
         vals = {k: line[k]["peaks"].get(ch) for k in KINDS}
         errs = {k: line[k]["error_pct_fs"].get(ch) for k in KINDS}
@@ -354,7 +373,12 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
         rows.append(_row("appendix2", f"peak |{ch}|, line {APPENDIX2_LINE[0]:g} + {APPENDIX2_LINE[1]:g} t", "deg", None, closed, None,
                          None if vals["coupled"] is None else vals["coupled"][0], None if vals["modal"] is None else vals["modal"][0],
                          "% FS vs closed form", errs["coupled"], errs["modal"], ok))
-    # gust response
+    return rows
+
+
+def _gust_rows(gust: dict) -> list[dict]:
+    """The gust record: peak angles at the record's samples and over the run, against the exact response."""
+    rows = []
     for seg in GUST_SEGMENTS:
         for i, ch in enumerate(("theta1", "theta2")):
             g = {k: gust[(k, seg.number)] for k in KINDS}
@@ -372,7 +396,10 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
                 "% FS vs exact", g["coupled"]["error_pct_fs"][ch], g["modal"]["error_pct_fs"][ch],
                 all(g[k]["error_pct_fs"][ch] <= LINE_TOL_PCT_FS for k in KINDS),
             ))
+    return rows
 
+
+def _notes(profile: str, free: dict, line: dict, gust: dict) -> list[str]:
     used = sorted({r.profile for r in free.values()} | {v["profile"] for v in gust.values()})
     overloads = [f"{k} {m}: {o}" for (k, m), r in free.items() for o in r.overloads]
     overloads += [f"{k} line: {o}" for k, v in line.items() for o in v["overloads"]]
@@ -395,9 +422,12 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
         notes.append(f"the gust record has 2001 segments, beyond the {profile} profile's diode function generators "
                      f"({get_profile(profile).fgen_max_segments} segments): the gust boards ran on the ideal profile (the "
                      "REAC played such a record from a servo function table driven by its time drive)")
-    notes += [f"overload: {o}" for o in overloads]
+    return notes + [f"overload: {o}" for o in overloads]
 
-    extra = {
+
+def _extra(profile: str, analysis, report: dict, free: dict, line: dict, gust: dict, rows: list[dict]) -> dict:
+    """The JSON beside the rows: periods, shapes and gust peaks of each set-up, the exact and the report's."""
+    return {
         "profile": profile,
         "periods_s": [free[("coupled", m)].period for m in (0, 1)],
         "mode_ratio": [free[("coupled", m)].ratio for m in (0, 1)],
@@ -422,12 +452,3 @@ def reproduce(plot_dir=None, profile: str = "ideal") -> Reproduction:
         "report": {"periods_s": [report["period_1"], report["period_2"]], "mode_ratio": [report["shape_1"], report["shape_2"]]},
         "passed": all(r["passed"] for r in rows),
     }
-    rep = Reproduction(NAME, TITLE, rows, notes, extra)
-    if plot_dir is not None:
-        from .balloon_figures import appendix2_figure, free_modes_figure, gust_figure
-
-        rep.plots.append(str(free_modes_figure(free, plot_dir)))
-        rep.plots.append(str(appendix2_figure(line, plot_dir)))
-        for seg in GUST_SEGMENTS:
-            rep.plots.append(str(gust_figure({k: gust[(k, seg.number)] for k in KINDS}, seg.number, plot_dir)))
-    return rep
