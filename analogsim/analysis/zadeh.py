@@ -58,7 +58,7 @@ from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, demangle_text, derivative_name, prime_name, split_name
 from ..problem.writer import format_statement
 from ..problem.statements import FunctionStatement, ParamStatement, TableStatement
-from . import sysfun as _sysfun
+from . import sysfun
 from .linear import Coefficient, LinearSystem, needs_parentheses
 from .terms import MAX_DEGREE, expand_terms
 
@@ -816,7 +816,7 @@ def successive_approximations(
     span: tuple[float, float] | None = None,
     *,
     degree: int = 96,
-) -> _sysfun.SuccessiveApproximations:
+) -> sysfun.SuccessiveApproximations:
     """The series (32)-(33) for ``system``: ``H ≈ H_0 + ... + H_order``, ``H_0`` the frozen (30).
 
     A thin layer over :func:`analogsim.analysis.sysfun.successive_approximations`
@@ -834,7 +834,7 @@ def successive_approximations(
         )
     a = [(lambda t, c=c: system.value(c, t)) if c is not None else 0.0 for c in system.alpha]
     b = [(lambda t, c=c: system.value(c, t)) if c is not None else 0.0 for c in system.beta]
-    return _sysfun.successive_approximations(a, b, omega, span, order, degree=degree)
+    return sysfun.successive_approximations(a, b, omega, span, order, degree=degree)
 
 
 # ---------------------------------------------------------------------------

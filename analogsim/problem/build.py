@@ -28,7 +28,7 @@ from ..errors import ExpressionError, Location, ProblemError
 from ..expr import CONSTANTS
 from .compiled import compile_expr
 from .formula import Formula
-from .model import Function, Independent, Output, Problem, Variable, _System
+from .model import Function, Independent, Output, Problem, ResolvedSystem, Variable
 from .names import call_name, derivative_name, prime_name, split_name
 from .statements import (
     EqStatement,
@@ -103,7 +103,7 @@ class _Builder:
             path=self.path,
             overrides=self.overrides,
             outputs=outputs,
-            _system=system,
+            resolved=system,
         )
 
     def of(self, kind: type) -> list:
@@ -418,7 +418,7 @@ class _Builder:
         return out
 
     # 8 ---------------------------------------------------------------------
-    def system(self, params, variables, tables, functions, equations, outputs=None) -> _System:
+    def system(self, params, variables, tables, functions, equations, outputs=None) -> ResolvedSystem:
         ind = self.ind.name
         keys, chains, eq_rows = [], [], []
         for v in variables.values():
@@ -429,7 +429,7 @@ class _Builder:
         known = set(params) | set(keys) | {ind} | {call_name(n) for n in [*tables, *functions]}
         calls = [(call_name(name), _table_call(table, ind)) for name, table in tables.items()]
         calls += [(call_name(name), compile_expr(f.expr, known)) for name, f in functions.items()]
-        return _System(
+        return ResolvedSystem(
             n=len(keys),
             independent=ind,
             params={k: np.float64(v) for k, v in params.items()},  # numpy semantics: 1/0 is inf, not an exception

@@ -25,7 +25,7 @@ from .names import call_name, derivative_name, prime_name
 from .statements import Statement
 from .tables import Table
 
-__all__ = ["Independent", "Variable", "Function", "Output", "Problem", "derivative_unit"]
+__all__ = ["Independent", "Variable", "Function", "Output", "ResolvedSystem", "Problem", "derivative_unit"]
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,7 @@ def derivative_unit(unit: str, independent_unit: str, order: int) -> str:
 
 
 @dataclass(frozen=True, eq=False)
-class _System:
+class ResolvedSystem:
     """What the right-hand side needs, resolved once per Problem."""
 
     n: int
@@ -161,6 +161,8 @@ class Problem:
         params replaced by :meth:`with_params`.
     outputs : Mapping[str, Output]
         algebraic outputs (``output NAME = EXPR``), in declaration order.
+    resolved : ResolvedSystem
+        the right-hand side's compiled parts (:mod:`analogsim.problem.build`).
     """
 
     title: str
@@ -175,7 +177,7 @@ class Problem:
     path: str = "<string>"
     overrides: Mapping[str, float] = field(default_factory=dict)
     outputs: Mapping[str, Output] = field(default_factory=dict)
-    _system: _System | None = field(default=None, repr=False)
+    resolved: ResolvedSystem | None = field(default=None, repr=False)
 
     def __post_init__(self):
         for name in ("params", "variables", "equations", "formulas", "tables", "functions", "overrides", "outputs"):
@@ -284,7 +286,7 @@ class Problem:
                 out[i] = fn(env)
         return out
 
-    def _env(self, system: _System, t) -> dict:
+    def _env(self, system: ResolvedSystem, t) -> dict:
         env = dict(system.params)
         env[system.independent] = t if isinstance(t, np.ndarray) else np.float64(t)  # numpy semantics, as the params
         with np.errstate(all="ignore"):
@@ -292,10 +294,10 @@ class Problem:
                 env[key] = fn(env)
         return env
 
-    def _require_system(self) -> _System:
-        if self._system is None:
+    def _require_system(self) -> ResolvedSystem:
+        if self.resolved is None:
             raise ProblemError("this Problem was built without its right-hand side", self.location)
-        return self._system
+        return self.resolved
 
     # -- variants ------------------------------------------------------------
 
