@@ -49,7 +49,7 @@ __all__ = [
     "WindModel",
 ]
 
-#: Order of the coefficients everywhere in this package.
+#: Order of the coefficients in the rows, the files and the models.
 COEFFICIENT_NAMES = ("a0", "a1", "b0", "b1")
 
 #: Scaling maxima of the report's system-function set-up (equations.md §3).

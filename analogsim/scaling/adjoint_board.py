@@ -203,28 +203,28 @@ def adjoint_board(adjoint: AdjointProblem, *, time_scale: float | None = None, p
     system, names = adjoint.system, adjoint.names
     n = len(system.keys)
     warnings: list[str] = []
-    direct, tables, fmax = _coefficient_tables(adjoint)
+    tables, fmax = _coefficient_tables(adjoint)
     mx = adjoint.maxima
     scales = _Scales(mx[names.tau], mx["g"], mx[names.sigma2], [mx[name] for name in names.lam], fmax)
     scales.beta = _adjoint_time_scale(system, scales, adjoint.intensity, time_scale)
     signs, g_sign, choice, inverters = _plan(partial(_needs, system), n)
     patch = _Patch(_Extension(Board(), "", warnings), names, system.problem.independent.name, choice)
-    g_net = _patch_adjoint(patch, adjoint, scales, [f for f in direct if f in tables], signs, g_sign, inverters)
+    g_net = _patch_adjoint(patch, adjoint, scales, list(tables), signs, g_sign, inverters)
     board_tables = tuple(
         Table(f"{split_name(f)[1]}_bar", tuple(float(x) / scales.tau for x in xs), tuple(float(y) / fmax[f] for y in ys), (),
               f"{split_name(f)[1]}(x · {_g(scales.tau)}) / {_g(fmax[f])}")
         for f, (xs, ys) in tables.items()
     )
     channels = _adjoint_channels(adjoint, scales, signs, inverters, g_sign, g_net)
-    board = _adjoint_board_text(adjoint, scales, [f for f in direct if f in tables], board_tables,
+    board = _adjoint_board_text(adjoint, scales, list(tables), board_tables,
                                 tuple(patch.b.elements), channels, problem_ref)
     maxima = {names.tau: scales.tau, "g": scales.g, names.sigma2: scales.sigma2, **dict(zip(names.lam, scales.lam)),
               **{split_name(f)[1]: fmax[f] for f in tables}}
     return AdjointBoard(board, scales.beta, maxima, warnings)
 
 
-def _coefficient_tables(adjoint) -> tuple[list[str], dict, dict[str, float]]:
-    """The factors the terms use (sorted), the tables of the coefficients among them, and each factor's maximum."""
+def _coefficient_tables(adjoint) -> tuple[dict, dict[str, float]]:
+    """The tables of the coefficients the terms use (in the order of their names), and every factor's maximum."""
     system = adjoint.system
     p = system.problem
     ind = p.independent
@@ -243,7 +243,7 @@ def _coefficient_tables(adjoint) -> tuple[list[str], dict, dict[str, float]]:
         peak = float(np.max(np.abs(ys)))
         fmax[f] = nice_ceiling(peak) if peak > 0 else 1.0
         tables[f] = (xs, ys)
-    return direct, tables, fmax
+    return tables, fmax
 
 
 def _adjoint_time_scale(system, scales: _Scales, q: float, time_scale: float | None) -> float:

@@ -118,7 +118,6 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
     if not variables:
         raise ProblemError("the problem has no variables to scale", problem.location)
 
-    # 1. maxima, and the factors the terms are products of
     observed = _estimate_peaks(problem, variables)
     maxima = _state_maxima(variables, observed, margin, warnings)
     factors, t_max = _factors(problem, variables, maxima)
@@ -128,11 +127,9 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
     states = _state_keys(variables)
     used_calls = {f for poly in (*terms.values(), *out_terms.values()) for key in poly for f in key if f not in states}
 
-    # 2. time scale, 4. signs
     beta = _time_scale(variables, terms, factors, maxima, t_max if used_calls else None, time_scale)
     plan = _best_signs(variables, terms, factors, beta, maxima)
 
-    # 5. elements
     b = _Builder(warnings)
     refs_needed = {"+ref": False, "-ref": False}
     tables = _time_base_and_generators(problem, b, factors, used_calls, beta, t_max, refs_needed)
