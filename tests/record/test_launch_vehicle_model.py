@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson, solve_ivp
 
-from analogsim.analysis.launch_vehicle import (
+from analogsim.analysis.variance import lyapunov_variance
+from analogsim.record.launch_vehicle_model import (
     G0,
     TROPOPAUSE_M,
     PitchPlane,
@@ -25,8 +26,7 @@ from analogsim.analysis.launch_vehicle import (
     weighting_function,
     wind_in_time,
 )
-from analogsim.analysis.variance import lyapunov_variance
-from analogsim.analysis.wind import WindModel
+from analogsim.record.wind_model import WindModel
 from analogsim.verify.compare import check_board
 from analogsim.errors import ProblemError
 from analogsim.netlist import load_board
@@ -357,7 +357,8 @@ output y = c(t)*u + 0.5*u
 
 
 def test_output_adjoint_on_a_closed_form(tmp_path):
-    from analogsim.analysis.output_adjoint import output_adjoint_board, output_adjoint_problem
+    from analogsim.analysis.output_adjoint import output_adjoint_problem
+    from analogsim.scaling.adjoint_board import output_adjoint_board
     from analogsim.problem import parse_problem
 
     forward = parse_problem(OU, str(tmp_path / "ou.problem"))
