@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from .base import ElementRule, ParamSpec, Symbol, TimeClass
 from .comparator import COMPARATOR
+from .deadzone import DEAD_ZONE
 from .functions import FUNCTION_GENERATOR
 from .integrator import INTEGRATOR
 from .inverter import INVERTER
@@ -36,6 +37,7 @@ ELEMENTS: dict[str, ElementRule] = {
         LIMITER,
         COMPARATOR,
         NOISE,
+        DEAD_ZONE,
     )
 }
 
