@@ -153,7 +153,7 @@ class _Block:
     ys: tuple[float, ...] = ()
 
 
-def _blocks(board) -> list[_Block]:
+def blocks_of(board) -> list[_Block]:
     """The board's elements with numeric settings (the board is checked first).
     Pots take their exact settings: the translation is for the ``ideal`` profile."""
     compiled = compile_board(board)
@@ -234,7 +234,7 @@ def bdsim_fig25(repeats: int = 5) -> dict | None:
         return None
     board = analogsim.load(FIG25)
     with contextlib.redirect_stdout(io.StringIO()):  # bdsim reports its block libraries on stdout
-        sim, bd, (hr, hi) = _bdsim_diagram(_blocks(board), ("Hr", "Hi"))
+        sim, bd, (hr, hi) = _bdsim_diagram(blocks_of(board), ("Hr", "Hi"))
     dt = FIG25_SECONDS / (SAMPLES - 1)
     args = {"rtol": SOLVER["rtol"], "atol": SOLVER["atol"], "max_step": np.inf}
 
@@ -326,7 +326,7 @@ def pathsim_fig25(repeats: int = 5) -> dict | None:
     from scipy.interpolate import CubicSpline
 
     board = analogsim.load(FIG25)
-    sim, scope = _pathsim_simulation(_blocks(board), ("Hr", "Hi"))
+    sim, scope = _pathsim_simulation(blocks_of(board), ("Hr", "Hi"))
 
     def run():
         sim.run(FIG25_SECONDS, reset=True)

@@ -77,6 +77,7 @@ __all__ = [
     "loaded_pot",
     "realize",
     "refit_table",
+    "split_breakpoints",
     "stiff_method",
 ]
 
@@ -117,7 +118,7 @@ def _refit(xs: tuple, ys: tuple, segments: int):
     else:
         even = np.round(np.linspace(0, n - 1, segments + 1)).astype(int)
         spread = np.round(np.linspace(0, n - 1, _EXACT_POINTS - 2 * segments)).astype(int)
-        candidates = np.unique(np.concatenate([even, spread, _split_breakpoints(x, y, segments)]))
+        candidates = np.unique(np.concatenate([even, spread, split_breakpoints(x, y, segments)]))
         chosen = _minimax_breakpoints(x, y, segments, candidates)
     nx_, ny_ = x[chosen], y[chosen]
     dev = float(np.max(np.abs(np.interp(x, nx_, ny_) - y)))
@@ -162,7 +163,7 @@ def _minimax_breakpoints(x, y, segments: int, candidates) -> list[int]:
     return sorted({c[k] for k in path})
 
 
-def _split_breakpoints(x, y, segments: int) -> list[int]:
+def split_breakpoints(x, y, segments: int) -> list[int]:
     chosen = [0, len(x) - 1]
     while len(chosen) - 1 < segments:
         worst, at = -1.0, None

@@ -21,7 +21,7 @@ from .pots import POT
 from .sources import REFERENCE
 from .summer import SUMMER
 
-__all__ = ["ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
+__all__ = ["ALIASES", "ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
 
 #: kind -> rule: the registry, in the order the format doc lists the kinds.
 ELEMENTS: dict[str, ElementRule] = {
@@ -41,9 +41,10 @@ ELEMENTS: dict[str, ElementRule] = {
     )
 }
 
-_BY_ALIAS = {alias: rule for rule in ELEMENTS.values() for alias in (rule.kind, *rule.aliases)}
+#: kind or alias -> rule (what the parser looks a kind word up in).
+ALIASES = {alias: rule for rule in ELEMENTS.values() for alias in (rule.kind, *rule.aliases)}
 
 
 def element_rule(kind: str) -> ElementRule | None:
     """The rule for a kind or one of its aliases (``integrator`` -> ``int``)."""
-    return _BY_ALIAS.get(kind)
+    return ALIASES.get(kind)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 __all__ = ["repo_root", "patchboards_dir", "data_path"]
 
-_PACKAGE_DIR = Path(__file__).resolve().parent.parent  # analogsim/
+PACKAGE_DIR = Path(__file__).resolve().parent.parent  # analogsim/
 
 
 def _is_checkout(folder: Path) -> bool:
@@ -25,7 +25,7 @@ def repo_root() -> Path | None:
     else the one the current folder lies in (so an installed analogsim run inside
     the repository uses the repository's own boards)."""
     cwd = Path.cwd()
-    for candidate in (_PACKAGE_DIR.parent, cwd, *cwd.parents):
+    for candidate in (PACKAGE_DIR.parent, cwd, *cwd.parents):
         if _is_checkout(candidate):
             return candidate
     return None
@@ -37,9 +37,9 @@ def patchboards_dir() -> Path:
     root = repo_root()
     if root is not None:
         return root / "patchboards"
-    return _PACKAGE_DIR / "patchboards"
+    return PACKAGE_DIR / "patchboards"
 
 
 def data_path(name: str) -> Path:
     """A file of package data (``analogsim/data/NAME``)."""
-    return _PACKAGE_DIR / "data" / name
+    return PACKAGE_DIR / "data" / name

@@ -30,7 +30,7 @@ def peers():
 
 def test_fig25_blocks_one_per_element(peers):
     board = analogsim.load(BOARDS / "fig25_system_function_w0p1.board")
-    blocks = peers._blocks(board)
+    blocks = peers.blocks_of(board)
     assert [b.designator for b in blocks] == [el.designator for el in board.elements]
     by = {b.designator: b for b in blocks}
     assert by["R1"].value == -1.0
@@ -74,12 +74,12 @@ def test_lucipy_lorenz(peers):
 
 def test_guard_stops_a_wrong_diagram(peers, monkeypatch):
     pytest.importorskip("pathsim")
-    right = peers._blocks
+    right = peers.blocks_of
 
     def wrong(board):  # P10 (0.1 b1) patched at 0.11
         return [b if b.designator != "P10" else dataclasses.replace(b, value=0.11) for b in right(board)]
 
-    monkeypatch.setattr(peers, "_blocks", wrong)
+    monkeypatch.setattr(peers, "blocks_of", wrong)
     with pytest.raises(peers.PeerMismatch, match="PathSim fig25: .* not timed"):
         peers.pathsim_fig25(repeats=1)
 

@@ -20,7 +20,7 @@ def test_shipped_files_are_found_outside_a_checkout(tmp_path, monkeypatch):
 
     installed = tmp_path / "site" / "analogsim"
     (installed / "patchboards").mkdir(parents=True)
-    monkeypatch.setattr(resources, "_PACKAGE_DIR", installed)
+    monkeypatch.setattr(resources, "PACKAGE_DIR", installed)
     monkeypatch.chdir(tmp_path)
     assert resources.repo_root() is None
     assert resources.patchboards_dir() == installed / "patchboards"

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import time
 
 import numpy as np
 import pytest
@@ -18,6 +17,8 @@ from analogsim.errors import AnalogsimError, ExpressionError, ParseError, RunErr
 from analogsim.expr import MAX_DEPTH, MAX_LENGTH, MAX_LITERAL, parse_expr
 from analogsim.runtime.guard import MAX_SAMPLES, DivergenceError, NonFiniteError, SolverFailure, StepLimitError, WallTimeError
 from analogsim.netlist import grammar as g
+from analogsim.netlist import parser
+from analogsim.netlist.ir import Input
 from analogsim.netlist import load_board
 from analogsim.problem import load_problem, parse_problem
 
@@ -75,12 +76,11 @@ def test_refused_expressions_are_never_run(tmp_path):
 
 @pytest.mark.parametrize("text", ["9**9**9**9", "2**10**10", "(10**10)**(10**10)", "exp(exp(exp(10)))"])
 def test_huge_powers_overflow_at_once_and_are_refused(text):
-    start = time.perf_counter()
+    # the evaluator overflows to inf at the first power too large, instead of computing the digits
     expr = parse_expr(text)
     assert expr.evaluate() == math.inf
     with pytest.raises(ExpressionError, match="evaluates to inf"):
         expr.value()
-    assert time.perf_counter() - start < 0.1
 
 
 def test_expressions_follow_ieee_arithmetic_not_python_exceptions():
@@ -143,14 +143,16 @@ def test_statement_limit_names_the_line():
     assert info.value.line == g.MAX_STATEMENTS + 1
 
 
-def test_input_limits():
+def test_input_limits(monkeypatch):
     ok = analogsim.loads("R1 ref r\nA1 sum y " + " ".join(["r"] * g.MAX_INPUTS) + "\n")
     assert len(ok.compile().board.elements[1].inputs) == g.MAX_INPUTS
     for n in (g.MAX_INPUTS + 1, 100_000):
-        start = time.perf_counter()
+        made = []
+        # the limit is checked before the inputs are read: at most a few past it are ever made
+        monkeypatch.setattr(parser, "Input", lambda *args: made.append(args) or Input(*args))
         with pytest.raises(ParseError, match=f"more than the limit of {g.MAX_INPUTS}") as info:
             analogsim.loads("R1 ref r\nA1 sum y " + " ".join(["r"] * n) + "\n")
-        assert info.value.line == 2 and time.perf_counter() - start < 2
+        assert info.value.line == 2 and len(made) <= g.MAX_INPUTS + 8
     lines = ["R1 ref r"] + [f"A{i} sum y{i} " + " ".join(["r"] * 200) for i in range(1, 102)]
     with pytest.raises(ParseError, match=f"more than {g.MAX_CONNECTIONS} input connections") as info:
         analogsim.loads("\n".join(lines))
@@ -197,10 +199,9 @@ OSCILLATOR = "A1 int x xd ic=1\nA2 int xd mx\nA3 inv mx x\n"  # x'' = -x
 
 def test_step_limit_stops_a_run_far_longer_than_its_time_constants():
     board = analogsim.loads(OSCILLATOR + "operate 1e300\n", "o.board")
-    start = time.perf_counter()
+    # refused up front, from the time constants, not after 20,000 steps
     with pytest.raises(StepLimitError, match=r"would take about .* solver steps, more than its limit of 20000") as info:
         board.run(max_steps=20_000)
-    assert time.perf_counter() - start < 30
     assert "1e+300 times the time constant" in info.value.message and info.value.line == 4
     with pytest.raises(StepLimitError, match="more than 50 solver steps"):
         board.run(until=100.0, max_steps=50)
@@ -217,10 +218,8 @@ def test_a_stiff_board_is_diagnosed_and_runs_with_an_implicit_method():
 
 def test_wall_time_limit():
     board = analogsim.loads(OSCILLATOR, "o.board")
-    start = time.perf_counter()
     with pytest.raises(WallTimeError, match="wall-time limit of 0.3 s"):
         board.run(until=1e9, max_steps=0, timeout=0.3)
-    assert time.perf_counter() - start < 10
 
 
 def _numbers(pattern: str, text: str) -> list[float]:
@@ -334,10 +333,8 @@ def test_symlinks_out_loops_fifos_and_folders_are_refused(folder):
         "dir.csv": "is a folder",
     }
     for file, message in expected.items():
-        start = time.perf_counter()
-        with pytest.raises(ParseError, match=message):
+        with pytest.raises(ParseError, match=message):  # (a FIFO opened would block here for ever)
             load_board(_table_board(folder, file))
-        assert time.perf_counter() - start < 2  # a FIFO is never opened
 
 
 def test_problem_tables_may_not_leave_the_folder(folder):

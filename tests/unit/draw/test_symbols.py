@@ -65,7 +65,7 @@ def odd_kind(monkeypatch):
     """A kind whose symbol has a shape no drawer knows, registered for one test."""
     monkeypatch.setitem(ELEMENTS, _ODD.kind, _ODD)
     for alias in (_ODD.kind, *_ODD.aliases):
-        monkeypatch.setitem(elements._BY_ALIAS, alias, _ODD)
+        monkeypatch.setitem(elements.ALIASES, alias, _ODD)
     assert element_rule("oddity") is _ODD
     return _ODD
 
@@ -106,7 +106,7 @@ def test_a_kind_of_an_unknown_shape_is_drawn_as_a_labelled_box(odd_kind, tmp_pat
 def test_the_generic_box_labels_a_kind_without_a_label_by_its_name(odd_kind, monkeypatch, tmp_path):
     plain = dataclasses.replace(_ODD, symbol=Symbol(shape="no-such-shape"))
     monkeypatch.setitem(ELEMENTS, plain.kind, plain)
-    monkeypatch.setitem(elements._BY_ALIAS, plain.kind, plain)
+    monkeypatch.setitem(elements.ALIASES, plain.kind, plain)
     out = tmp_path / "plain.svg"
     draw_board(loads(board_text("R1 ref r", "Q1 odd q r")), out)
     texts = ["".join(t.itertext()).strip() for t in ET.parse(out).iter(f"{SVG}text")]

@@ -240,9 +240,9 @@ def test_refit_table_is_the_minimax_choice_of_breakpoints():
     assert len(xs) == 11 and dev == pytest.approx(np.max(np.abs(np.interp(big, xs, ys) - np.sin(3 * big))))
     even = np.linspace(0, 1, 11)
     assert dev <= np.max(np.abs(np.interp(big, even, np.sin(3 * even)) - np.sin(3 * big))) + 1e-15
-    from analogsim.compile.real import _split_breakpoints
+    from analogsim.compile.real import split_breakpoints
 
-    split = big[_split_breakpoints(big, np.sin(3 * big), 10)]
+    split = big[split_breakpoints(big, np.sin(3 * big), 10)]
     assert dev <= np.max(np.abs(np.interp(big, split, np.sin(3 * split)) - np.sin(3 * big))) + 1e-15
 
 

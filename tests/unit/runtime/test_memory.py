@@ -62,7 +62,7 @@ RELAY = ElementRule(
 def relay_kind(monkeypatch):
     monkeypatch.setitem(elements.ELEMENTS, "hyst", RELAY)
     for alias in ("hyst", "hysteresis"):
-        monkeypatch.setitem(elements._BY_ALIAS, alias, RELAY)
+        monkeypatch.setitem(elements.ALIASES, alias, RELAY)
 
 
 OSCILLATOR = board_text(
