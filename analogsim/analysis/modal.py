@@ -45,6 +45,7 @@ import scipy.signal
 from scipy.integrate import solve_ivp
 
 from ..errors import Location, ParseError, ProblemError, RunError
+from ..io.output import write_text
 from ..io.resources import data_path
 
 __all__ = [
@@ -972,7 +973,7 @@ def gust_csv_text(series: GustSeries | None = None) -> str:
 def write_gust_csv(path: str | Path | None = None) -> Path:
     """Write the shipped record (``analogsim/data/balloon_gust.csv`` unless told)."""
     path = Path(path) if path is not None else data_path(GUST_CSV)
-    path.write_text(gust_csv_text(), encoding="utf-8")
+    write_text(path, gust_csv_text())
     return path
 
 

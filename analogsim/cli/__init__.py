@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import AnalogsimError, DiagnosticsError
 from ..io.files import allow_outside
+from ..io.output import tracking_inputs
 
 __all__ = ["main", "build_parser"]
 
@@ -31,9 +32,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        # the user's --allow-outside (analogsim.io.files); numpy's overflow warnings silenced:
-        # every non-finite value that matters is reported by the checks and run guards
-        with allow_outside(getattr(args, "allow_outside", False)), np.errstate(all="ignore"):
+        # the user's --allow-outside (analogsim.io.files); every file read is an input no output
+        # may replace (analogsim.io.output); numpy's overflow warnings silenced: every non-finite
+        # value that matters is reported by the checks and run guards
+        with allow_outside(getattr(args, "allow_outside", False)), tracking_inputs(), np.errstate(all="ignore"):
             return args.func(args)
     except DiagnosticsError as err:
         for d in err.diagnostics:

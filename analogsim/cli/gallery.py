@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from ..demos import DEMOS, demo_board, draw_demo
+from ..io.output import write_text
 
 __all__ = ["gallery_markdown", "write_gallery", "FIGURES", "TUTORIAL_PICTURES"]
 
@@ -79,7 +80,7 @@ def write_gallery(docs: Path) -> list[Path]:
     for d in DEMOS.values():
         written += draw_demo(d, demo_board(d.name), folder)
     page = docs / "gallery.md"
-    page.write_text(gallery_markdown())
+    write_text(page, gallery_markdown())
     written.append(page)
     tutorial = docs / "tutorial.md"
     if tutorial.is_file():

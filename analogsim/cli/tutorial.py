@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import AnalogsimError, Location
+from ..io.output import write_text
 
 __all__ = ["Step", "steps", "replay", "TutorialError"]
 
@@ -103,7 +104,7 @@ def replay(tutorial: Path, folder: Path) -> list[tuple[Step, str]]:
         where = Location(str(tutorial), step.line)
         target = folder / step.name
         if step.kind == "file":
-            target.write_text(step.text, encoding="utf-8")
+            write_text(target, step.text)
             continue
         if step.kind == "output":
             got = target.read_text(encoding="utf-8") if target.is_file() else None

@@ -23,6 +23,7 @@ from matplotlib.patches import Circle, Rectangle  # noqa: E402
 from ..check import SettingResolver, resolve_params  # noqa: E402
 from ..elements import ELEMENTS  # noqa: E402
 from ..errors import AnalogsimError  # noqa: E402
+from ..io.output import save_figure  # noqa: E402
 from ..netlist.ir import Board  # noqa: E402
 from .hints import Hint, placement_hints  # noqa: E402
 from .layout import BIG_PT, EM, MARGIN, SMALL_PT, TITLE_PT, UNIT_INCHES, Layout, layout_board  # noqa: E402
@@ -116,7 +117,7 @@ def draw_board(board: Board, path: str | Path | None = None, *, title: str | Non
         if path is not None:
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             with matplotlib.rc_context(_RC):
-                fig.savefig(path, metadata=_metadata(Path(path).suffix.lower()))
+                save_figure(fig, path, metadata=_metadata(Path(path).suffix.lower()))
     finally:
         plt.close(fig)
     return layout

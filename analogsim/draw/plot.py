@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..errors import AnalogsimError  # noqa: E402
+from ..io.output import save_figure  # noqa: E402
 
 __all__ = ["strip_chart", "xy_plot", "bode_plot", "surface_plot"]
 
@@ -47,7 +48,7 @@ def strip_chart(result, path: str | Path | None = None, channels=None, title: st
     fig.suptitle(textwrap.fill(title or (Path(result.board_path).name if result.board_path else "run"), 80))
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path)
+        save_figure(fig, path)
         plt.close(fig)
     return fig
 
@@ -71,7 +72,7 @@ def _axis_label(result, name: str) -> str:
 def _finish(fig, path):
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path)
+        save_figure(fig, path)
         plt.close(fig)
     return fig
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..io.output import save_figure
 from .plot import plt
 
 __all__ = ["scope_display"]
@@ -31,6 +32,6 @@ def scope_display(sweeps, path: str | Path | None = None, channels=None, title: 
     fig.suptitle(title or f"repetitive operation, {n} sweeps" + (f": {Path(sweeps[0].board_path).name}" if sweeps[0].board_path else ""))
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path)
+        save_figure(fig, path)
         plt.close(fig)
     return fig

@@ -18,6 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..io.output import save_figure  # noqa: E402
+
 __all__ = ["decibels", "phase_degrees", "bode_family", "system_function_surface", "start_error_decay", "altitude_response"]
 
 
@@ -34,7 +36,7 @@ def phase_degrees(H, axis: int = -1) -> np.ndarray:
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

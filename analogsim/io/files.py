@@ -24,7 +24,8 @@ messages (:class:`FolderRules`).
 **Writing.** Nothing is written but the paths the user gives (``--csv``,
 ``--plot``, ``-o``); :func:`write_output` turns every way writing can fail
 into one :class:`~analogsim.errors.AnalogsimError` and refuses to overwrite
-a file the command is reading.
+a file the command is reading.  Every file is written whole or not at all
+(:mod:`analogsim.io.output`).
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from ..errors import AnalogsimError, Location, ParseError
+from .output import check_output, note_input
 
 __all__ = [
     "TextRules",
@@ -140,6 +142,7 @@ def read_text(
         data = p.read_bytes()
     except OSError as err:
         raise fail(rules.unreadable, reason=err.strerror or err) from None
+    note_input(p, f"{kind} file this command reads")  # no output may replace it (analogsim.io.output)
     return decode_text(data, shown or str(path), kind, rules, where=where, **words)
 
 
@@ -227,27 +230,22 @@ def allow_outside(enabled: bool = True):
         _ALLOW_OUTSIDE.reset(token)
 
 
-def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = ()) -> None:
-    """Call ``write()`` (which writes ``path``), reporting failures as one error.
+def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = ()):
+    """Call ``write()`` (which writes ``path``, whole or not at all: :mod:`analogsim.io.output`),
+    reporting failures as one error; returns what ``write()`` returns.
 
-    ``what`` names the output in messages ("CSV file", "plot"); ``reading``
-    lists the files the command reads, which the output may not replace.
+    ``what`` names the output in messages ("CSV file", "plot"); it may not
+    replace a file the command reads (those noted while reading, and ``reading``).
     """
     target = Path(path)
     loc = Location(str(path))
-    try:
-        resolved = target.resolve()
-        for src in reading:
-            if src and not str(src).startswith("<") and Path(src).resolve() == resolved:
-                raise AnalogsimError(f"the {what} would overwrite {src}, which this command reads; give another path", loc)
-    except (OSError, RuntimeError, ValueError) as err:
-        raise AnalogsimError(f"cannot write the {what}: {err}", loc) from None
+    check_output(path, what, reading)
     if target.is_dir():
         raise AnalogsimError(f"is a folder; expected a path for the {what}", loc)
     if not target.parent.is_dir():
         raise AnalogsimError(f"cannot write the {what}: folder {str(target.parent)!r} does not exist", loc)
     try:
-        write()
+        return write()
     except OSError as err:
         raise AnalogsimError(f"cannot write the {what}: {err.strerror or err}", loc) from None
     except ValueError as err:  # e.g. a plot format matplotlib does not know

@@ -21,6 +21,7 @@ from ..elements import ELEMENTS, element_rule
 from ..errors import AnalogsimError, Location, ParseError
 from ..expr import parse_expr
 from ..io.files import FolderRules, read_text, resolve_inside
+from ..io.output import note_input
 from ..io.tables import CsvRules, csv_rows
 from . import grammar as g
 from .ir import Board, Channel, Comment, Element, Include, Input, Param, Table, TimeBase
@@ -275,6 +276,9 @@ class _BoardParser:
         self.set_header("operate", b["seconds"][0], lineno, comment=comment)
 
     def on_problem(self, b, words, comment, lineno):
+        # the problem file lies beside the board like its tables, whether this command reads it or
+        # not (`check` does), and no output may replace it
+        note_input(resolve_beside(self.path, b["path"][0], b["path"][1]), "problem file the board names")
         self.set_header("problem", b["path"][0], lineno, comment=comment)
 
     def on_time(self, b, words, comment, lineno):

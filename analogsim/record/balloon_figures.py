@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..analysis.modal import free_mode_response  # noqa: E402
+from ..io.output import save_figure  # noqa: E402
 
 __all__ = ["free_modes_figure", "appendix2_figure", "gust_figure"]
 
@@ -21,7 +22,7 @@ _STYLE = {"coupled": ("tab:blue", "-"), "modal": ("tab:orange", "--")}
 
 def _finish(fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..analysis.sysfun import frozen_system_function  # noqa: E402
+from ..io.output import save_figure  # noqa: E402
 from .sysfun_boards import HM  # noqa: E402
 
 __all__ = ["fig30_figures", "table1_figure"]
@@ -59,7 +60,7 @@ def fig30_figures(runs: dict, plot_dir) -> list[Path]:
         fig.suptitle(f"System function at omega = {omega:g} rad/km: time-varying beside frozen (±Hm dashed)")
         fig.tight_layout()
         path = folder / f"fig30_{_omega_tag(omega)}.png"
-        fig.savefig(path)
+        save_figure(fig, path)
         plt.close(fig)
         written.append(path)
     return written
@@ -101,6 +102,6 @@ def table1_figure(rows: list[dict], model, plot_dir) -> Path:
     fig.suptitle("Table 1: frozen system function H_f(j omega, h*)")
     fig.tight_layout()
     path = folder / "table1.png"
-    fig.savefig(path)
+    save_figure(fig, path)
     plt.close(fig)
     return path

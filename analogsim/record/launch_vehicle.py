@@ -32,6 +32,7 @@ import numpy as np
 from ..analysis.launch_vehicle import bending_moment_variance, fly_ascent, load_vehicle_data, mean_response
 from ..verify.compare import check_board
 from ..netlist import load_board
+from ..io.output import save_figure
 from ..io.resources import patchboards_dir
 from . import Reproduction
 from .launch_vehicle_files import ADJOINT_BOARD, FORWARD_BOARD
@@ -171,7 +172,7 @@ def _figures(rep, data, ascent, tp, emulated, exact_bm, lyap, plot_dir):
     fig.text(0.01, 0.01, tag + ": a reconstruction, not the report's data", fontsize=7, color="0.3")
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     path = folder / "launch_vehicle_fig32.png"
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     written.append(path)
 
@@ -189,7 +190,7 @@ def _figures(rep, data, ascent, tp, emulated, exact_bm, lyap, plot_dir):
     fig.text(0.01, 0.01, tag + ": a reconstruction, not the report's data", fontsize=7, color="0.3")
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     path = folder / "launch_vehicle_envelope.png"
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     written.append(path)
     return written

@@ -49,6 +49,7 @@ from ..analysis.launch_vehicle import (
 )
 from ..analysis.wind import WindModel
 from ..netlist.writer import format_number
+from ..io.output import write_text
 from ..io.resources import patchboards_dir
 
 __all__ = [
@@ -295,7 +296,7 @@ def generate(folder: str | Path, data: VehicleData | None = None, adjoint_maxima
     texts: dict[str, str] = {}
 
     def put(name: str, text: str) -> None:
-        (folder / name).write_text(text, encoding="utf-8")
+        write_text(folder / name, text)
         texts[name] = text
 
     put(COEFFICIENTS_FILE, coefficients_text(data, ascent, model))

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..analysis.variance import lyapunov_covariance, lyapunov_variance, weighting_function  # noqa: E402
+from ..io.output import save_figure  # noqa: E402
 from .wind_filter import H0  # noqa: E402
 
 __all__ = ["variance_figures", "zadeh_figure"]
@@ -46,7 +47,7 @@ def variance_figures(rows: list[dict], runs: dict, covariance: list[dict], model
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     path = folder / "wind_variance.png"
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     written.append(path)
 
@@ -64,7 +65,7 @@ def variance_figures(rows: list[dict], runs: dict, covariance: list[dict], model
     ax.legend(fontsize=8)
     fig.tight_layout()
     path = folder / "wind_weighting.png"
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     written.append(path)
 
@@ -83,7 +84,7 @@ def variance_figures(rows: list[dict], runs: dict, covariance: list[dict], model
         ax.legend(fontsize=8, loc="upper left")
         fig.tight_layout()
         path = folder / "wind_covariance.png"
-        fig.savefig(path, dpi=120)
+        save_figure(fig, path, dpi=120)
         plt.close(fig)
         written.append(path)
     return written
@@ -109,6 +110,6 @@ def zadeh_figure(rows: list[dict], plot_dir) -> list[Path]:
     fig.suptitle("Zadeh cross-check: the transform of the weighting function is the system function")
     fig.tight_layout()
     path = folder / "zadeh_check.png"
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return [path]

@@ -32,6 +32,7 @@ import numpy as np
 from ..analysis.wind import WindModel
 from ..elements.noise import NoiseSource
 from ..netlist.writer import format_number
+from ..io.output import open_replacing
 from ..io.resources import patchboards_dir
 
 __all__ = [
@@ -112,7 +113,7 @@ def noise_rows(until: float = H1 - H0) -> list[tuple[float, float]]:
 
 
 def _write(path: Path, header: list[str], comment: list[str], rows) -> None:
-    with path.open("w", newline="", encoding="utf-8") as stream:
+    with open_replacing(path, "w", newline="", encoding="utf-8") as stream:
         for line in comment:
             stream.write(f"# {line}\n")
         writer = csv.writer(stream, lineterminator="\n")

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.stats import chi2
 
 from ..errors import RunError
+from ..io.output import open_replacing
 
 __all__ = ["Overload", "MemberOverload", "Record", "Result", "SweepResult", "EnsembleResult", "channels_of", "record_fields", "lit_overloads"]
 
@@ -218,7 +219,7 @@ class Result:
             columns = [(name, v) for name, v in self.traces.items()]
         else:
             columns = [(f"{name}[{m}]", v[m]) for name, v in self.traces.items() for m in range(self.members)]
-        with open(path, "w", newline="") as fh:
+        with open_replacing(path, "w", "CSV file", newline="") as fh:  # whole or not at all
             writer = csv.writer(fh)
             writer.writerow(["t", *(name for name, _ in columns)])
             for i, t in enumerate(self.t):

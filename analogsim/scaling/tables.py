@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ..check import SettingResolver, resolve_params
 from ..elements import ELEMENTS
+from ..io.output import write_text
 from ..netlist.ir import Board
 from ..netlist.writer import format_number
 
@@ -117,8 +118,8 @@ def write_tables(boards: list[Path], folder: Path, load) -> list[Path]:
     for path in boards:
         table = scaling_table(load(path))
         csv_path, md_path = table_paths(path, folder)
-        csv_path.write_text(table.to_csv())
-        md_path.write_text(table.to_markdown())
+        write_text(csv_path, table.to_csv(), what="scaling table")
+        write_text(md_path, table.to_markdown(), what="scaling table")
         written += [csv_path, md_path]
     return written
 

@@ -99,7 +99,9 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
 
 def _sweeps_csv(sweeps, path) -> None:
     names = list(sweeps[0].traces) if sweeps else []
-    with open(path, "w", newline="") as fh:
+    from ...io.output import open_replacing
+
+    with open_replacing(path, "w", "CSV file", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["cycle", "t", *names])
         for c, s in enumerate(sweeps, 1):

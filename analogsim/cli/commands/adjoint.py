@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...io.files import write_output
+from ...io.output import write_text
 
 import sys
 
@@ -32,12 +33,12 @@ def run(args) -> int:
     adjoint = adjoint_problem(forward, args.input, args.output_var, intensity=args.intensity, path=str(target))
     ref = os.path.relpath(target.resolve(), out.resolve().parent)
     patched = adjoint_board(adjoint, time_scale=args.time_scale, problem_ref=ref)
-    write_output(target, "problem file", lambda: target.write_text(adjoint.text), reading=[args.problem])  # (analogsim.io.files)
-    write_output(out, "board", lambda: out.write_text(patched.text), reading=[args.problem])
+    write_output(target, "problem file", lambda: write_text(target, adjoint.text), reading=[args.problem])  # (analogsim.io.files)
+    write_output(out, "board", lambda: write_text(out, patched.text), reading=[args.problem])
     for w in (*adjoint.system.warnings, *patched.warnings):
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
     if ref.startswith(".."):
-        print(f"{out}: warning: its problem {ref} lies outside the board's folder; `check` needs it beside the board", file=sys.stderr)
+        print(f"{out}: warning: its problem {ref} lies outside the board's folder; the board is read only with --allow-outside", file=sys.stderr)
     t1 = adjoint.names.t1
     print(f"wrote {out} and {target} (time scale {patched.time_scale:g} {forward.independent.unit or 'units'} "
           f"per machine second; output instant: --set {t1}=VALUE, default {adjoint.t_top:g})")

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from ...errors import AnalogsimError
-from ...io.files import write_output
+from ...io.files import add_allow_outside, write_output
+from ...io.output import write_text
 from ...io.formats import formats, read_as, writable
 
 
 def run(args) -> int:
-    from pathlib import Path
-
     written = ", ".join(f.name for f in writable())
     target = next((f for f in formats() if f.name == args.to), None)
     if target is None:
@@ -19,7 +18,7 @@ def run(args) -> int:
     source = read_as(args.board, target.makes)
     text = target.write(source, dt=args.dt)
     if args.output:
-        write_output(args.output, target.what, lambda: Path(args.output).write_text(text), reading=[args.board])
+        write_output(args.output, target.what, lambda: write_text(args.output, text), reading=[args.board])
         print(f"wrote {args.output}")
     else:
         print(text, end="")
@@ -38,4 +37,5 @@ def add_parser(sub) -> None:
     )
     p.add_argument("-o", "--output", help="the file to write (default: standard output)")
     p.add_argument("--dt", type=float, default=1e-3, help="the DDA time step, machine seconds (default 0.001)")
+    add_allow_outside(p)
     p.set_defaults(func=run)

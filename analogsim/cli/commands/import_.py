@@ -6,6 +6,7 @@ import sys
 
 from ...errors import AnalogsimError
 from ...io.files import write_output
+from ...io.output import write_text
 from ...io.formats import formats
 
 
@@ -27,7 +28,7 @@ def run(args) -> int:
         raise DiagnosticsError(diags)
     for d in diags:
         print(d, file=sys.stderr)
-    write_output(out, "board", lambda: out.write_text(board.write()), reading=[args.file])  # one-line errors (analogsim.io.files)
+    write_output(out, "board", lambda: write_text(out, board.write()), reading=[args.file])  # one-line errors (analogsim.io.files)
     channels = ", ".join(ch.name for ch in board.channels) or "none"
     print(f"wrote {out} ({len(board.elements)} elements; channels {channels})")
     return 0

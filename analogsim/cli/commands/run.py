@@ -8,6 +8,7 @@ import numpy as np
 
 from ...errors import AnalogsimError
 from ...io.files import add_allow_outside, write_output
+from ...io.output import check_output
 
 from ._common import load_any as _load_any
 from ._machine import add_nonideal, profile_of, run_repetitive
@@ -30,6 +31,9 @@ def run(args) -> int:
     from ...compile import parse_assignments
 
     board = _load_any(args.board)
+    for path, what in ((args.csv, "CSV file"), (args.plot, "plot")):  # refused before the run, not after it
+        if path:
+            check_output(path, what)
     args.profile = profile_of(args, board)  # with --nonideal: the real machine changed (commands/_machine.py)
     batch = [flag for flag, on in (("--sweep", args.sweep), ("--ensemble", args.ensemble is not None)) if on]
     single = [flag for flag, on in (("--csv", args.csv), ("--plot", args.plot), ("--hold", args.hold), ("--freeze", args.freeze), ("--rep", args.rep)) if on]

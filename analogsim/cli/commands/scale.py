@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...io.files import write_output
+from ...io.output import write_text
 
 import sys
 
@@ -21,11 +22,11 @@ def run(args) -> int:
         raise AnalogsimError(f"-o {out}: a board file ends in .board")
     ref = os.path.relpath(Path(args.problem).resolve(), out.resolve().parent)
     scaled = scale_problem(problem, time_scale=args.time_scale, problem_ref=ref)
-    write_output(out, "board", lambda: out.write_text(scaled.text), reading=[args.problem])  # one-line errors (analogsim.io.files)
+    write_output(out, "board", lambda: write_text(out, scaled.text), reading=[args.problem])  # one-line errors (analogsim.io.files)
     for w in scaled.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
     if ref.startswith(".."):
-        print(f"{out}: warning: its problem {ref} lies outside the board's folder; `check` needs it beside the board", file=sys.stderr)
+        print(f"{out}: warning: its problem {ref} lies outside the board's folder; the board is read only with --allow-outside", file=sys.stderr)
     print(f"wrote {out} (time scale {scaled.time_scale:g} {problem.independent.unit or 'units'} per machine second)")
     return 0
 

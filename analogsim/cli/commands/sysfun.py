@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...io.files import write_output
+from ...io.output import write_text
 
 import sys
 
@@ -78,8 +79,8 @@ def run(args) -> int:
         problem_ref=problem_out.name,
         problem_path=str(problem_out),
     )
-    write_output(problem_out, "problem file", lambda: problem_out.write_text(setup.problem_text), reading=[args.problem])  # (analogsim.io.files)
-    write_output(out, "board", lambda: out.write_text(setup.board_text), reading=[args.problem])
+    write_output(problem_out, "problem file", lambda: write_text(problem_out, setup.problem_text), reading=[args.problem])  # (analogsim.io.files)
+    write_output(out, "board", lambda: write_text(out, setup.board_text), reading=[args.problem])
     system = setup.sfp.system
     for w in setup.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
