@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 
+from ..deadline import DEFAULT_SECONDS, deadline
 from ..errors import AnalogsimError, DiagnosticsError
 from ..io.files import allow_outside
 from ..io.output import tracking_inputs
@@ -33,9 +34,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         # the user's --allow-outside (analogsim.io.files); every file read is an input no output
-        # may replace (analogsim.io.output); numpy's overflow warnings silenced: every non-finite
-        # value that matters is reported by the checks and run guards
-        with allow_outside(getattr(args, "allow_outside", False)), tracking_inputs(), np.errstate(all="ignore"):
+        # may replace (analogsim.io.output); the command's wall-clock budget (analogsim.deadline);
+        # numpy's overflow warnings silenced: every non-finite value that matters is reported by
+        # the checks and run guards
+        seconds = getattr(args, "timeout", None)
+        with allow_outside(getattr(args, "allow_outside", False)), tracking_inputs(), \
+                deadline(DEFAULT_SECONDS if seconds is None else seconds), np.errstate(all="ignore"):
             return args.func(args)
     except DiagnosticsError as err:
         for d in err.diagnostics:

@@ -14,18 +14,28 @@ __all__ = ["FUNCTION_GENERATOR", "scalar_table"]
 
 
 def scalar_table(xs: tuple[float, ...], ys: tuple[float, ...]):
-    """Piecewise-linear interpolation of one float, held beyond the ends
-    (np.interp's result, without its per-call overhead on scalars)."""
+    """Piecewise-linear interpolation of one float, held beyond the ends:
+    np.interp's result on every input, extremes included (the batch code
+    calls np.interp), without its per-call overhead on scalars."""
     slopes = tuple((y1 - y0) / (x1 - x0) for x0, x1, y0, y1 in zip(xs, xs[1:], ys, ys[1:]))
-    lo, hi, last = xs[0], xs[-1], len(xs) - 2
+    lo, hi = xs[0], xs[-1]
 
     def f(v):
         if v <= lo:
             return ys[0]
         if v >= hi:
             return ys[-1]
-        i = min(bisect.bisect_right(xs, v) - 1, last)
-        return ys[i] + slopes[i] * (v - xs[i])
+        if v != v:
+            return v
+        i = bisect.bisect_right(xs, v) - 1
+        if v == xs[i]:  # a breakpoint: its value, not y + slope*0 (NaN for an infinite slope)
+            return ys[i]
+        value = slopes[i] * (v - xs[i]) + ys[i]
+        if value != value:  # as np.interp: from the other end of the segment, else a flat segment's value
+            value = slopes[i] * (v - xs[i + 1]) + ys[i + 1]
+            if value != value and ys[i] == ys[i + 1]:
+                value = ys[i]
+        return value
 
     return f
 

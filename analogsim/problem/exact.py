@@ -22,6 +22,7 @@ from typing import Mapping, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..deadline import check as check_deadline
 from ..errors import ProblemError
 from .model import Problem
 
@@ -174,6 +175,9 @@ def solve_exact(
         count[0] += 1
         if count[0] > max_evaluations:
             raise _TooManyEvaluations
+        if not count[0] & 255:  # the command's wall-clock budget (analogsim.deadline)
+            check_deadline(f"the exact solver ({method}) had reached {ind.name} = {float(t):.6g} of {ind.start:g} to "
+                           f"{ind.stop:g} after {count[0]} evaluations of the right-hand side", problem.location)
         d = problem.rhs(t, y)
         if np.isfinite(d).all():
             nonfinite[0] = 0

@@ -163,12 +163,14 @@ class BatchSolve:
     def solve(self, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=()) -> Integration:
         """From ``t0`` to ``t1`` (``y0`` raveled); raises :class:`RunError` if the solver fails."""
         fun = self.rhs
+        self.guard.batch = self.compiled.batch  # (to name the member whose value is not finite)
         try:
             with self.guard.solving(t0, t1):
-                run = self.stepper.integrate(fun, t0, t1, y0, t_eval, corners, on_step=self._step, on_steps=self._chunk,
-                                             switching=self.switching)
+                self.guard.start(fun, t0, y0)
+                run = self.stepper.integrate(self.guard.watching(fun), t0, t1, y0, t_eval, corners, on_step=self._step,
+                                             on_steps=self._chunk, switching=self.switching)
         except (ValueError, TypeError) as err:
-            raise RunError(f"solver settings rejected: {err}") from None
+            raise self.guard.solver_error(err, t0, t1) from None
         if run.status < 0:
             raise RunError(f"the batched solve stopped at t={run.t_failed:g} s: {run.message}")
         return run

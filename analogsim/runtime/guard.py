@@ -9,8 +9,9 @@ a *run* leaves the range the solver can carry:
   board's time constants -- it stops early, once a tenth of the budget is
   spent and the pace of a segment (over at least a thousand steps of it)
   projects more than ten budgets;
-* a **wall-time** limit (``timeout`` seconds since IC, default none: a
-  default wall-time limit would make the outcome depend on the computer);
+* a **wall-time** limit (``timeout`` seconds since IC, default none) and
+  the command's deadline (:mod:`analogsim.deadline`: ``--timeout`` of every
+  command, on by default);
 * **divergence** (``diverge`` machine units, default :data:`DIVERGE`): an
   integrator beyond it stops the run, naming it, when and what overloaded
   before -- long before the numbers overflow;
@@ -21,8 +22,13 @@ a *run* leaves the range the solver can carry:
   blow-up, a stiff set-up, or the largest state.
 
 The checks run once per accepted solver step, called by the solver loop
-(:mod:`analogsim.runtime.integrate`; on a board with switches, as an event function
-that never fires), so the right-hand side itself keeps its straight-line code.  Stops are
+(:mod:`analogsim.runtime.integrate`), and on every evaluation of the
+right-hand side the solver makes, accepted or not (:meth:`RunGuard.watching`:
+a count, a look at the clock every :data:`_CLOCK_EVERY` evaluations, a time
+that is not a number), so that a solver whose trial steps never end -- a
+step of NaN length, a step size that cannot be met -- stops too; the
+right-hand side itself keeps its straight-line code.  Before a solver starts,
+the derivative there must be finite (:meth:`RunGuard.start`).  Stops are
 :class:`~analogsim.errors.RunError` subclasses, one line each.
 """
 
@@ -31,9 +37,11 @@ from __future__ import annotations
 import math
 import time
 from contextlib import contextmanager
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..deadline import WallTimeError, current
 from ..errors import Location, RunError
 
 __all__ = [
@@ -48,6 +56,7 @@ __all__ = [
     "MAX_SAMPLES",
     "check_samples",
     "GUARD_OPTIONS",
+    "profile_budgets",
 ]
 
 #: Accepted solver steps per run (since IC).  The shipped boards take at most
@@ -65,14 +74,15 @@ _JACOBIAN_STATES = 400
 _PACE_STEPS = 1000
 #: solve_ivp's explicit methods (their steps stay within the fastest time constant).
 _EXPLICIT = {"RK23", "RK45", "DOP853"}
+#: Right-hand-side evaluations between two looks at the clock (a power of two).
+_CLOCK_EVERY = 64
+#: Evaluations without an accepted step after which a solver is stuck (plus 20 per state:
+#: an implicit method estimates its Jacobian column by column).
+_STUCK = 10_000
 
 
 class StepLimitError(RunError):
     """The run needs (or would need) more solver steps than allowed."""
-
-
-class WallTimeError(RunError):
-    """The run took longer than its wall-time limit."""
 
 
 class DivergenceError(RunError):
@@ -87,6 +97,13 @@ class SolverFailure(RunError):
     """The solver could not go on (its step size collapsed)."""
 
 
+@dataclass(frozen=True)
+class _Stopped:
+    """What :meth:`RunGuard.failure` reads of a solver that stopped."""
+
+    message: str
+
+
 def check_samples(n: int, duration: float) -> None:
     """Refuse a record of more than :data:`MAX_SAMPLES` samples for one phase."""
     if n > MAX_SAMPLES:
@@ -94,6 +111,24 @@ def check_samples(n: int, duration: float) -> None:
             f"{n} samples over {duration:g} s of machine time: more than the {MAX_SAMPLES} a run may record; "
             "ask for fewer (--samples)"
         )
+
+
+def profile_budgets() -> list[str]:
+    """Every machine profile's run budgets, one line each (``--help``, docs/reliability.md)."""
+    from ..compile.real import STIFF_MAX_STEPS, STIFF_TAU
+    from ..deadline import DEFAULT_SECONDS
+    from ..machine.profiles import PROFILES
+
+    lines = []
+    for profile in PROFILES.values():
+        if profile.nonideal is not None and profile.nonideal.bandwidth is not None:
+            steps = (f"{STIFF_MAX_STEPS} solver steps a run while its amplifier bandwidth is on (lags faster than "
+                     f"{STIFF_TAU:g} s make every set-up stiff; {MAX_STEPS} with --nonideal bandwidth=off)")
+        else:
+            steps = f"{MAX_STEPS} solver steps a run"
+        lines.append(f"{profile.name}: {steps}, divergence beyond {DIVERGE:g} machine units, "
+                     f"{DEFAULT_SECONDS:g} s of wall time a command")
+    return lines
 
 
 def _number(value, name: str, positive: bool = True):
@@ -126,6 +161,11 @@ class RunGuard:
         self.overloads = lambda: []  # the machine points this at its overload log
         self.members = 1  # a batched solve (sweep) lays out (states, members), raveled
         self.method = "DOP853"
+        self.batch = None  # a batched solve's functions (CompiledBoard.batch), to name a member's fault
+        self.note = None  # why a budget is not the default, said in the record and in a stop
+        self.evals = 0  # right-hand-side evaluations, accepted steps or not
+        self._accepted_at = 0  # ... when the last step was accepted
+        self._stuck = _STUCK
         self.reset()
 
     @classmethod
@@ -145,6 +185,7 @@ class RunGuard:
         self.phase = ("OP", 0.0, 0.0)
         self._segment_start = (0.0, 0)
         self.first_nonfinite = None  # (t, x) of the first non-finite derivative of a solver call
+        self._ends, self._deadline = self._wall_limit()
 
     @contextmanager
     def solving(self, ta: float, tb: float, mode: str = "OP"):
@@ -153,9 +194,49 @@ class RunGuard:
         self.phase = (mode, float(ta), float(tb))
         self._segment_start = (float(ta), self.steps)
         self.first_nonfinite = None
+        self._ends, self._deadline = self._wall_limit()
         with np.errstate(all="ignore"):
             yield
 
+    def _wall_limit(self):
+        """When the run must stop (time.monotonic), and the command's deadline if that is what sets it."""
+        ends = self.started + self.timeout if self.timeout is not None else math.inf
+        command = current()
+        if command is not None and command.ends < ends:
+            return command.ends, command
+        return ends, None
+
+    def watching(self, rhs):
+        """``rhs`` as the solver is to call it: every evaluation counted and the clock
+        looked at, whether the step it belongs to is accepted or not."""
+        every = _CLOCK_EVERY - 1
+
+        def f(t, x):
+            self.evals += 1
+            if t != t:  # a step of NaN length: the solver would try it for ever
+                raise self._lost(x)
+            if not self.evals & every:
+                self._clock(t, x)
+            return rhs(t, x)
+
+        return f
+
+    def start(self, fun, t: float, x: np.ndarray) -> None:
+        """Before a solver starts at (t, x): the derivative there must be finite
+        (from a non-finite one, a solver's first step has no length it can try)."""
+        self._stuck = _STUCK + 20 * int(np.size(x))
+        self._accepted_at = self.evals
+        try:
+            with np.errstate(all="ignore"):
+                finite = bool(np.isfinite(np.asarray(fun(t, x), dtype=float)).all())
+        except (ArithmeticError, ValueError, TypeError):  # the solver meets it and says so
+            return
+        if not finite:
+            culprit = self._source_of_nonfinite(t, x) or "the derivative"
+            raise NonFiniteError(
+                f"{culprit} at {self._where(t)}: no solver can start from a value beyond floating point",
+                self._location_of(culprit) or self._board_location(),
+            )
     def checked(self, rhs):
         """``rhs`` with one check per evaluation: the first non-finite derivative
         (even in a trial step the solver goes on to reject) is kept for the
@@ -182,6 +263,7 @@ class RunGuard:
     # -- the checks, once per accepted step ----------------------------------------------
     def step(self, t: float, x: np.ndarray) -> None:
         self.steps += 1
+        self._accepted_at = self.evals
         size = float(np.dot(x, x)) if x.size else 0.0
         if not size < self._square:  # beyond the level, or NaN/inf (or a square that overflowed)
             self._state_fault(t, x)
@@ -193,14 +275,46 @@ class RunGuard:
                 projected = self._projection(t)
                 if projected > 10 * self.max_steps:
                     raise StepLimitError(self._step_message(t, x, projected=projected), self._board_location())
-        if self.timeout is not None and time.monotonic() - self.started > self.timeout:
+        if time.monotonic() > self._ends:
+            raise self._late(t, x)
+
+    def _late(self, t, x) -> WallTimeError:
+        mode, ta, tb = self.phase
+        where = (f"t={t:.6g} s of machine time in {mode} from {ta:g} to {tb:g} s after {self.steps} solver steps"
+                 + self._stiffness_hint(t, x))
+        if self._deadline is not None:
+            return self._deadline.error(f"the run had reached {where}", self._board_location())
+        return WallTimeError(
+            f"the run took more than its wall-time limit of {self.timeout:g} s (timeout=): it had reached {where}",
+            self._board_location(),
+        )
+
+    # -- the checks, on every evaluation ----------------------------------------------------
+    def _clock(self, t, x) -> None:
+        if time.monotonic() > self._ends:
+            t_at = self.last_t if self.last_t is not None else t
+            raise self._late(t_at, self.last_x if self.last_x is not None else x)
+        tried = self.evals - self._accepted_at
+        if tried > self._stuck:
             mode, ta, tb = self.phase
-            raise WallTimeError(
-                f"the run took more than its wall-time limit of {self.timeout:g} s (--timeout): it had reached "
-                f"t={t:.6g} s of machine time in {mode} from {ta:g} to {tb:g} s after {self.steps} solver steps"
-                + self._stiffness_hint(t, x),
+            at = self.last_t if self.last_t is not None else t
+            raise StepLimitError(
+                f"the solver evaluated the board {tried} times without accepting a step, at t={at:.6g} s of machine "
+                f"time in {mode} from {ta:g} to {tb:g} s: its step size collapsed or its tolerances cannot be met"
+                + self._stiffness_hint(at, self.last_x if self.last_x is not None else x),
                 self._board_location(),
             )
+
+    def _lost(self, x) -> NonFiniteError:
+        """The error for a solver whose time became NaN (its step had no length)."""
+        t = self.last_t if self.last_t is not None else self.phase[1]
+        culprit = self._source_of_nonfinite(t, self.last_x) if self.last_x is not None else None
+        why = f"; {culprit} there" if culprit else "; check the tolerances and the first step"
+        return NonFiniteError(
+            f"the solver's step became NaN after t={t:.6g} s of machine time ({self.phase[0]} from "
+            f"{self.phase[1]:g} to {self.phase[2]:g} s){why}",
+            self._location_of(culprit) if culprit else self._board_location(),
+        )
 
     def _board_location(self):
         board = self.compiled.board
@@ -255,10 +369,11 @@ class RunGuard:
 
     def _source_of_nonfinite(self, t, x) -> str | None:
         """The first element (in the order the network is computed) whose output
-        is not finite at (t, x), or the integrator whose input sum is not."""
-        compiled = self.compiled
+        is not finite at (t, x), or the integrator whose input sum is not (in a
+        batch, of the first member where one is not)."""
         if self.members != 1:
-            return None
+            return self._member_source_of_nonfinite(t, x)
+        compiled = self.compiled
         try:
             with np.errstate(all="ignore"):
                 nets = compiled.net_values(t, np.asarray(x, dtype=float))
@@ -274,6 +389,31 @@ class RunGuard:
             if not np.isfinite(value):
                 el = compiled.state_elements[i]
                 return f"{el.designator}'s input sum (rate {value})"
+        return None
+
+    def _member_source_of_nonfinite(self, t, x) -> str | None:
+        """:meth:`_source_of_nonfinite` for a batch (``self.batch``, states raveled state first)."""
+        batch, m = self.batch, self.members
+        if batch is None:
+            return None
+        compiled = self.compiled
+        try:
+            with np.errstate(all="ignore"):
+                states = np.asarray(x, dtype=float).reshape(-1, m)
+                nets = [np.broadcast_to(np.asarray(v, dtype=float), (m,)) for v in batch.nets(t, states)]
+                deriv = np.asarray(batch.rhs(t, states.reshape(-1)), dtype=float).reshape(-1, m)
+        except Exception:  # a diagnosis must never hide the fault it explains
+            return None
+        drivers = compiled.board.drivers()
+        for k, values in enumerate(nets):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                el = drivers[compiled.net_names[k]]
+                return f"{el.designator} (net {compiled.net_names[k]!r}) of member {bad[0]} = {values[bad[0]]}"
+        for i, rates in enumerate(deriv):
+            bad = np.flatnonzero(~np.isfinite(rates))
+            if bad.size:
+                return f"{compiled.state_elements[i].designator}'s input sum of member {bad[0]} (rate {rates[bad[0]]})"
         return None
 
     def _fastest_mode(self, t, x) -> complex | None:
@@ -324,15 +464,18 @@ class RunGuard:
 
     def _step_message(self, t, x, projected) -> str:
         mode, ta, tb = self.phase
+        raised = f"; {self.note}" if self.note else ""
         if projected is None:
-            head = f"the run took more than {self.max_steps} solver steps (--max-steps)"
+            head = f"the run took more than {self.max_steps} solver steps (--max-steps{raised})"
         else:
             head = (
                 f"the run would take about {projected:.3g} solver steps, more than its limit of {self.max_steps} "
-                f"(--max-steps), at the pace of its first {self.steps}"
+                f"(--max-steps{raised}), at the pace of its first {self.steps}"
             )
+        fastest = self._fastest_rate(t, x) if t <= self._segment_start[0] else None  # (no headway at all)
         return (
             f"{head}: it had reached t={t:.6g} s of machine time in {mode} from {ta:g} to {tb:g} s"
+            + (fastest[0] if fastest else "")
             + self._stiffness_hint(t, x)
             + "; shorten the run (--until) or raise --max-steps"
         )
@@ -363,17 +506,34 @@ class RunGuard:
             why = f"; the largest state there is {el.designator} (net {el.output!r}) at {x[i]:+.3g} machine units"
             if abs(x[i]) > 1e3:
                 why += " and climbing: a finite-time blow-up (the step size collapsed as it grew)"
-            try:
-                with np.errstate(all="ignore"):
-                    rate = np.abs(np.asarray(self.compiled.rhs(t, x), dtype=float)) if self.members == 1 else None
-            except Exception:  # a diagnosis must never hide the fault it explains
-                rate = None
-            if rate is not None and rate.size and np.max(rate) > 1e6:
-                k = int(np.argmax(rate))
-                why += f"; {self._state(k).designator} integrates at {rate[k]:.3g} machine units per second"
-                location = self._state(k).location
+            fastest = self._fastest_rate(t, x)
+            if fastest is not None:
+                why += fastest[0]
+                location = fastest[1].location
             why += self._stiffness_hint(t, x)
         return SolverFailure(text.rstrip(".") + why, location or self._board_location())
+
+    def _fastest_rate(self, t, x):
+        """``("; A4 integrates at 1e+303 machine units per second", A4)`` for an absurd
+        rate (beyond 1e6 machine units per second) at (t, x), else None."""
+        if self.members != 1 or x is None:
+            return None
+        try:
+            with np.errstate(all="ignore"):
+                rate = np.abs(np.asarray(self.compiled.rhs(t, np.asarray(x, dtype=float)), dtype=float))
+        except Exception:  # a diagnosis must never hide the fault it explains
+            return None
+        if not rate.size or not np.max(rate) > 1e6:
+            return None
+        el = self._state(int(np.argmax(rate)))
+        return f"; {el.designator} integrates at {np.max(rate):.3g} machine units per second", el
+
+    def solver_error(self, err: Exception, ta: float, tb: float, mode: str = "OP") -> RunError:
+        """The error for an exception of the solver itself: a value beyond floating point
+        that reached its linear algebra (a diagnosis, as for a failure), else settings it refused."""
+        if "infs or NaNs" in str(err):
+            return self.failure(_Stopped(f"it met a value beyond floating point ({err})"), ta, tb, mode)
+        return RunError(f"solver settings rejected: {err}")
 
     def _location_of(self, culprit: str):
         designator = culprit.split(" ", 1)[0].split("'", 1)[0]

@@ -12,13 +12,21 @@ import math
 import numpy as np
 
 from ..errors import RunError
-from .guard import NonFiniteError, RunGuard
+from .guard import MAX_STEPS, NonFiniteError, RunGuard
 from .lamps import crossing
 
-__all__ = ["DEFAULT_SOLVER", "operate_time", "solver_settings", "nonfinite", "check_finite", "refiner"]
+__all__ = ["DEFAULT_SOLVER", "operate_time", "solver_settings", "check_solver_number", "nonfinite", "check_finite", "refiner"]
 
 #: Defaults tight enough for 1e-6 machine units on the shipped boards.
 DEFAULT_SOLVER = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+#: The solver options that are numbers: what is expected, whether 0 is allowed, whether infinity is.
+_NUMERIC = {
+    "rtol": ("a finite, positive relative tolerance", False, False),
+    "atol": ("a finite absolute tolerance of 0 or more (machine units)", True, False),
+    "first_step": ("a finite, positive first step (machine seconds)", False, False),
+    "max_step": ("a positive largest step (machine seconds; inf: none)", False, True),
+    "min_step": ("a finite smallest step of 0 or more (machine seconds)", True, False),
+}
 
 
 def operate_time(board, compiled, until=None, swept: str | None = None) -> float:
@@ -43,9 +51,35 @@ def solver_settings(compiled, given: dict, hints=("method", "max_steps"), member
     their options out of them (:mod:`analogsim.runtime.guard`)."""
     hint = compiled.solver_hint
     options = {**DEFAULT_SOLVER, **{k: v for k, v in hint.items() if k in hints}, **{k: v for k, v in given.items() if v is not None}}
+    for key in _NUMERIC.keys() & options.keys():
+        check_solver_number(key, options[key])
     guard = RunGuard.from_options(compiled, options)
     guard.members = members
+    if "max_steps" in hints and "max_steps" in hint and given.get("max_steps") is None:
+        # a raised budget is said, never silent (docs/reliability.md)
+        guard.note = (
+            f"the {compiled.profile.name} profile's amplifier lags make the set-up stiff: the run may take "
+            f"{guard.max_steps} solver steps (--max-steps), not {MAX_STEPS}"
+        )
     return options, guard
+
+
+def check_solver_number(key: str, value) -> None:
+    """Refuse a tolerance or a step that is not a number the solver can use (NaN,
+    infinite, negative): up front, whatever the method (a NaN tolerance sends
+    every method into steps of no length, or lets LSODA run silently)."""
+    what, zero, infinite = _NUMERIC[key]
+    try:
+        values = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        values = None
+    if values is not None and values.size and values.ndim <= 1:
+        ok = ~np.isnan(values) & ((values > 0) | (zero & (values == 0))) & (infinite | np.isfinite(values))
+        if ok.all():
+            return
+    shown = value if values is None or values.ndim else float(values)
+    option = f" (--{key})" if key in ("rtol", "atol") else ""  # (the two the command line takes)
+    raise RunError(f"{key}={shown!r}{option}: expected {what}")
 
 
 def nonfinite(compiled, k: int, t: float, value=None, member: int | None = None) -> NonFiniteError:

@@ -188,6 +188,8 @@ class Machine:
         held = np.concatenate(self._held, axis=1) if self._held else None
         result = Result.from_states(self.compiled, t, x, modes, self.watch.overloads(), dict(self.solver), held)
         result.notes.extend(self.compiled.notes)
+        if self.guard.note:
+            result.notes.append(self.guard.note)
         return result
 
     # -- repetitive operation ----------------------------------------------------------------
@@ -289,18 +291,24 @@ class Machine:
             self._running = (stepper, fun)
         steps = []
         collect = None if switching is not None else (lambda t, y, *samples: steps.append((t, y)))
+        guard = self.guard
         try:
-            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=collect, switching=switching)
+            guard.start(fun, ta, x0)
+            run = stepper.integrate(guard.watching(fun), ta, tb, x0, t_eval, corners, on_step=guard.step, on_steps=collect,
+                                    switching=switching)
         except (ValueError, TypeError) as err:
-            raise RunError(f"solver settings rejected: {err}") from None
+            raise guard.solver_error(err, ta, tb, mode) from None
         finally:
             self._running = None
             if switching is not None:
                 switching.free()
         if run.status < 0:
             if switching is None:  # once more, every derivative checked, to say what went beyond floating point
-                stepper.integrate(self.guard.checked(fun), ta, tb, x0, t_eval, corners)
-            raise self.guard.failure(run, ta, tb, mode)
+                try:
+                    stepper.integrate(guard.watching(guard.checked(fun)), ta, tb, x0, t_eval, corners)
+                except RunError:  # (a diagnosis never hides the failure it explains)
+                    pass
+            raise guard.failure(run, ta, tb, mode)
         with self._holding(run.t):
             values = self.compiled.net_values(run.t, run.y)
         self._check_finite(run.t, values)

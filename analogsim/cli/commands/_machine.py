@@ -64,7 +64,7 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
         raise AnalogsimError("--rep and --sweep cannot be combined: sweep the param, or repeat one set-up")
     period, cycles, reset = parse_rep(args.rep)
     solver = {"method": args.method, "rtol": args.rtol, "atol": args.atol}
-    for key in ("max_steps", "timeout", "diverge"):
+    for key in ("max_steps", "diverge"):  # (--timeout is the command's: analogsim.deadline)
         if getattr(args, key, None) is not None:
             solver[key] = getattr(args, key)
     machine = board.machine(profile=profile, params=params, freeze=freeze, samples=args.samples, **solver)

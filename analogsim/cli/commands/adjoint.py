@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ._common import add_timeout
+
 from ...io.files import write_output
 from ...io.output import write_text
 
@@ -62,4 +64,5 @@ def add_parser(sub) -> None:
     p.add_argument("--problem-out", metavar="FILE", help="the adjoint problem to write (default: beside the board, .problem)")
     p.add_argument("--intensity", type=float, default=1.0, help="noise intensity Q, E[x(t)x(t')] = Q δ(t - t') (default 1)")
     p.add_argument("--time-scale", type=float, help="problem units per machine second (default: chosen)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 from ...io.files import add_allow_outside
-
-
-
+from ._common import add_timeout, budgets_epilog
 from ._common import load_any as _load_any
 from ._machine import add_nonideal, profile_of
 
@@ -38,7 +36,10 @@ def _real_machine(board, profile) -> bool:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("check", help="compare a board with the exact solution of its problem (exit 1 if it fails)")
+    import argparse
+
+    p = sub.add_parser("check", help="compare a board with the exact solution of its problem (exit 1 if it fails)",
+                       epilog=budgets_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("board")
     p.add_argument("--profile", help="machine profile (default: the board's)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param (shared problem params follow)")
@@ -46,4 +47,5 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_nonideal(p)
     add_allow_outside(p)
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ._common import add_timeout
+
 
 def run(args) -> int:
     from ... import demos
@@ -20,4 +22,5 @@ def add_parser(sub) -> None:
     p.add_argument("name", help="a demo's name, or `list`")
     p.add_argument("--plot", metavar="DIR", help="write the demo's computer diagram (SVG) and its picture (PNG) into DIR")
     p.add_argument("--profile", help="machine profile (default: the board's)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ._common import add_timeout
+
 
 def run(args) -> int:
     import json
@@ -37,4 +39,5 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object (its `rows` a list of objects)")
     p.add_argument("--plot", metavar="DIR", help="write the result's plots into DIR")
     p.add_argument("--profile", help="machine profile for the emulated runs (default ideal)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)

@@ -10,6 +10,7 @@ from ...errors import AnalogsimError
 from ...io.files import add_allow_outside, write_output
 from ...io.output import check_output
 
+from ._common import add_timeout, budgets_epilog
 from ._common import load_any as _load_any
 from ._machine import add_nonideal, profile_of, run_repetitive
 
@@ -61,7 +62,6 @@ def run(args) -> int:
         rtol=args.rtol,
         atol=args.atol,
         max_steps=args.max_steps,  # the run guards (analogsim.runtime.guard)
-        timeout=args.timeout,
         diverge=args.diverge,
     )
     if args.csv:  # outputs only where the user said, failures as one line (analogsim.io.files)
@@ -94,7 +94,7 @@ def _sweep(args, board, params) -> int:
         board, name, values, until=args.until, profile=args.profile, params=params,
         samples=args.samples or 1001, progress=not args.quiet,
         method=args.method, rtol=args.rtol, atol=args.atol,
-        max_steps=args.max_steps, timeout=args.timeout, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
+        max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
     )
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))
@@ -115,7 +115,7 @@ def _ensemble(args, board, params) -> int:
         board, args.ensemble, until=args.until, profile=args.profile, params=params,
         samples=args.samples, progress=not args.quiet,
         method=args.method, rtol=args.rtol, atol=args.atol,
-        max_steps=args.max_steps, timeout=args.timeout, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
+        max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
     )
     final = {
         name: {"mean": float(result.mean(name)[-1]), "std": float(np.sqrt(result.variance(name)[-1])), "unit": result.units[name]}
@@ -140,7 +140,10 @@ def _ensemble(args, board, params) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)")
+    import argparse
+
+    p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)", epilog=budgets_epilog(),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("board")
     p.add_argument("--until", type=float, help="machine seconds of OP (default: the board's operate time)")
     p.add_argument("--profile", help="machine profile: ideal, reac (default: the board's)")
@@ -158,9 +161,9 @@ def add_parser(sub) -> None:
     p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, all in one batched solve")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     # the run guards (docs/reliability.md)
-    p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default 100000; 0: no limit)")
-    p.add_argument("--timeout", type=float, metavar="SECONDS", help="wall-time limit of the run (default: none)")
+    p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default: the profile's, below; 0: no limit)")
     p.add_argument("--diverge", type=float, metavar="LEVEL", help="machine units at which an integrator has diverged (default 1e6; 0: never)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     # the real machine (docs/machine-profiles.md)
     add_nonideal(p)
     p.add_argument("--rep", metavar="PERIOD[:CYCLES[:RESET]]", help="repetitive operation: CYCLES (default 10) of IC for RESET s (default 0), then OP to PERIOD s")

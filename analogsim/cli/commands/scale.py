@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ._common import add_timeout
+
 from ...io.files import write_output
 from ...io.output import write_text
 
@@ -36,4 +38,5 @@ def add_parser(sub) -> None:
     p.add_argument("problem", help="a .problem file")
     p.add_argument("-o", "--output", required=True, help="the board to write (.board)")
     p.add_argument("--time-scale", type=float, help="problem units per machine second (default: chosen)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)

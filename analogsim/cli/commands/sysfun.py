@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ._common import add_timeout
+
 from ...io.files import write_output
 from ...io.output import write_text
 
@@ -105,4 +107,5 @@ def add_parser(sub) -> None:
                    help="replace one initial value (Hr, Hi, Hr', ...; problem units; params and omega may be used)")
     p.add_argument("--max", action="append", metavar="NAME=VALUE", help=_MAX_HELP)
     p.add_argument("--time-scale", type=float, help="problem units per machine second (default: chosen)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)
