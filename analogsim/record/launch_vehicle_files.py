@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..netlist.writer import format_number
+from ..io.output import write_text
 from ..io.resources import patchboards_dir
 from .launch_vehicle_model import (
     TROPOPAUSE_M,
@@ -297,7 +298,7 @@ def generate(folder: str | Path, data: VehicleData | None = None, adjoint_maxima
     texts: dict[str, str] = {}
 
     def put(name: str, text: str) -> None:
-        (folder / name).write_text(text, encoding="utf-8")
+        write_text(folder / name, text)
         texts[name] = text
 
     put(COEFFICIENTS_FILE, coefficients_text(data, ascent, model))

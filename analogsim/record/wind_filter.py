@@ -31,6 +31,7 @@ import numpy as np
 
 from ..elements.noise import NoiseSource
 from ..netlist.writer import format_number
+from ..io.output import open_replacing
 from ..io.resources import patchboards_dir
 from .wind_model import WindModel
 
@@ -112,7 +113,7 @@ def noise_rows(until: float = H1 - H0) -> list[tuple[float, float]]:
 
 
 def _write(path: Path, header: list[str], comment: list[str], rows) -> None:
-    with path.open("w", newline="", encoding="utf-8") as stream:
+    with open_replacing(path, "w", newline="", encoding="utf-8") as stream:
         for line in comment:
             stream.write(f"# {line}\n")
         writer = csv.writer(stream, lineterminator="\n")

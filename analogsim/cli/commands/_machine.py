@@ -64,7 +64,7 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
         raise AnalogsimError("--rep and --sweep cannot be combined: sweep the param, or repeat one set-up")
     period, cycles, reset = parse_rep(args.rep)
     solver = {"method": args.method, "rtol": args.rtol, "atol": args.atol}
-    for key in ("max_steps", "timeout", "diverge"):
+    for key in ("max_steps", "diverge"):  # (--timeout is the command's: analogsim.deadline)
         if getattr(args, key, None) is not None:
             solver[key] = getattr(args, key)
     machine = board.machine(profile=profile, params=params, freeze=freeze, samples=args.samples, **solver)
@@ -99,7 +99,9 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
 
 def _sweeps_csv(sweeps, path) -> None:
     names = list(sweeps[0].traces) if sweeps else []
-    with open(path, "w", newline="") as fh:
+    from ...io.output import open_replacing
+
+    with open_replacing(path, "w", "CSV file", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["cycle", "t", *names])
         for c, s in enumerate(sweeps, 1):

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from ._common import add_timeout
+
 from ...io.files import write_output
+from ...io.output import write_text
 
 import sys
 
@@ -78,8 +81,8 @@ def run(args) -> int:
         problem_ref=problem_out.name,
         problem_path=str(problem_out),
     )
-    write_output(problem_out, "problem file", lambda: problem_out.write_text(setup.problem_text), reading=[args.problem])  # (analogsim.io.files)
-    write_output(out, "board", lambda: out.write_text(setup.board_text), reading=[args.problem])
+    write_output(problem_out, "problem file", lambda: write_text(problem_out, setup.problem_text), reading=[args.problem])  # (analogsim.io.files)
+    write_output(out, "board", lambda: write_text(out, setup.board_text), reading=[args.problem])
     system = setup.sfp.system
     for w in setup.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
@@ -104,4 +107,5 @@ def add_parser(sub) -> None:
                    help="replace one initial value (Hr, Hi, Hr', ...; problem units; params and omega may be used)")
     p.add_argument("--max", action="append", metavar="NAME=VALUE", help=_MAX_HELP)
     p.add_argument("--time-scale", type=float, help="problem units per machine second (default: chosen)")
+    add_timeout(p)  # the command's wall-clock budget (analogsim.deadline)
     p.set_defaults(func=run)
