@@ -95,6 +95,14 @@ DEMOS: dict[str, Demo] = {
             about="As Figure 25, at the lower frequency (equations (37)).",
         ),
         Demo(
+            "track-and-hold", "track_hold.board",
+            "a track-and-hold follows 0.8 sin t while cos 2t > 0 and holds it while cos 2t <= 0",
+            channels=("s", "u", "ctl"),
+            about="The memory of the iterative and hybrid set-ups: a relay comparator turns cos 2t into the "
+            "control, and the held output s is a staircase, flat at +-0.8 sin(pi/4) from each hold instant "
+            "pi/4 + k pi until the sine comes back to it.",
+        ),
+        Demo(
             "balloon", "balloon_coupled_ramp.board",
             "balloon-borne platform (a double pendulum) driven by a straight-line support acceleration",
             channels=("theta1", "theta2"),

@@ -16,7 +16,9 @@ the period:
   setting beside it;
 * multipliers (×) and function generators (a broken line) are boxes, as are
   relay comparators (a change-over contact) and anything else;
-* references are small terminals marked +1 or -1 (±100 V).
+* references are small terminals marked +1 or -1 (±100 V);
+* a track-and-hold is an amplifier with its holding capacitor on its back and
+  the relay's contact in its input line.
 """
 
 from __future__ import annotations
@@ -272,6 +274,30 @@ class Relay(Multiplier):
         self.settings(ax, shape, x0, y0, text, small)
 
 
+class TrackHold(Integrator):
+    """A track-and-hold: an amplifier with a box on its back, where the relay's
+    contact opens the input line; its holding capacitor drawn across it above,
+    its label under it."""
+
+    def shape(self, el) -> Shape:
+        n = len(el.inputs)
+        h = _amplifier_height(n)
+        w = IC_BOX + TRIANGLE
+        return Shape(w, h, _ports(n), (w, 0.0))
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        h, w = shape.height, shape.width
+        _input_marks(ax, el, shape, x0, y0, small)
+        cx, cy = x0 + IC_BOX / 2, y0 - h * 0.36
+        ax.add_line(_line([cx - 0.12, cx + 0.1], [cy, cy + 0.1], lw=0.8))  # the open contact
+        top, mid = y0 + h / 2 + 0.14, x0 + IC_BOX + TRIANGLE * 0.5
+        ax.add_line(_line([cx, cx, mid - 0.04], [y0 + h / 2, top, top], lw=0.8))  # the capacitor's leads
+        ax.add_line(_line([mid + 0.04, w + x0 - 0.06, w + x0 - 0.06], [top, top, y0 + 0.04], lw=0.8))
+        for dx in (-0.04, 0.04):  # its plates
+            ax.add_line(_line([mid + dx] * 2, [top - 0.09, top + 0.09], lw=0.8))
+        _text(ax, x0 + w / 2, y0 - h / 2 - 0.15, ELEMENTS[el.kind].symbol.label, small)
+
+
 #: shape name (``ElementRule.symbol.shape``) -> its drawer
 SHAPES: dict[str, Box] = {
     "box": Box(),
@@ -284,6 +310,7 @@ SHAPES: dict[str, Box] = {
     "function": Function(),
     "reference": Reference(),
     "relay": Relay(),
+    "track-hold": TrackHold(),
 }
 
 

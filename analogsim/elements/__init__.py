@@ -19,6 +19,7 @@ from .noise import NOISE
 from .pots import POT
 from .sources import REFERENCE
 from .summer import SUMMER
+from .track_hold import TRACK_HOLD
 
 __all__ = ["ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
 
@@ -36,6 +37,7 @@ ELEMENTS: dict[str, ElementRule] = {
         LIMITER,
         COMPARATOR,
         NOISE,
+        TRACK_HOLD,
     )
 }
 

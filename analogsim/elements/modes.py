@@ -42,16 +42,26 @@ class Surface:
 @dataclass(frozen=True)
 class Memory:
     """The discrete state of an element with memory (a number: e.g. +1 and -1 for
-    a relay's two contacts).
+    a relay's two contacts, the value a track-and-hold holds).
 
     ``initial(nets)``: the state at the end of IC, from the nets there (net
     name -> value); ``surfaces(state)``: the switching functions watched in
     ``state``, each negative while the state holds; ``after(state, j)``: the
-    state once ``surfaces(state)[j]`` rose through zero."""
+    state once ``surfaces(state)[j]`` rose through zero.  A state that takes
+    a value off the nets where it changes (the input a track-and-hold
+    catches) gives ``latch(state, j, nets)`` instead, the nets those at the
+    switching instant."""
 
     initial: Callable[[Mapping[str, float]], float]
     surfaces: Callable[[float], tuple[Surface, ...]]
-    after: Callable[[float, int], float]
+    after: Callable[[float, int], float] | None = None
+    latch: Callable[[float, int, Mapping[str, float]], float] | None = None
+
+    def next(self, state: float, j: int, nets: Callable[[], Mapping[str, float]]) -> float:
+        """The state after ``surfaces(state)[j]`` rose through zero (``nets()``: the nets there)."""
+        if self.latch is not None:
+            return self.latch(state, j, nets())
+        return self.after(state, j)
 
 
 class ModeLock:

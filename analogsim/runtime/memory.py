@@ -44,6 +44,9 @@ __all__ = ["Memories", "MemberSwitching", "holding"]
 
 #: Members that switch within this (relative) of the first one switch at the same instant.
 SAME_INSTANT = 1e-12
+#: A switching function this close beyond zero (machine units) after a change is round-off
+#: of the crossing that made it, not beyond its threshold: it does not fire at once.
+ROUND_OFF = 1e-9
 
 
 @contextmanager
@@ -77,6 +80,7 @@ class Memories:
         self.m = members
         self.states = np.zeros((len(self.specs), members))
         self._lines: dict = {}
+        self._offset = 0.0  # what each watched function is measured from (restart)
         self.times: list[float] = []  # the instants the states changed
         self.history: list[np.ndarray] = [self.states.copy()]  # the states from each instant on
 
@@ -86,10 +90,9 @@ class Memories:
     # -- the states ---------------------------------------------------------------------------
     def begin(self, nets) -> None:
         """The end of IC: every state from the nets there (``nets[k]``: one value, or one per member)."""
-        names = self.compiled.net_names
         for r, (el, memory) in enumerate(self.specs):
             for j in range(self.m):
-                self.states[r, j] = float(memory.initial({n: _member(nets[k], j) for k, n in enumerate(names)}))
+                self.states[r, j] = float(memory.initial(self._named(nets, j)))
         self.times, self.history = [], [self.states.copy()]
         self.lock_present()
 
@@ -107,39 +110,68 @@ class Memories:
 
     # -- the switching functions ----------------------------------------------------------------
     def _surfaces(self, r: int, state: float):
-        key = (r, state)
+        """The functions of element ``r`` in ``state`` as (net indices, coefficients, offset, what),
+        one list for every state that watches the same functions (a track-and-hold's values held)."""
+        surfaces = self.specs[r][1].surfaces(state)
+        key = (r, surfaces)
         if key not in self._lines:
             index = self.compiled.net_index
             self._lines[key] = [
                 ([index(net) for net, _ in s.terms], [float(c) for _, c in s.terms], float(s.offset), s.what)
-                for s in self.specs[r][1].surfaces(state)
+                for s in surfaces
             ]
         return self._lines[key]
 
-    def events(self, nets) -> np.ndarray:
-        """Every member's switching functions in its present state, raveled
-        (element, function, member); each fires as it rises through zero."""
+    def _values(self, nets) -> np.ndarray:
+        """Every member's switching functions in its present state, as they are, raveled
+        (element, function, member)."""
         R, m = self.states.shape
-        width = max((len(self._surfaces(r, u)) for r in range(R) for u in np.unique(self.states[r])), default=0)
-        self._width = width  # (the layout of what fire() is given)
-        out = np.full((R, width, m), -1.0)
+        groups = []  # per element: (its functions, the members in states that watch them)
         for r in range(R):
             row = self.states[r]
+            watching: dict[int, tuple] = {}
             for u in np.unique(row):
-                cols = row == u
-                for s, (index, coef, offset, _) in enumerate(self._surfaces(r, float(u))):
+                lines = self._surfaces(r, float(u))
+                watching.setdefault(id(lines), (lines, []))[1].append(u)
+            groups.append([(lines, np.isin(row, states)) for lines, states in watching.values()])
+        width = max((len(lines) for row in groups for lines, _ in row), default=0)
+        self._width = width  # (the layout of what fire() is given)
+        out = np.full((R, width, m), -1.0)
+        for r, row in enumerate(groups):
+            for lines, cols in row:
+                for s, (index, coef, offset, _) in enumerate(lines):
                     v = offset
                     for k, c in zip(index, coef):
                         v = v + c * nets[k]
                     out[r, s, cols] = np.broadcast_to(v, (m,))[cols]
         return out.reshape(-1)
 
-    def fire(self, t: float, which) -> None:
-        """The functions ``which`` (indices into :meth:`events`) rose through zero at ``t``."""
+    def restart(self, nets) -> None:
+        """The solver starts afresh with the present states (``nets``: the nets there): a
+        function that starts within round-off beyond zero (that of a state just entered
+        where its own threshold lies, as a track-and-hold's) is watched from where it starts."""
+        g = self._values(nets)
+        self._offset = np.where((g > 0) & (g <= ROUND_OFF), g, 0.0)
+
+    def events(self, nets) -> np.ndarray:
+        """Every member's switching functions in its present state as watched, raveled
+        (element, function, member); each fires as it rises through zero."""
+        g = self._values(nets)
+        offset = self._offset
+        return g - offset if np.shape(offset) == g.shape else g
+
+    def _named(self, nets, j: int) -> dict[str, float]:
+        """Member ``j``'s nets by name (``nets[k]``: one value, or one per member)."""
+        return {n: _member(nets[k], j) for k, n in enumerate(self.compiled.net_names)}
+
+    def fire(self, t: float, which, nets=None) -> None:
+        """The functions ``which`` (indices into :meth:`events`) rose through zero at ``t``
+        (``nets``: the nets there, for the states that take a value off them)."""
         R, m = self.states.shape
         for flat in which:
             r, s, j = np.unravel_index(int(flat), (R, self._width, m))
-            self.states[r, j] = float(self.specs[r][1].after(float(self.states[r, j]), int(s)))
+            memory = self.specs[r][1]
+            self.states[r, j] = float(memory.next(float(self.states[r, j]), int(s), lambda j=j: self._named(nets, j)))
         self.times.append(float(t))
         self.history.append(self.states.copy())
         self.lock_present()
@@ -148,11 +180,12 @@ class Memories:
         """Functions already beyond zero after a change (another state or switch
         changed over upstream) fire at once, until none is (``nets_of()``: the nets now)."""
         for _ in range(self.states.size + 1):
-            g = self.events(nets_of())
-            beyond = np.nonzero(g > 0)[0]
+            nets = nets_of()
+            g = self._values(nets)
+            beyond = np.nonzero(g > ROUND_OFF)[0]
             if not beyond.size:
                 return
-            self.fire(t, beyond)
+            self.fire(t, beyond, nets)
 
     def what(self, flat: int) -> str:
         """What function ``flat`` of :meth:`events` does where it crosses."""
@@ -193,6 +226,7 @@ class MemberSwitching:
     def begin(self, t: float, y: np.ndarray, span: float) -> None:
         self.memories.lock_present()
         self.memories.settle(t, lambda: self.nets(t, y))
+        self.memories.restart(self.nets(t, y))
 
     def positions(self):
         return self.memories.states.copy()
@@ -211,8 +245,9 @@ class MemberSwitching:
 
     def change(self, t: float, y: np.ndarray) -> None:
         te, which = self._fired
-        self.memories.fire(te, which)
+        self.memories.fire(te, which, self.nets(te, y))
         self.memories.settle(te, lambda: self.nets(te, y))
+        self.memories.restart(self.nets(te, y))
 
     def free(self) -> None:
         pass

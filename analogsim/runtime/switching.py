@@ -183,6 +183,8 @@ class Switches:
 
     def _restart(self, t: float, x: np.ndarray) -> None:
         self.set_modes(self._side)
+        if self.memories:
+            self.memories.restart(self.nets(t, x))
         # a function that starts within round-off on the side it is about to leave is measured
         # from its start, so that a crossing in the first step is still seen
         start = self.values(t, x)
@@ -220,7 +222,7 @@ class Switches:
         if self._stalled > MAX_STALLED:
             _chatter(self, first, te)
         if remembered:  # elements with memory change state; the switches follow
-            self.memories.fire(te, remembered)
+            self.memories.fire(te, remembered, self.nets(t, x))
             self._key = None
             self._side = self.sides(t, x, self._side, span=self._span)
         else:
