@@ -23,6 +23,7 @@ on the pots' wipers, the drift reference, the function tables, the bookkeeping.
   ``τ = (1 + Σg)/(2π f_u)``; servo-multiplier lag: a lag on the multiplier's
   ``x`` input (the servo), ``τ = 1/(2π f_s)``, with the static gain error on
   the same path (a lag is an integrator with unity feedback: one extra state);
+  the same servo turns a resolver's shaft (its angle input);
 - function-generator segments: a longer table is re-fitted to the profile's
   segment count;
 - clipping: the profile's clip level, kept in the compiled code.

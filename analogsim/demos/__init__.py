@@ -103,6 +103,14 @@ DEMOS: dict[str, Demo] = {
             "pi/4 + k pi until the sine comes back to it.",
         ),
         Demo(
+            "pendulum-large", "pendulum_large.board",
+            "the pendulum released at 150 degrees, theta'' = -sin(theta), the sine from a servo resolver",
+            picture="xy", channels=("theta", "omega"),
+            about="The phase plane of a swing far beyond the small-angle range: the period is 4 K(sin^2 75 deg) "
+            "= 11.07 s against the small-angle 2 pi, and the orbit flattens at its ends, where the pendulum "
+            "lingers near the top.",
+        ),
+        Demo(
             "balloon", "balloon_coupled_ramp.board",
             "balloon-borne platform (a double pendulum) driven by a straight-line support acceleration",
             channels=("theta1", "theta2"),

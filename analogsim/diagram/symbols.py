@@ -17,6 +17,7 @@ the period:
 * multipliers (×) and function generators (a broken line) are boxes, as are
   relay comparators (a change-over contact) and anything else;
 * references are small terminals marked +1 or -1 (±100 V);
+* a servo resolver is a box with its rotor;
 * a track-and-hold is an amplifier with its holding capacitor on its back and
   the relay's contact in its input line.
 """
@@ -298,6 +299,24 @@ class TrackHold(Integrator):
         _text(ax, x0 + w / 2, y0 - h / 2 - 0.15, ELEMENTS[el.kind].symbol.label, small)
 
 
+class Resolver(Box):
+    """A servo resolver: a box with the rotor (a circle, its shaft at an angle)
+    and the ports' names; which winding and the angle range underneath."""
+
+    def shape(self, el) -> Shape:
+        return Shape(1.0, 0.9, _ports(len(el.inputs), 0.4), (1.0, 0.0))
+
+    def name_at(self, shape, x0, y0):
+        return (x0 + shape.width * 0.62, y0 + shape.height * 0.26)
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        cx, cy, r = x0 + shape.width * 0.62, y0 - shape.height * 0.14, 0.17
+        ax.add_patch(PathPatch(Path.circle((cx, cy), r), facecolor="none", edgecolor="black", lw=0.8))
+        ax.add_line(_line([cx, cx + 0.8 * r], [cy, cy + 0.6 * r], lw=0.8))
+        _input_marks(ax, el, shape, x0, y0, small)
+        self.settings(ax, shape, x0, y0, text, small)
+
+
 #: shape name (``ElementRule.symbol.shape``) -> its drawer
 SHAPES: dict[str, Box] = {
     "box": Box(),
@@ -311,6 +330,7 @@ SHAPES: dict[str, Box] = {
     "reference": Reference(),
     "relay": Relay(),
     "track-hold": TrackHold(),
+    "resolver": Resolver(),
 }
 
 

@@ -17,6 +17,7 @@ from .limiter import LIMITER
 from .multipliers import MULTIPLIER
 from .noise import NOISE
 from .pots import POT
+from .resolver import RESOLVER
 from .sources import REFERENCE
 from .summer import SUMMER
 from .track_hold import TRACK_HOLD
@@ -38,6 +39,7 @@ ELEMENTS: dict[str, ElementRule] = {
         COMPARATOR,
         NOISE,
         TRACK_HOLD,
+        RESOLVER,
     )
 }
 

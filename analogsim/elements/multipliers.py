@@ -14,7 +14,7 @@ from .base import ElementRule, EmitContext, Symbol, TimeClass, one_op
 from .integrator import lag
 from .summer import SUMMER
 
-__all__ = ["MULTIPLIER"]
+__all__ = ["MULTIPLIER", "servo_path"]
 
 
 def _emit_multiplier(el, ctx: EmitContext) -> str:
@@ -22,15 +22,16 @@ def _emit_multiplier(el, ctx: EmitContext) -> str:
     return f"{x}*{y}"
 
 
-def _realize_multiplier(el, ctx):
-    """The servo's lag and the static gain error, both on the ``x`` path."""
+def servo_path(el, ctx, tag: str):
+    """A servo unit on the real machine: the servo's lag and the static gain error on the
+    path of its first input (``tag``: the name of the servo's net), the rest as it is."""
     ni = ctx.nonideal
     gain = 1.0 + (ni.multiplier_error or 0.0)
-    x, y = el.inputs
+    x, *rest = el.inputs
     lagged = ni.servo_lag and x.net not in ctx.const
     if not lagged and gain == 1.0:
         return [el]
-    servo = ctx.namer.net(el.designator, "x")
+    servo = ctx.namer.net(el.designator, tag)
     if lagged:
         tau = 1.0 / (2.0 * math.pi * ni.servo_lag)
         extra = lag(ctx, el.designator, x.net, servo, gain, tau, "S", "servo_lag", el.location)
@@ -38,7 +39,12 @@ def _realize_multiplier(el, ctx):
         d = ctx.namer.designator(el.designator, "G", SUMMER.prefix)
         ctx.synthetic(d, el.designator, "multiplier_error")
         extra = ctx.element(d, SUMMER.kind, servo, (ctx.input(x.net, -gain),), location=el.location)
-    return [extra, replace(el, inputs=(replace(x, net=servo), y))]
+    return [extra, replace(el, inputs=(replace(x, net=servo), *rest))]
+
+
+def _realize_multiplier(el, ctx):
+    """The servo's lag and the static gain error, both on the ``x`` path."""
+    return servo_path(el, ctx, "x")
 
 
 def _timing_multiplier(el, inputs) -> TimeClass:

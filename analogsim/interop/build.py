@@ -6,7 +6,7 @@ what the emulated machine needs and the source does not spell out -- sign
 changers (every gain here is positive, so a negative coefficient reads an
 inverted net ``-x``), the reference buses ``+ref``/``-ref`` for constants, pots
 and summers for coefficients -- and numbers the designators by the period's
-letters (A amplifiers, P pots, M multipliers, R references).
+letters (A amplifiers, P pots, M multipliers, R references, S resolvers: each kind's prefix).
 
 The board is produced as patchboard text and read by the board parser, so an
 imported board is checked by exactly the rules a written one is; every
@@ -28,9 +28,6 @@ from ..netlist.parser import parse_board
 from ..netlist.writer import format_number
 
 __all__ = ["CircuitBuilder", "Statement", "fit_profile"]
-
-_LETTER = {"amplifier": "A", "pot": "P", "multiplier": "M", "source": "R"}
-
 
 @dataclass
 class _Element:
@@ -229,7 +226,7 @@ class CircuitBuilder:
         for el in elements:
             if el.designator:
                 continue
-            letter = _LETTER.get(ELEMENTS[el.kind].family, "A")
+            letter = ELEMENTS[el.kind].prefix
             n = counters.get(letter, self.first_number.get(letter, 1))
             while f"{letter}{n}" in used:
                 n += 1

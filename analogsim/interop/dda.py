@@ -13,6 +13,9 @@ elements and their meaning follow anabrid's PyAnalog (``dda/dsl.py``,
 ``mult(a, b, ...)``     ``a·b·...``                          -> a multiplier; a constant factor
                                                                 is a coefficient (pot, input gain)
 ``div(a, c)``           ``a / c`` for a constant ``c``       -> a coefficient
+``sin(a)``, ``cos(a)``  the sine and cosine of ``a`` radians  -> a servo resolver (``res``), a constant
+                                                                factor of ``a`` its range; ``mult(r, sin(a))``
+                                                                excites its rotor with ``r``
 
 Time is the program's ``t``: ``dt`` is the step of a DDA simulator, so with one
 ``dt`` throughout every integrator has unit rate in t (as PyAnalog's SciPy
@@ -43,6 +46,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..check import SettingResolver, check_board, errors_of, resolve_params
+from ..elements import ELEMENTS
 from ..errors import (
     AnalogsimError,
     DiagnosticsError,
@@ -61,17 +65,19 @@ from .build import CircuitBuilder, Statement
 __all__ = ["read_dda", "load_dda", "write_dda", "looks_like_dda", "SUPPORTED", "UNSUPPORTED", "MARK"]
 
 #: DDA elements with a counterpart on the emulated machines.
-SUPPORTED = ("const", "neg", "sum", "int", "mult", "div")
+SUPPORTED = ("const", "neg", "sum", "int", "mult", "div", "sin", "cos")
 #: DDA elements (PyAnalog's list and the older Perl dda2c) that the machines lack.
 UNSUPPORTED = (
     "funcgen", "dead_upper", "dead_lower", "min", "max", "lt", "le", "gt", "ge",
-    "sqrt", "abs", "exp", "floor", "sin", "cos", "diff",
+    "sqrt", "abs", "exp", "floor", "diff",
 )  # fmt: skip
+#: The DDA calls a resolver's windings stand for (its ``fn=``).
+_RESOLVED = ("sin", "cos")
 #: The comment marker of the annotations `write_dda` adds.
 MARK = "# analogsim:"
 _HEADER_KEYWORDS = ("title", "profile", "operate", "time", "problem", "param", "channel")
 _MAX_DEPTH = 100  # nesting of calls in one statement
-_EXPORTABLE = ("int", "sum", "inv", "pot", "mul", "ref")
+_EXPORTABLE = ("int", "sum", "inv", "pot", "mul", "ref", "res")
 
 
 # -- reading --------------------------------------------------------------------------------
@@ -445,9 +451,14 @@ class _Lowering:
             return self._add("inv", out, [(self.net(args[0]), 1.0)], (), t)
         if head == "const":  # pragma: no cover - handled above
             raise AssertionError
+        if head in _RESOLVED:
+            return self._resolver(t, out)
         k, signals = self._factors(t)
         if not signals:
             return self._constant_product(t, out)
+        wound = [s for s in signals if s.kind == "call" and s.name in _RESOLVED]
+        if head == "mult" and k == 1 and len(signals) == 2 and wound:  # a resolver's rotor excited by the other
+            return self._resolver(wound[0], out, next(s for s in signals if s is not wound[0]))
         if len(signals) == 1:
             return self._scaled(k, signals[0], out, t)
         product = out if k == 1 else self._fresh()
@@ -456,6 +467,17 @@ class _Lowering:
             target = product if i == len(signals) - 1 else self._fresh()
             m = self._add("mul", target, [(m, 1.0), (self.net(s), 1.0)], (), t)
         return m if k == 1 else self._scaled_net(k, m, out, t)
+
+    def _resolver(self, t: _Term, out: str, rotor: _Term | None = None) -> str:
+        """``sin(a)``/``cos(a)`` (times ``rotor``): a resolver whose range is the constant factor of ``a``."""
+        if len(t.args) != 1:
+            raise ParseError(f"{t.name}() takes one argument, found {len(t.args)}", t.loc)
+        (angle,) = t.args
+        k, signals = self._factors(angle) if angle.kind == "call" and angle.name in ("mult", "div") else (1.0, [angle])
+        if len(signals) != 1 or not k > 0:  # the angle as a net of its own, one radian per machine unit
+            k, signals = 1.0, [angle]
+        inputs = [(self.net(signals[0]), 1.0)] + ([(self.net(rotor), 1.0)] if rotor is not None else [])
+        return self._add("res", out, inputs, [("fn", t.name), ("range", format_number(k))], t)
 
     def _factors(self, t: _Term) -> tuple[float, list[_Term]]:
         """mult()/div(): the product of the constant factors, and the signal factors."""
@@ -600,8 +622,8 @@ class _Lowering:
 
     def _apply_settings(self, env: dict[str, float]) -> None:
         """Annotated settings (formulas, as written) where they evaluate to the number in
-        the code; the number where they do not (the code was edited)."""
-        defaults = {"ic": "0", "value": "+1"}
+        the code; the number where they do not (the code was edited); a setting the
+        annotation leaves out where the code gives its default."""
         for el in self.b.elements:
             a = self.defs.get(el.output)
             if a is None or not a.note or el.output != a.name:
@@ -609,11 +631,16 @@ class _Lowering:
             given = dict(a.note[2])
             settings = []
             for key, text in el.settings:
-                number = float(parse_expr(text).value())
+                spec = ELEMENTS[el.kind].param_spec(key)
                 want = given.get(key)
+                if spec.kind == "name":  # a word (a resolver's fn=), as the code has it
+                    if want is not None or text != spec.default:
+                        settings.append((key, text))
+                    continue
+                number = float(parse_expr(text).value())
                 if want is not None and _same(want, number, env):
                     settings.append((key, want))
-                elif want is None and key in defaults and _same(defaults[key], number, env):
+                elif want is None and spec.default is not None and _same(spec.default, number, env):
                     continue
                 else:
                     settings.append((key, text))
@@ -652,7 +679,7 @@ def write_dda(board: Board, dt: float = 1e-3) -> str:
     lacking += [f"table {tb.name}" for tb in board.tables]
     if lacking:
         raise ParseError(
-            f"not expressible in DDA: {', '.join(lacking)}; DDA has int, sum, neg, mult and const only",
+            f"not expressible in DDA: {', '.join(lacking)}; DDA has int, sum, neg, mult, const, sin and cos only",
             Location(board.path),
         )
     ident = _identifiers(board)
@@ -710,6 +737,10 @@ def _statement(el, ident: dict[str, str], resolver: SettingResolver) -> str:
         code = f"mult({format_number(resolver.number(el, 'k'))}, {ident[el.inputs[0].net]})"
     elif el.kind == "mul":
         code = f"mult({ident[el.inputs[0].net]}, {ident[el.inputs[1].net]})"
+    elif el.kind == "res":
+        angle, k = ident[el.inputs[0].net], resolver.number(el, "range")
+        code = f"{el.param('fn', 'sin')}({angle if k == 1 else f'mult({format_number(k)}, {angle})'})"
+        code = f"mult({ident[el.inputs[1].net]}, {code})" if len(el.inputs) > 1 else code
     else:  # ref
         code = f"const({format_number(resolver.number(el, 'value'))})"
     note = " ".join([el.designator, el.output, *(f"{k}={v}" for k, v in el.params)])

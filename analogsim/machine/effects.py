@@ -38,8 +38,8 @@ class NonIdeal:
     absorption: float | None = None  # dielectric absorption: C_a / C of the absorption branch
     absorption_tau: float = 10.0  # R_a*C_a of the absorption branch, s (used when absorption is on)
     drift: float | None = None  # integrator drift, machine units per second (OP and HOLD)
-    servo_lag: float | None = None  # servo-multiplier bandwidth, Hz (a lag on the x input)
-    multiplier_error: float | None = None  # static gain error of a multiplier (0.005: +0.5 %)
+    servo_lag: float | None = None  # servo bandwidth, Hz (a lag on a multiplier's x, a resolver's angle)
+    multiplier_error: float | None = None  # static gain error of a servo (0.005: +0.5 %) on the same path
     fgen_segments: bool = False  # tables re-fitted to the profile's segment count
 
     # -- switching ---------------------------------------------------------------------
@@ -103,8 +103,8 @@ EFFECTS: dict[str, Effect] = {
         Effect("leakage", "capacitor leakage tau", "s"),
         Effect("absorption", "dielectric absorption C_a/C ="),
         Effect("drift", "integrator drift", "machine units/s"),
-        Effect("servo_lag", "servo-multiplier bandwidth", "Hz"),
-        Effect("multiplier_error", "multiplier static gain error"),
+        Effect("servo_lag", "servo bandwidth (multipliers, resolvers)", "Hz"),
+        Effect("multiplier_error", "servo static gain error (multipliers, resolvers)"),
         Effect("fgen_segments", "function tables re-fitted to the profile's segment count", flag=True),
     )
 }

@@ -169,7 +169,7 @@ def test_reac_profile_realizes_coefficients_as_pots():
 
 
 # -- writing: every shipped board that DDA expresses comes back equal ------------------------------
-_EXPRESSIBLE = {"int", "sum", "inv", "pot", "mul", "ref"}
+_EXPRESSIBLE = {"int", "sum", "inv", "pot", "mul", "ref", "res"}
 
 
 @pytest.mark.parametrize("path", sorted(BOARDS.glob("*.board")), ids=lambda p: p.stem)
@@ -293,3 +293,33 @@ def test_annotation_errors_name_their_line(text, match, line):
 def test_a_signal_negated_twice_shares_one_sign_changer():
     board = read_dda("dt = const(0.1)\nv = int(x, dt, 0)\nx = int(neg(v), dt, 0.5)\nw = sum(neg(v), x)\n", "/tmp/n.dda")
     assert [el.output for el in board.elements if el.kind == "inv"] == ["-v"]
+
+
+# -- sin and cos: the servo resolver --------------------------------------------------------------
+def test_sin_and_cos_are_resolvers_and_a_pendulum_swings_with_its_period():
+    from scipy.special import ellipk
+
+    # w' = -sin(theta), theta' = w from 150 degrees: the period is 4 K(sin^2 75 deg)
+    text = "dt = const(0.01)\nw = int(sin(theta), dt, 0)\ntheta = int(neg(w), dt, 2.6179938779914944)\nc = cos(mult(0.5, theta))\n"
+    board = read_dda(text, "/tmp/pendulum.dda")
+    s1, s2 = (el for el in board.elements if el.kind == "res")
+    assert (s1.designator, s1.param("fn"), s1.param("range")) == ("S1", "sin", "1")
+    assert (s2.param("fn"), s2.param("range"), s2.inputs[0].net) == ("cos", "0.5", "theta")
+    r = board.run(until=23, samples=23001)
+    theta = r.traces["theta"]
+    i = np.nonzero((theta[:-1] > 0) & (theta[1:] <= 0))[0]
+    down = r.t[i] - theta[i] * (r.t[i + 1] - r.t[i]) / (theta[i + 1] - theta[i])
+    assert np.diff(down) == pytest.approx(4 * ellipk(math.sin(math.radians(75)) ** 2), rel=1e-4)
+    np.testing.assert_allclose(r.traces["c"], np.cos(0.5 * theta), atol=1e-12)
+
+
+def test_a_resolvers_excited_rotor_is_written_and_read_as_a_product():
+    board = analogsim.loads(
+        "title rotor\nR1 ref one\nP1 pot k one k=0.1\nA1 int -h k ic=0\nP2 pot r one k=0.5\n"
+        "S1 res c -h r fn=cos range=pi/2\nchannel c c\n", "/tmp/rotor.board")
+    text = write_dda(board)
+    assert "c = mult(r, cos(mult(1.5707963267948966, neg_h)))" in text
+    assert read_dda(text, "/tmp/rotor.board") == board
+    code, _ = _strip(text)
+    plain = read_dda(code, "/tmp/rotor.dda")
+    assert plain.run(until=5).final["c"] == pytest.approx(board.run(until=5).final["c"], abs=1e-12)
