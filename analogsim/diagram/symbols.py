@@ -16,7 +16,10 @@ the period:
   setting beside it;
 * multipliers (×) and function generators (a broken line) are boxes, as are
   relay comparators (a change-over contact) and anything else;
-* references are small terminals marked +1 or -1 (±100 V).
+* references are small terminals marked +1 or -1 (±100 V);
+* a servo resolver is a box with its rotor;
+* a track-and-hold is an amplifier with its holding capacitor on its back and
+  the relay's contact in its input line.
 """
 
 from __future__ import annotations
@@ -272,6 +275,48 @@ class Relay(Multiplier):
         self.settings(ax, shape, x0, y0, text, small)
 
 
+class TrackHold(Integrator):
+    """A track-and-hold: an amplifier with a box on its back, where the relay's
+    contact opens the input line; its holding capacitor drawn across it above,
+    its label under it."""
+
+    def shape(self, el) -> Shape:
+        n = len(el.inputs)
+        h = _amplifier_height(n)
+        w = IC_BOX + TRIANGLE
+        return Shape(w, h, _ports(n), (w, 0.0))
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        h, w = shape.height, shape.width
+        _input_marks(ax, el, shape, x0, y0, small)
+        cx, cy = x0 + IC_BOX / 2, y0 - h * 0.36
+        ax.add_line(_line([cx - 0.12, cx + 0.1], [cy, cy + 0.1], lw=0.8))  # the open contact
+        top, mid = y0 + h / 2 + 0.14, x0 + IC_BOX + TRIANGLE * 0.5
+        ax.add_line(_line([cx, cx, mid - 0.04], [y0 + h / 2, top, top], lw=0.8))  # the capacitor's leads
+        ax.add_line(_line([mid + 0.04, w + x0 - 0.06, w + x0 - 0.06], [top, top, y0 + 0.04], lw=0.8))
+        for dx in (-0.04, 0.04):  # its plates
+            ax.add_line(_line([mid + dx] * 2, [top - 0.09, top + 0.09], lw=0.8))
+        _text(ax, x0 + w / 2, y0 - h / 2 - 0.15, ELEMENTS[el.kind].symbol.label, small)
+
+
+class Resolver(Box):
+    """A servo resolver: a box with the rotor (a circle, its shaft at an angle)
+    and the ports' names; which winding and the angle range underneath."""
+
+    def shape(self, el) -> Shape:
+        return Shape(1.0, 0.9, _ports(len(el.inputs), 0.4), (1.0, 0.0))
+
+    def name_at(self, shape, x0, y0):
+        return (x0 + shape.width * 0.62, y0 + shape.height * 0.26)
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        cx, cy, r = x0 + shape.width * 0.62, y0 - shape.height * 0.14, 0.17
+        ax.add_patch(PathPatch(Path.circle((cx, cy), r), facecolor="none", edgecolor="black", lw=0.8))
+        ax.add_line(_line([cx, cx + 0.8 * r], [cy, cy + 0.6 * r], lw=0.8))
+        _input_marks(ax, el, shape, x0, y0, small)
+        self.settings(ax, shape, x0, y0, text, small)
+
+
 #: shape name (``ElementRule.symbol.shape``) -> its drawer
 SHAPES: dict[str, Box] = {
     "box": Box(),
@@ -284,6 +329,8 @@ SHAPES: dict[str, Box] = {
     "function": Function(),
     "reference": Reference(),
     "relay": Relay(),
+    "track-hold": TrackHold(),
+    "resolver": Resolver(),
 }
 
 

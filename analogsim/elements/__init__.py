@@ -18,8 +18,10 @@ from .limiter import LIMITER
 from .multipliers import MULTIPLIER
 from .noise import NOISE
 from .pots import POT
+from .resolver import RESOLVER
 from .sources import REFERENCE
 from .summer import SUMMER
+from .track_hold import TRACK_HOLD
 
 __all__ = ["ALIASES", "ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
 
@@ -38,6 +40,8 @@ ELEMENTS: dict[str, ElementRule] = {
         COMPARATOR,
         NOISE,
         DEAD_ZONE,
+        TRACK_HOLD,
+        RESOLVER,
     )
 }
 
