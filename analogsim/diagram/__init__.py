@@ -140,7 +140,7 @@ def _draw(ax, layout: Layout, settings: dict, title: str) -> None:
         draw_symbol(ax, p.element, p.x, p.y, settings[p.designator], (_BIG, _SMALL))
         _net_label(ax, p, layout)
     for name, (x, y) in layout.pens.items():
-        _pen(ax, name, x, y)
+        _pen(ax, name, x, y, layout.pen_box(name))
     if title:
         room = layout.width - 2 * MARGIN
         per_line = max(20, int(room / (_EM * _TITLE / 72.0 / UNIT_INCHES)))
@@ -156,10 +156,11 @@ def _net_label(ax, p, layout: Layout) -> None:
     ax.text(ox + 0.06, oy + 0.05, net, fontsize=size, ha="left", va="bottom", style="italic")
 
 
-def _pen(ax, name: str, x: float, y: float) -> None:
+def _pen(ax, name: str, x: float, y: float, where) -> None:
     """A recorder pen: a small chart box hung from the wire it records."""
-    w, h = 0.85, 0.3
-    box = Rectangle((x - 0.1, y - h), w, h, facecolor="white", edgecolor="black", lw=0.7)
+    x0, y0, x1, y1 = where
+    w, h = x1 - x0, y1 - y0
+    box = Rectangle((x0, y0), w, h, facecolor="white", edgecolor="black", lw=0.7)
     box.set_gid(f"channel-{name}")
     ax.add_patch(box)
     ax.add_line(Line2D([x - 0.04, x + 0.02, x + 0.08, x + 0.14], [y - 0.2, y - 0.1, y - 0.22, y - 0.12], color="black", lw=0.5))

@@ -40,7 +40,7 @@ from ..netlist.ir import Board, Element
 from .hints import Hint, placement_hints
 from .symbols import Shape, shape_of
 
-__all__ = ["Placed", "Segment", "Layout", "layout_board", "BIG_PT", "SMALL_PT", "TITLE_PT", "UNIT_INCHES", "EM", "MARGIN"]
+__all__ = ["Placed", "Segment", "Wire", "Layout", "layout_board", "connections", "BIG_PT", "SMALL_PT", "TITLE_PT", "UNIT_INCHES", "EM", "MARGIN"]
 
 CELL_W = 1.8  # the narrowest column: symbol, output stub, net label
 CELL_H = 1.6  # the lowest row: symbol, its settings above and below
@@ -60,6 +60,9 @@ TITLE = 0.8
 PEN_DX = 0.3
 PEN_DROP = 0.3
 PEN_W = 1.0
+#: A pen's chart box: its size, and how far left of its hanger it starts.
+PEN_BOX = (0.85, 0.3)
+PEN_INSET = 0.1
 
 
 @dataclass
@@ -98,6 +101,14 @@ class Segment:
     y1: float
 
 
+@dataclass(frozen=True)
+class Wire:
+    """One orthogonal polyline of one net."""
+
+    net: str
+    points: tuple[tuple[float, float], ...]
+
+
 @dataclass
 class Layout:
     board: Board
@@ -110,9 +121,19 @@ class Layout:
     rows: int
     pens: dict[str, tuple[float, float]] = field(default_factory=dict)  # channel -> the top of its pen
 
+    @property
+    def wires(self) -> list[Wire]:
+        return [Wire(s.net, ((s.x0, s.y0), (s.x1, s.y1))) for s in self.segments]
+
+    def pen_box(self, name: str) -> tuple[float, float, float, float]:
+        """(x0, y0, x1, y1) of the chart box of the pen of channel ``name``."""
+        x, y = self.pens[name]
+        w, h = PEN_BOX
+        return (x - PEN_INSET, y - h, x - PEN_INSET + w, y)
+
 
 # -- graph and levels -----------------------------------------------------------------------------
-def _connections(board: Board) -> list[tuple[str, str, str, object]]:
+def connections(board: Board) -> list[tuple[str, str, str, object]]:
     """(net, driver, reader, port) for every patch cord; port an input index or "ic"."""
     drivers = board.drivers()
     out = []
@@ -321,7 +342,7 @@ def layout_board(board: Board) -> Layout:
     """Place every element of ``board`` on a grid and route its wires (see module doc)."""
     hints = placement_hints(board)
     rank = {el.designator: i for i, el in enumerate(board.elements)}
-    conns = _connections(board)
+    conns = connections(board)
     graph = nx.DiGraph()
     graph.add_nodes_from(rank)
     graph.add_edges_from((s, t) for _, s, t, _ in conns)

@@ -12,7 +12,7 @@ import pytest
 
 from analogsim import loads
 from analogsim.diagram import draw_board, layout_board, placement_hints, render
-from analogsim.diagram.layout import _connections
+from analogsim.diagram.layout import connections
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
 
@@ -97,7 +97,7 @@ def test_every_patch_cord_is_a_connected_wire(name):
     for s in layout.segments:
         assert s.x0 == s.x1 or s.y0 == s.y1, "wires run horizontally or vertically"
         by_net[s.net].append(s)
-    for net, src, dst, port in _connections(board):
+    for net, src, dst, port in connections(board):
         find, key = _components(by_net[net])
         a = key(*layout.placed[src].out())
         b = key(*layout.placed[dst].port(port))
