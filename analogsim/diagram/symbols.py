@@ -31,13 +31,18 @@ from matplotlib.transforms import Affine2D
 from ..elements import ELEMENTS
 from ..netlist.writer import format_number
 
-__all__ = ["Shape", "Box", "SHAPES", "drawer_of", "shape_of", "outline", "draw_symbol", "PORT_PITCH"]
+__all__ = ["Shape", "Box", "SHAPES", "drawer_of", "shape_of", "margins_of", "IC_HOOK", "outline", "draw_symbol", "PORT_PITCH"]
 
+#: Room for a line of small text beside an outline; for the settings written under it.
+TEXT_ROOM = 0.08
+SETTINGS_ROOM = 0.3
 #: Vertical distance between two inputs of an amplifier.
 PORT_PITCH = 0.24
 #: Width of an amplifier's triangle; of an integrator's box.
 TRIANGLE = 1.0
 IC_BOX = 0.36
+#: How far above an integrator a patched IC's wire turns down into its IC terminal.
+IC_HOOK = 0.25
 POT_RADIUS = 0.3
 
 
@@ -115,6 +120,10 @@ class Box:
     def outline(self, shape: Shape, x0: float, y0: float) -> Path:
         return _rectangle(x0, y0, shape.width, shape.height)
 
+    def margins(self, shape: Shape, text: str | None) -> tuple[float, float]:
+        """The room (above, below) the outline that the symbol's writing takes."""
+        return (TEXT_ROOM, SETTINGS_ROOM if text else TEXT_ROOM)
+
     def name_at(self, shape: Shape, x0: float, y0: float) -> tuple[float, float]:
         return (x0 + shape.width / 2, y0 + shape.height * 0.22)
 
@@ -161,6 +170,9 @@ class Limiter(Amplifier):
     """A summer with a feedback limiter: under the triangle, its characteristic
     (flat, a slope, flat) and its limits."""
 
+    def margins(self, shape, text):
+        return (TEXT_ROOM, SETTINGS_ROOM)
+
     def settings(self, ax, shape, x0, y0, text, small):
         cx, cy, s = x0 + 0.14, y0 - shape.height / 2 - 0.17, 0.06
         ax.add_line(_line([cx - 2 * s, cx - s, cx + s, cx + 2 * s], [cy - s, cy - s, cy + s, cy + s], lw=0.8))
@@ -185,6 +197,10 @@ class Integrator(Box):
     def name_at(self, shape, x0, y0):
         return (x0 + IC_BOX + TRIANGLE * 0.4, y0)
 
+    def margins(self, shape, text):
+        # the IC written on top; a patched IC's wire comes in from above instead
+        return (0.4 if text is not None else IC_HOOK + 0.1, TEXT_ROOM)
+
     def decorate(self, ax, el, shape, x0, y0, text, small):
         h = shape.height
         _input_marks(ax, el, shape, x0, y0, small)
@@ -205,6 +221,9 @@ class Potentiometer(Box):
 
     def name_at(self, shape, x0, y0):
         return (x0 + POT_RADIUS, y0)
+
+    def margins(self, shape, text):
+        return (0.3, 0.17)  # the setting above, the ground below
 
     def decorate(self, ax, el, shape, x0, y0, text, small):
         _text(ax, x0 + POT_RADIUS, y0 + POT_RADIUS + 0.17, text or "", small)
@@ -252,6 +271,9 @@ class Reference(Box):
     def name_at(self, shape, x0, y0):
         return (x0 + shape.width / 2, y0 + shape.height / 2 + 0.15)
 
+    def margins(self, shape, text):
+        return (0.26, TEXT_ROOM)  # the designator above
+
     def decorate(self, ax, el, shape, x0, y0, text, small):
         _text(ax, x0 + shape.width / 2, y0, text or "", small * 1.15, weight="bold")
 
@@ -294,6 +316,12 @@ def drawer_of(el) -> Box:
 
 def shape_of(el) -> Shape:
     return drawer_of(el).shape(el)
+
+
+def margins_of(el, text: str | None) -> tuple[float, float]:
+    """The room (above, below) ``el``'s outline that its writing takes, ``text`` its settings."""
+    drawer = drawer_of(el)
+    return drawer.margins(drawer.shape(el), text)
 
 
 def outline(el, x0: float, y0: float) -> Path:

@@ -1,0 +1,170 @@
+"""The columns of a computer diagram: the layers of the signal's flow.
+
+1. **Loops.** The loops of an analog set-up close at summing points (an
+   amplifier adding two or more inputs, where the terms of an equation meet);
+   the period's diagrams start a row there, draw the pots, products and sign
+   changers that make its terms just before it, and bring the feedback wires
+   back to them from the integrators.  So a loop is opened where it enters the
+   terms of a summing point; what loops are left are opened by the greedy
+   method of Eades, Lin and Smyth.
+2. **Layers.** Every element gets a column so that the signal flows left to
+   right along every cord that is not feedback, and the columns the wires span
+   are as few as they can be (the layering of Gansner et al., solved as a linear
+   programme, whose answer is whole numbers), a pot's wire to what it feeds
+   weighing most: so it stands in the column just before.
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from ..elements import ELEMENTS
+from ..netlist.ir import Board
+from .hints import Hint
+from .metrics import Conn
+from .programme import Programme as _Programme
+
+__all__ = ["columns", "feedback"]
+
+#: Weight of a net's span of columns: a pot's (or reference's); a state's (an
+#: integrator's output: where the period's feedback wires start); any other's.
+_NEAR, _BACK, _RETURN = 4.0, 1.0, 1.5
+#: The price of a column: chains of equations that feed each other side by side, not in a row.
+WIDE = 0.5
+#: The price of a column a hint forces a wire to go against the flow.
+_FORCED = 100.0
+
+
+def _summing_points(board: Board) -> set[str]:
+    return {el.designator for el in board.elements if ELEMENTS[el.kind].family == "amplifier" and len(el.inputs) >= 2}
+
+
+def _precedes(board: Board) -> set[str]:
+    return {el.designator for el in board.elements if ELEMENTS[el.kind].symbol.precedes}
+
+
+def _eades(graph: nx.DiGraph, rank: dict[str, int], amplifiers: set[str]) -> list[str]:
+    """A vertex order with few edges pointing backward (Eades, Lin, Smyth 1993);
+    where a loop must be opened other than at a summing point, it opens at an amplifier."""
+    g = graph.copy()
+    g.remove_edges_from(list(nx.selfloop_edges(g)))
+    left: list[str] = []
+    right: list[str] = []
+    while g:
+        moved = True
+        while moved:
+            moved = False
+            for n in sorted((n for n in g if g.out_degree(n) == 0), key=rank.get, reverse=True):
+                right.insert(0, n)
+                g.remove_node(n)
+                moved = True
+            for n in sorted((n for n in g if g.in_degree(n) == 0), key=rank.get):
+                left.append(n)
+                g.remove_node(n)
+                moved = True
+        if g:
+            n = max(g, key=lambda v: (g.in_degree(v), v in amplifiers, -rank[v]))
+            left.append(n)
+            g.remove_node(n)
+    return left + right
+
+
+def _chained(board: Board, graph: nx.DiGraph) -> set[str]:
+    """The integrators, and the one-input amplifiers fed by one (their sign changers)."""
+    states = {el.designator for el in board.elements if ELEMENTS[el.kind].integrates}
+    changers = {
+        el.designator
+        for el in board.elements
+        if ELEMENTS[el.kind].family == "amplifier" and len(el.inputs) == 1 and set(graph.predecessors(el.designator)) & states
+    }
+    return states | changers
+
+
+def _terms(graph: nx.DiGraph, heads: set[str], chained: set[str]) -> dict[str, str]:
+    """Element -> the summing point whose terms it makes: every wire from it leads, through
+    other such elements, into that summing point alone.  A sum of terms may itself be a
+    term of another summing point; it belongs to the last.  An integrator, and a sign
+    changer of its output, stay in their chain (``chained``)."""
+    root: dict[str, str] = {}
+
+    def top(v):
+        return root.get(v, v if v in heads else None)
+
+    changed = True
+    while changed:
+        changed = False
+        for u in sorted(graph):
+            if u in chained or not graph.out_degree(u):
+                continue
+            tops = {top(v) for v in graph.successors(u) if v != u}
+            r = tops.pop() if len(tops) == 1 else None
+            if r is not None and r != u and root.get(u) != r:
+                root[u] = r
+                changed = True
+    return root
+
+
+def feedback(board: Board, conns: list[Conn]) -> set[tuple[str, str]]:
+    """The (source, reader) pairs whose cords are feedback: what is left is a flow without loops."""
+    rank = {el.designator: i for i, el in enumerate(board.elements)}
+    graph = nx.DiGraph()
+    graph.add_nodes_from(rank)
+    graph.add_edges_from((c.source, c.reader) for c in conns)
+    loop = {n: i for i, scc in enumerate(nx.strongly_connected_components(graph)) for n in scc}
+    heads = _summing_points(board)
+    terms = _terms(graph, heads, _chained(board, graph))
+    cut: set[tuple[str, str]] = set()
+    todo = sorted((u, v) for u, v in graph.edges if v in heads and loop[u] == loop[v])
+    seen: set[tuple[str, str]] = set()
+    while todo:  # a loop through the terms of a summing point opens before them
+        u, v = todo.pop()
+        if (u, v) in seen:
+            continue
+        seen.add((u, v))
+        ins = sorted(w for w in graph.predecessors(u) if loop[w] == loop[u] and w != u)
+        if u in terms and ins:
+            todo += [(w, u) for w in ins]
+        else:
+            cut.add((u, v))
+    flow = graph.copy()
+    flow.remove_edges_from(cut)
+    amplifiers = {el.designator for el in board.elements if ELEMENTS[el.kind].family == "amplifier"}
+    order = {n: i for i, n in enumerate(_eades(flow, rank, amplifiers))}
+    return cut | {(u, v) for u, v in flow.edges if order[u] >= order[v]}
+
+
+def columns(board: Board, conns: list[Conn], hints: dict[str, Hint]) -> dict[str, int]:
+    """Element -> its column (see the module's doc); a hint's column wins."""
+    names = [el.designator for el in board.elements]
+    index = {n: i for i, n in enumerate(names)}
+    back = feedback(board, conns)
+    pinned = {n: h.col for n, h in hints.items() if h.col is not None and n in index}
+    pots = _precedes(board)
+    states = {el.designator for el in board.elements if ELEMENTS[el.kind].integrates}
+    lp = _Programme([(pinned.get(n, 0), pinned.get(n)) for n in names])
+    wide = lp.variable(WIDE)
+    for n in names:
+        lp.at_least([(wide, 1.0), (index[n], -1.0)], 0.0)
+    extent: dict[str, tuple[int, int]] = {}
+    for net, u, v in sorted(set((c.net, c.source, c.reader) for c in conns)):
+        if net not in extent:  # the first and last channel the net's wires run in
+            w = _NEAR if u in pots else (_BACK if u in states else _RETURN)
+            lo, hi = lp.variable(-w), lp.variable(w)
+            extent[net] = (lo, hi)
+            lp.at_least([(index[u], 1.0), (lo, -1.0)], 0.0)
+            lp.at_least([(hi, 1.0), (index[u], -1.0)], 0.0)
+        lo, hi = extent[net]
+        lp.at_least([(index[v], 1.0), (lo, -1.0)], 1.0)
+        lp.at_least([(hi, 1.0), (index[v], -1.0)], -1.0)
+        if (u, v) in back:  # feedback: back or forth, as the wires come shortest
+            continue
+        terms = [(index[v], 1.0), (index[u], -1.0)]
+        if u in pinned or v in pinned:
+            terms.append((lp.variable(_FORCED, 0.0), 1.0))
+        lp.at_least(terms, 1.0)
+    x = lp.solve()
+    level = {n: int(round(x[index[n]])) for n in names}
+    if not pinned:
+        used = sorted(set(level.values()))
+        level = {n: used.index(c) for n, c in level.items()}
+    return level

@@ -1,0 +1,243 @@
+"""What stands in each column of a computer diagram, top to bottom.
+
+A column holds its elements and, for every net whose wires run past it, one
+wire passing through (the dummy nodes of Sugiyama's method): a wire goes
+left to right from the output of its element to the column before each
+element that reads it, and a feedback wire goes back the same way, past the
+columns in between.  The order within the columns is found by barycentre
+sweeps (each item moves to the mean position of what it is wired to in the
+column before, then after) and swaps of neighbours, keeping the order with
+the fewest crossings.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+
+from ..netlist.ir import Board, Element
+from .hints import Hint
+from .items import Column, Item, channel_sides
+from .metrics import PEN_BOX, PEN_DROP, Conn
+from .place import depths
+from .crossings import Wiring
+from .symbols import IC_HOOK, margins_of, shape_of
+
+__all__ = ["columns_of", "order"]
+
+_SWEEPS = 8
+_REFINE = 10
+_PATIENCE = 3
+
+
+def _element_item(el: Element, col: int, conns: list[Conn], text: str | None, pens: int, fed: bool) -> Item:
+    shape = shape_of(el)
+    above, below = margins_of(el, text)
+    item = Item(el.designator, col, up=shape.height / 2 + above, down=shape.height / 2 + below, element=el)
+    if pens:
+        item.down = max(item.down, PEN_DROP + PEN_BOX[1] + 0.08 - shape.output[1])
+    for c in conns:
+        if c.reader != el.designator:
+            continue
+        dy = shape.height / 2 + IC_HOOK if c.port == "ic" else shape.inputs[c.port][1]
+        item.left.append((c.net, -dy))
+    if fed:
+        item.right.append((el.output, -shape.output[1]))
+    return item
+
+
+def columns_of(board: Board, conns: list[Conn], col: dict[str, int], texts: dict, hints: dict[str, Hint]) -> list[Column]:
+    """The items of every column, in a first order (the board's)."""
+    read = defaultdict(list)
+    for c in conns:
+        read[c.net].append(col[c.reader] - 1)
+    pens = defaultdict(int)
+    drivers = board.drivers()
+    for ch in board.channels:
+        if ch.net in drivers:
+            pens[drivers[ch.net].designator] += 1
+    ncols = max(col.values(), default=0) + 1
+    layers: list[Column] = [[] for _ in range(ncols)]
+    for el in board.elements:
+        item = _element_item(el, col[el.designator], conns, texts.get(el.designator), pens[el.designator], bool(read[el.output]))
+        hint = hints.get(el.designator)
+        item.row = hint.row if hint else None
+        layers[item.col].append(item)
+    for el in board.elements:
+        if not read[el.output]:
+            continue
+        out = col[el.designator]
+        lo, hi = min(out, *read[el.output]), max(out, *read[el.output])
+        for c in range(lo + 1, hi + 1):
+            layers[c].append(Item(f"{el.output}|{c}", c, [(el.output, 0.0)], [(el.output, 0.0)], net=el.output))
+    return layers
+
+
+def _spot(item: Item, dy: float, pos: dict) -> float:
+    """An item's place in its column, a port a little above or below its middle."""
+    return pos[item] + 0.4 * dy / max(item.up + item.down, 1e-9)
+
+
+def _edges(layers, k: int, pos: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    left, right = channel_sides(layers, k)
+    a, b, n = [], [], []
+    for i, net in enumerate(sorted(set(left) & set(right))):
+        for li, ldy in left[net]:
+            for ri, rdy in right[net]:
+                a.append(_spot(li, ldy, pos)), b.append(_spot(ri, rdy, pos)), n.append(i)
+    return np.array(a), np.array(b), np.array(n)
+
+
+def _crossings(layers, k: int, pos: dict) -> int:
+    """Crossings of the straight lines from the left to the right ends of each net of a channel."""
+    a, b, n = _edges(layers, k, pos)
+    if len(a) < 2:
+        return 0
+    cross = ((a[:, None] - a[None, :]) * (b[:, None] - b[None, :]) < 0) & (n[:, None] != n[None, :])
+    return int(np.count_nonzero(cross)) // 2
+
+
+def _positions(layers) -> dict:
+    return {item: i for column in layers for i, item in enumerate(column)}
+
+
+def _total(layers) -> int:
+    pos = _positions(layers)
+    return sum(_crossings(layers, k, pos) for k in range(-1, len(layers)))
+
+
+def _barycentres(layers, c: int, k: int, pos: dict) -> dict:
+    """Mean places of what each item of column ``c`` is wired to across channel ``k``."""
+    left, right = channel_sides(layers, k)
+    other, mine = (left, "left") if k == c - 1 else (right, "right")
+    out = {}
+    for item in layers[c]:
+        spots = [_spot(o, dy, pos) for net, _ in getattr(item, mine) for o, dy in other.get(net, ())]
+        out[item] = sum(spots) / len(spots) if spots else float(pos[item])
+    return out
+
+
+def _pin_rows(column: Column) -> None:
+    """Items a hint pins to a row keep the order of their rows."""
+    slots = [i for i, item in enumerate(column) if item.row is not None]
+    pinned = sorted((column[i] for i in slots), key=lambda it: it.row)
+    for i, item in zip(slots, pinned):
+        column[i] = item
+
+
+def _sweep(layers, down: bool) -> None:
+    cs = range(1, len(layers)) if down else range(len(layers) - 2, -1, -1)
+    for c in cs:
+        pos = _positions(layers)
+        bary = _barycentres(layers, c, c - 1 if down else c, pos)
+        layers[c].sort(key=lambda it: (bary[it], pos[it]))
+        _pin_rows(layers[c])
+
+
+#: The pulls tried of a wire's end on the same side of a channel (a feedback wire's
+#: turn), against that of an end across it.
+_PULLS = (0.25, 0.5, 0.75)
+
+
+def _wanted(layers, c: int, depth: dict, pull: float) -> dict:
+    """Where each item of column ``c`` would like its axis: at the mean depth of the
+    other ends of its wires in the channels on either side."""
+    sides = [(channel_sides(layers, c - 1), "left", 1), (channel_sides(layers, c), "right", 0)]
+    out = {}
+    for item in layers[c]:
+        total = weight = 0.0
+        for sides_k, mine, across in sides:
+            for net, dy in getattr(item, mine):
+                for side, ends in enumerate(sides_k):
+                    w = 1.0 if side != across else pull
+                    for o, odo in ends.get(net, ()):
+                        if o is not item:
+                            total += w * (depth[o] + odo - dy)
+                            weight += w
+        out[item] = total / weight if weight else depth[item]
+    return out
+
+
+def _refine(layers, down: bool, depth: dict, pull: float) -> None:
+    """One sweep by depths: each column sorted by where its items would like to be."""
+    cs = range(len(layers)) if down else range(len(layers) - 1, -1, -1)
+    for c in cs:
+        want = _wanted(layers, c, depth, pull)
+        layers[c].sort(key=lambda it: (want[it], depth[it]))
+        _pin_rows(layers[c])
+        y = None
+        for it in layers[c]:  # the column packed near where its items want to be
+            y = want[it] if y is None else max(want[it], y + it.up + 0.2)
+            depth[it] = y
+            y += it.down
+
+
+def _swap(layers, wiring: Wiring, depth: np.ndarray) -> bool:
+    """Swap neighbours in a column where that lessens the crossings on its two sides
+    (their heights swapped within the room the two take).  Whether any was."""
+    any_swap = False
+    for c, column in enumerate(layers):
+        for i in range(len(column) - 1):
+            a, b = column[i], column[i + 1]
+            if a.row is not None and b.row is not None:
+                continue
+            ia, ib = wiring.index[a], wiring.index[b]
+            before = wiring.least(depth, (c - 1, c))
+            da, db = depth[ia], depth[ib]
+            depth[ib] = da - a.up + b.up
+            depth[ia] = db + b.down - a.down
+            if wiring.least(depth, (c - 1, c)) < before:
+                column[i], column[i + 1] = b, a
+                any_swap = True
+            else:
+                depth[ia], depth[ib] = da, db
+    return any_swap
+
+
+def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
+    """Order the items of every column (in place) for few crossings; their depths."""
+    for column in layers:
+        _pin_rows(column)
+    best, best_order = _total(layers), [list(c) for c in layers]
+    for i in range(_SWEEPS):
+        _sweep(layers, down=i % 2 == 0)
+        count = _total(layers)
+        if count < best:
+            best, best_order = count, [list(c) for c in layers]
+    _restore(layers, best_order)
+    depth = depths(layers)
+    start = [list(c) for c in layers]
+    best = (wiring.least(wiring.vector(depth)), [list(c) for c in layers], depth)
+    for pull in _PULLS:
+        _restore(layers, start)
+        depth = depths(layers)
+        stale = 0
+        for i in range(_REFINE):
+            if best[0] == 0 or stale >= _PATIENCE:
+                break
+            _refine(layers, i % 2 == 0, dict(depth), pull)
+            depth = depths(layers)
+            count = wiring.least(wiring.vector(depth))
+            stale += 1
+            if count < best[0]:
+                best, stale = (count, [list(c) for c in layers], depth), 0
+    _restore(layers, best[1])
+    count, depth = best[0], best[2]
+    for _ in range(_PATIENCE):
+        if count == 0:
+            break
+        if not _swap(layers, wiring, wiring.vector(depth)):
+            break
+        new = depths(layers)
+        new_count = wiring.least(wiring.vector(new))
+        if new_count >= count:
+            _restore(layers, best[1])
+            break
+        count, depth, best = new_count, new, (new_count, [list(c) for c in layers], new)
+    return depth
+
+
+def _restore(layers, saved) -> None:
+    for c, column in enumerate(saved):
+        layers[c][:] = column

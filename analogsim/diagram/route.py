@@ -1,0 +1,166 @@
+"""The wires of a computer diagram, once its items stand where they stand.
+
+Every channel (the room between two columns) gives each net that runs in it a
+vertical lane of its own; the order of the lanes is the one with the fewest
+crossings that never lets two nets run side by side (the stub of one net
+leaving a column must not pass over the tap of another entering the next
+column at the same height).  A net's wires are then: the stub from its output
+to its lane, the lane's vertical run, the taps into the inputs it feeds and the
+runs through the columns it passes; they are joined into polylines, and a
+point where three or more meet is a junction.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import networkx as nx
+import numpy as np
+
+from .metrics import LANE
+from .crossings import Wiring
+
+__all__ = ["lane_orders", "polylines", "lane_width"]
+
+#: Horizontal wires of two nets in one channel closer than this must not overlap.
+_CLOSE = 0.2
+#: Two nets share a lane only with this much room between their vertical runs.
+_APART = 2 * LANE
+_EPS = 1e-6
+
+
+def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
+    """The lanes of one channel, left to right (see the module's doc); ``cost`` as
+    :meth:`.crossings.Wiring.costs` gives it, for the nets in the order of ``nets``."""
+    names = list(nets)
+    n = len(names)
+    mean = [sum(nets[m]["right"] + nets[m]["left"]) / len(nets[m]["right"] + nets[m]["left"]) for m in names]
+    must = nx.DiGraph()
+    must.add_nodes_from(range(n))
+    for a in range(n):
+        for b in range(n):
+            if a != b and any(abs(ya - yb) < _CLOSE for ya in nets[names[a]]["left"] for yb in nets[names[b]]["right"]):
+                must.add_edge(a, b)  # a leaves a column where b enters the next: a keeps left
+    while not nx.is_directed_acyclic_graph(must):  # two rows swapped: they cannot be drawn apart
+        must.remove_edge(*nx.find_cycle(must)[0][:2])
+    before = np.zeros((n, n), dtype=bool)
+    for a, b in nx.transitive_closure_dag(must).edges:
+        before[a, b] = True
+    seq = list(nx.lexicographical_topological_sort(must, key=lambda i: (mean[i], names[i])))
+    improved = True
+    while improved:  # move one lane to its best place while that saves crossings
+        improved = False
+        for x in list(seq):
+            rest = [r for r in seq if r != x]
+            at = seq.index(x)
+            # x placed at q: crossings with the lanes left of it, then right of it
+            left = np.concatenate([[0.0], np.cumsum(cost[rest, x])])
+            right = np.concatenate([np.cumsum(cost[x, rest][::-1])[::-1], [0.0]])
+            here = left + right
+            lo = max([i + 1 for i, r in enumerate(rest) if before[r, x]], default=0)
+            hi = min([i for i, r in enumerate(rest) if before[x, r]], default=len(rest))
+            q = lo + int(np.argmin(here[lo : hi + 1]))
+            if here[q] < here[at] - 1e-9:
+                seq = rest[:q] + [x] + rest[q:]
+                improved = True
+    return [names[i] for i in seq]
+
+
+def _tracks(nets: dict[str, dict], order: list[str]) -> dict[str, int]:
+    """Lanes, left to right, packed: a net takes the first lane right of every net before it
+    whose vertical run comes near its own; nets far apart up and down share a lane."""
+    track: dict[str, int] = {}
+    for i, q in enumerate(order):
+        lo, hi = nets[q]["lo"] - _APART, nets[q]["hi"] + _APART
+        near = [track[p] for p in order[:i] if nets[p]["lo"] < hi and lo < nets[p]["hi"]]
+        track[q] = max(near, default=-1) + 1
+    return track
+
+
+def lane_orders(wiring: Wiring, depth: dict) -> dict[int, dict[str, int]]:
+    """Channel -> net -> its lane (0 at the left)."""
+    out = {}
+    vector = wiring.vector(depth)
+    for k, nets in wiring.ends(vector).items():
+        if nets:
+            out[k] = _tracks(nets, _order(nets, wiring.channels[k].costs(vector)))
+    return out
+
+
+def lane_width(lanes: dict[str, int]) -> float:
+    """The width the lanes of a channel take (from the first to the last)."""
+    return max(lanes.values()) * LANE if lanes else 0.0
+
+
+def _key(p) -> tuple[float, float]:
+    return (round(p[0], 6), round(p[1], 6))
+
+
+def polylines(segments: list[tuple[str, tuple, tuple]]) -> tuple[list[tuple[str, list]], list[tuple[float, float]]]:
+    """Segments (net, p, q) joined into one polyline per run between ends and
+    junctions; and the junctions (three or more wires of one net meeting)."""
+    by_net: dict[str, list] = defaultdict(list)
+    for net, p, q in segments:
+        if _key(p) != _key(q):
+            by_net[net].append((_key(p), _key(q)))
+    wires, dots = [], []
+    for net in sorted(by_net):
+        g = _graph(by_net[net])
+        dots += [p for p in g if g.degree(p) >= 3]
+        wires += [(net, path) for path in _runs(g)]
+    return wires, sorted(dots)
+
+
+def _graph(segs) -> nx.Graph:
+    """The wires of one net as a graph of points, each segment split where another's end lies on it."""
+    points = sorted({p for s in segs for p in s})
+    g = nx.Graph()
+    for p, q in segs:
+        lo, hi = min(p, q), max(p, q)
+        if p[0] == q[0]:
+            on = [r for r in points if r[0] == p[0] and lo[1] <= r[1] <= hi[1]]
+        else:
+            on = [r for r in points if r[1] == p[1] and lo[0] <= r[0] <= hi[0]]
+        on.sort()
+        g.add_edges_from(zip(on, on[1:]))
+    return g
+
+
+def _runs(g: nx.Graph) -> list[list]:
+    """Maximal paths through points where just two wires meet, corners kept, straight points dropped."""
+    ends = sorted(p for p in g if g.degree(p) != 2)
+    seen: set = set()
+    runs = []
+
+    def walk(start, nxt):
+        path = [start, nxt]
+        seen.add(frozenset((start, nxt)))
+        while g.degree(path[-1]) == 2:
+            a, b = sorted(g.neighbors(path[-1]))
+            step = b if a == path[-2] else a
+            if frozenset((path[-1], step)) in seen:
+                break
+            seen.add(frozenset((path[-1], step)))
+            path.append(step)
+        return path
+
+    for p in ends:
+        for q in sorted(g.neighbors(p)):
+            if frozenset((p, q)) not in seen:
+                runs.append(walk(p, q))
+    for p in sorted(g):  # a closed loop of one net (not made by the layout, but kept)
+        for q in sorted(g.neighbors(p)):
+            if frozenset((p, q)) not in seen:
+                runs.append(walk(p, q))
+    return [_straighten(r) for r in runs]
+
+
+def _straighten(path: list) -> list:
+    out = [path[0]]
+    for i in range(1, len(path) - 1):
+        a, b, c = out[-1], path[i], path[i + 1]
+        if (a[0] == b[0] == c[0]) or (a[1] == b[1] == c[1]):
+            continue
+        out.append(b)
+    out.append(path[-1])
+    return out
