@@ -8,7 +8,7 @@ of figures in seconds (the median of ``repeats`` runs after a warm-up run), or
 
 ``bdsim_fig25``, ``pathsim_fig25``
     The Figure 25 system-function board (``patchboards/fig25_system_function_w0p1.board``,
-    equations (36)) built in the peer block for block: every element of the
+    equations (36)-(37) at omega = 0.1) built in the peer block for block: every element of the
     board becomes the peer's block of the same function (a reference a constant,
     a pot a gain, an inverter a gain of -1, a summer a sum of negated inputs, an
     integrator an integrator of gain -1, a multiplier a product, a function

@@ -70,7 +70,7 @@ def _tables():
 
 
 def fig25_handwritten():
-    """Equations (36) in machine units, 1 km per second, from 2 km (the fig25 board's set-up)."""
+    """Equations (36)-(37) at omega = 0.1 in machine units, 1 km per second, from 2 km (the fig25 board's set-up)."""
     hx, (A0, A1, B0, B1) = _tables()
     interp = np.interp
 

@@ -86,13 +86,13 @@ DEMOS: dict[str, Demo] = {
             "the report's Figure 25: wind-filter system function at omega = 0.1 rad/km, 2 to 20 km",
             channels=("Hr", "Hi", "h"),
             about="Hr and Hi of the time-varying system function as the time base h sweeps the altitude; "
-            "the board is the reconstructed Figure 25 (equations (36)).",
+            "the board is the reconstructed Figure 25 (equations (36)-(37) at omega = 0.1).",
         ),
         Demo(
             "fig26", "fig26_system_function_w0p01.board",
             "the report's Figure 26: wind-filter system function at omega = 0.01 rad/km, 2 to 20 km",
             channels=("Hr", "Hi", "h"),
-            about="As Figure 25, at the lower frequency (equations (37)).",
+            about="As Figure 25, at the lower frequency (equations (36)-(37) at omega = 0.01).",
         ),
         Demo(
             "balloon", "balloon_coupled_ramp.board",

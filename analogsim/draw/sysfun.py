@@ -18,7 +18,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["decibels", "phase_degrees", "bode_family", "system_function_surface", "start_error_decay", "altitude_response"]
+__all__ = [
+    "decibels",
+    "phase_degrees",
+    "bode_family",
+    "system_function_surface",
+    "start_error_decay",
+    "altitude_response",
+    "altitude_family",
+]
 
 
 def decibels(H) -> np.ndarray:
@@ -199,6 +207,39 @@ def altitude_response(
     for ax in (ax_mag, ax_ph):
         ax.grid(True, color="0.9", lw=0.5)
     ax_mag.legend(fontsize=6.5)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def altitude_family(
+    h: np.ndarray,
+    families: Mapping[str, Mapping[str, np.ndarray]],
+    path,
+    *,
+    title: str = "System function against altitude",
+    full_scale: float | None = None,
+) -> Path:
+    """Hr (top) and Hi (bottom) against altitude, one column per family
+    (``families[column title][curve label] = H``), one line per curve, with the
+    ±``full_scale`` limits dashed."""
+    h = np.asarray(h, dtype=float)
+    fig, axes = plt.subplots(2, len(families), sharex=True, figsize=(5.0 * len(families), 6.5), squeeze=False)
+    for j, (column, curves) in enumerate(families.items()):
+        colors = plt.cm.tab10(np.arange(len(curves)))
+        for color, (label, H) in zip(colors, curves.items()):
+            H = np.asarray(H)
+            axes[0, j].plot(h, H.real, color=color, lw=1.2, label=label)
+            axes[1, j].plot(h, H.imag, color=color, lw=1.2)
+        axes[0, j].set_title(column, fontsize=9)
+        axes[1, j].set_xlabel("altitude h (km)")
+        for i, ax in enumerate(axes[:, j]):
+            if full_scale:
+                for level in (-full_scale, full_scale):
+                    ax.axhline(level, color="0.6", lw=0.6, ls="--")
+            ax.grid(True, color="0.92", lw=0.5)
+            ax.set_ylabel("Hr" if i == 0 else "Hi")
+        axes[0, j].legend(fontsize=7, loc="best")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)

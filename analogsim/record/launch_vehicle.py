@@ -127,6 +127,8 @@ def reproduce(plot_dir=None, profile: str = "ideal", flight_times=FLIGHT_TIMES) 
         f"Lyapunov equation of (48) from the noise start at {lyap.t_start:.4g} s (the vehicle at "
         f"{data['noise_start_km']:g} km, everything at rest); worst variance error {worst_var:.3g}% "
         f"(tolerance {VARIANCE_TOLERANCE_PCT:g}%)",
+        "wind model: the report drove the vehicle with its final wind model (the wind equation of its Chapter III, "
+        "(47)), whose coefficients are lost with its figures; the interim model recovered from Table 1 stands in for it",
         f"wind amplitude: the interim model as Table 1 implies it (unit white noise per km, output read as "
         f"{scale:g} m/s per unit, an assumption) -- sigma_BM is that model's; a scale of about "
         f"{peak_bm / peak_3s * scale:.3g} m/s per unit would make the 3-sigma peak equal the design-wind peak "

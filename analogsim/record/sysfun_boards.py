@@ -1,9 +1,11 @@
 """The system-function boards of the report's Figures 25 and 26, and how
 ``reproduce table1`` and ``reproduce fig30`` run them.
 
-``patchboards/fig25_system_function_w0p1.board`` (ω = 0.1 rad/km, equations
-(36)) and ``patchboards/fig26_system_function_w0p01.board`` (ω = 0.01 rad/km,
-equations (37)) are hand-wired from the report's scaled equations; their
+``patchboards/fig25_system_function_w0p1.board`` (equations (36)-(37) at
+ω = 0.1 rad/km) and ``patchboards/fig26_system_function_w0p01.board``
+(equations (36)-(37) at ω = 0.01 rad/km) are hand-wired from the report's
+scaled equations -- (36) is the Hr equation and (37) the Hi equation, each
+written for any ω, and each board sets both up at its own ω; their
 time base runs 1 km of altitude per machine second from 2 km, and their
 integrator ICs are board params in problem units (``Hr0``, ``Hi0``,
 ``dHr0``, ``dHi0``).

@@ -125,6 +125,9 @@ def reproduce(plot_dir=None, profile: str = "ideal", max_time: float = MAX_TIME)
         f"profile {profile}",
         "formula: the frozen system function (30) on the interim wind model; calculated, computer: Table 1 of the report "
         "(computer = its REAC); errors are |difference| in % of Hm = 0.2",
+        "the interim coefficients are recovered from this table's calculated column (`reproduce wind-coefficients`), so "
+        "at the usable altitudes (30) is that column to its rounding by construction, and the emulator's agreement with "
+        "it checks the boards, not the model; the REAC's computer column is the independent measurement",
     ]
     for omega in BOARD_FILES:
         usable = [r for r in rows if r["omega"] == omega and r["usable"]]

@@ -10,8 +10,8 @@ at ω = 0.1 and ω = 0.01 rad/km for each altitude.  Multiplying out,
     H a0 + jωH a1 - b0 - jω b1 = ω² H,
 
 whose real and imaginary parts at the two frequencies are four real linear
-equations in the four unknowns (equations.md §4).  The solve is exact, so the
-recovered coefficients reproduce the table to rounding.
+equations in the four unknowns (:mod:`analogsim.record.recovery`).  The solve is
+exact, so the recovered coefficients reproduce the table to rounding.
 
 Units: altitude ``h`` in km, ``ω`` in rad/km, ``a0`` per km², ``a1``, ``b0``,
 ``b1`` per km (as the report writes them).
@@ -34,6 +34,16 @@ import numpy as np
 from ..analysis.coefficients import span_points
 from ..errors import Location, ProblemError
 from ..io.resources import data_path
+from .recovery import (
+    COEFFICIENT_NAMES,
+    SCALING_MAXIMA,
+    coefficients_from_frozen,
+    condition_number,
+    largest_step,
+    misprint_readings,
+    smallest_stabilizing_change,
+    stable,
+)
 
 __all__ = [
     "COEFFICIENT_NAMES",
@@ -43,27 +53,21 @@ __all__ = [
     "CoefficientRow",
     "recover_coefficients",
     "coefficients_from_frozen",
+    "misprint_row",
     "load_wind_coefficients",
     "write_wind_coefficients",
     "LinearPiece",
     "WindModel",
 ]
 
-#: Order of the coefficients in the rows, the files and the models.
-COEFFICIENT_NAMES = ("a0", "a1", "b0", "b1")
-
-#: Scaling maxima of the report's system-function set-up (equations.md §3).
-SCALING_MAXIMA = {"a0": 0.05, "a1": 0.1, "b0": 0.01, "b1": 0.01}
-
 #: Package-data file names.
 TABLE1_FILE = "table1_frozen_system_function.csv"
 COEFFICIENTS_FILE = "wind_coefficients.csv"
 
-# What the report (and equations.md §4) says about rows whose recovered values
-# fall outside the scaling ranges; the numeric part of each reason is computed.
+# What the report itself says about a row whose recovered values fall outside the
+# scaling ranges; the rest of each reason is computed.
 _REPORT_NOTES = {
     0.0: "the report says its data near 0 km were inaccurate",
-    10.0: "the calculated real part -0.185 at omega = 0.1 is most likely a lost digit",
 }
 
 _TABLE_COLUMNS = ("altitude_km", "omega", "calculated_re", "calculated_im", "usable")
@@ -103,43 +107,6 @@ class CoefficientRow:
 # ---------------------------------------------------------------------------
 # Recovery from Table 1
 # ---------------------------------------------------------------------------
-
-
-def coefficients_from_frozen(omegas: Sequence[float], values: Sequence[complex]) -> np.ndarray:
-    """Solve (30) for ``[a0, a1, b0, b1]`` given H_f at two frequencies.
-
-    Parameters
-    ----------
-    omegas : sequence of 2 floats
-        Frequencies in rad/km (distinct, nonzero).
-    values : sequence of 2 complex
-        H_f(jω) at those frequencies.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``[a0, a1, b0, b1]``.
-
-    Raises
-    ------
-    ProblemError
-        If the four equations are singular (e.g. equal frequencies).
-    """
-    matrix, rhs = [], []
-    for omega, value in zip(omegas, values):
-        H = complex(value)
-        # H a0 + jωH a1 - b0 - jω b1 = ω² H, split into real and imaginary parts.
-        terms = (H, 1j * omega * H, -1.0 + 0j, -1j * omega)
-        matrix.append([t.real for t in terms])
-        matrix.append([t.imag for t in terms])
-        rhs.extend([(omega**2 * H).real, (omega**2 * H).imag])
-    try:
-        return np.linalg.solve(np.array(matrix), np.array(rhs))
-    except np.linalg.LinAlgError as err:
-        raise ProblemError(
-            f"frozen system function at omega = {list(omegas)} does not determine "
-            "a0, a1, b0, b1 (singular equations)"
-        ) from err
 
 
 def _records(path: Path, required: Sequence[str], what: str):
@@ -196,12 +163,21 @@ def _parse_yes_no(text: str, column: str, where: Location) -> bool:
     return word == "yes"
 
 
+def _computer(get, where) -> complex | None:
+    """The REAC's value on a line (None where the table gives none or has no such columns)."""
+    parts = [get.get(key, "").strip() for key in ("computer_re", "computer_im")]
+    if not all(parts):
+        return None
+    return complex(_parse_float(parts[0], "computer_re", where), _parse_float(parts[1], "computer_im", where))
+
+
 def _read_table1(path: Path) -> dict[float, dict]:
-    """Table 1 grouped by altitude: ``{h: {"omega": [...], "H": [...], "usable": bool}}``."""
+    """Table 1 grouped by altitude: ``{h: {"omega": [...], "H": [...], "computer": [...],
+    "usable": bool}}`` (``computer``: the REAC's values, None where not given)."""
     table: dict[float, dict] = {}
     for where, get in _records(path, _TABLE_COLUMNS, "table"):
         h = _parse_float(get["altitude_km"], "altitude_km", where)
-        entry = table.setdefault(h, {"omega": [], "H": [], "usable": True, "where": where})
+        entry = table.setdefault(h, {"omega": [], "H": [], "computer": [], "usable": True, "where": where})
         entry["omega"].append(_parse_float(get["omega"], "omega", where))
         entry["H"].append(
             complex(
@@ -209,6 +185,7 @@ def _read_table1(path: Path) -> dict[float, dict]:
                 _parse_float(get["calculated_im"], "calculated_im", where),
             )
         )
+        entry["computer"].append(_computer(get, where))
         # One "no" on either frequency's line disqualifies the altitude.
         entry["usable"] &= _parse_yes_no(get["usable"], "usable", where)
     for h, entry in table.items():
@@ -227,7 +204,7 @@ def _violations(values: np.ndarray) -> list[str]:
     for name, value in zip(COEFFICIENT_NAMES, values):
         problems = []
         if name in ("a0", "a1") and value < 0:
-            problems.append("< 0 (unstable frozen filter)")
+            problems.append("< 0")
         if abs(value) > SCALING_MAXIMA[name]:
             problems.append(f"outside |{name}| <= {SCALING_MAXIMA[name]:g}")
         if problems:
@@ -235,13 +212,92 @@ def _violations(values: np.ndarray) -> list[str]:
     return found
 
 
-def _judge(h: float, values: np.ndarray, table_usable: bool) -> tuple[bool, str]:
-    """Decide usability and write the reason (recovered values first, report's remark last)."""
+def _complex_text(value: complex) -> str:
+    return f"{value.real:g}{value.imag:+g}j"
+
+
+def _settled_remark(entry: dict) -> str:
+    """A row whose recovered filter is unstable although the report's REAC settled on it."""
+    omegas, values = entry["omega"], entry["H"]
+    settled = ", ".join(f"{_complex_text(c)} against {_complex_text(v)} calculated at omega = {w:g}"
+                        for w, c, v in zip(omegas, entry["computer"], values))
+    text = (f"not an unstable filter: the report's REAC settled here ({settled}), so its frozen filter was stable; "
+            "what fails is recovering four coefficients from four rounded numbers, through equations of condition "
+            f"number {condition_number(omegas, values):.2g}")
+    change = smallest_stabilizing_change(omegas, values)
+    if change is not None:
+        index, delta = change
+        k, part = divmod(index, 2)
+        printed = (values[k].real, values[k].imag)[part]
+        text += (f": a change of {delta:+.2g} in the calculated {('real', 'imaginary')[part]} part at omega = "
+                 f"{omegas[k]:g} ({printed:g}) makes a0, a1 > 0")
+    return text
+
+
+def _misprint_remark(found: dict) -> str:
+    """A row whose recovered filter is unstable, with the readings of its out-of-line number."""
+    told = []
+    for r in found["readings"]:
+        c = dict(zip(COEFFICIENT_NAMES, r.coefficients))
+        if not r.stable:
+            what = "; ".join(f"{n} = {c[n]:.4g} < 0" for n in ("a0", "a1") if c[n] < 0)
+        else:
+            what = (f"stable{', inside the maxima' if r.inside else ', outside the maxima'}, a step of "
+                    f"{r.step_pct:.2g} % of a maximum per km from the {found['neighbour_km']:g} km row")
+        told.append(f"{r.label} ({r.value:+g}): {what}")
+    chosen = found["chosen"]
+    verdict = (f"only {chosen[0].value:+g} ({chosen[0].label}) continues the table, the likeliest reading; the model "
+               "leaves the row out all the same: a reading that changes a printed number is not the table"
+               if len(chosen) == 1 else "no single reading continues the table")
+    return (f"the calculated {found['part']} part {found['printed']:g} at omega = {found['omega']:g} is out of line "
+            f"({found['neighbour_value']:g} at {found['neighbour_km']:g} km); read " + "; ".join(told)
+            + f" (the usable rows step at most {found['threshold_pct']:.2g} % per km): {verdict}")
+
+
+def misprint_row(h: float, table_path: str | Path | None = None) -> dict | None:
+    """The readings of the most out-of-line number of the row at ``h`` (None if the row has
+    no usable neighbour): ``readings`` (:class:`~analogsim.record.recovery.Reading`), the
+    ones that continue the table (``chosen``: stable, inside the maxima, and stepping from the
+    nearest usable row no more per km than the usable rows step), and where the number sits."""
+    table = _read_table1(Path(table_path) if table_path is not None else data_path(TABLE1_FILE))
+    solved = {a: coefficients_from_frozen(e["omega"], e["H"]) for a, e in sorted(table.items())}
+    usable = [a for a, c in solved.items() if table[a]["usable"] and not _violations(c)]
+    if not usable:
+        return None
+    near = min(usable, key=lambda a: (abs(a - h), a))
+    entry, other = table[h], table[near]
+    numbers = [(v.real, v.imag)[p] for v in entry["H"] for p in (0, 1)]
+    theirs = [(v.real, v.imag)[p] for v in other["H"] for p in (0, 1)]
+    index = int(np.argmax([abs(x) / max(abs(y), 1e-12) for x, y in zip(numbers, theirs)]))
+    readings = misprint_readings(entry["omega"], entry["H"], index, solved[near], h - near)
+    steps = [largest_step(solved[b], solved[a], b - a) for a, b in zip(usable, usable[1:])]
+    threshold = max(steps) if steps else 0.0
+    return {
+        "altitude_km": h,
+        "omega": entry["omega"][index // 2],
+        "part": ("real", "imaginary")[index % 2],
+        "printed": numbers[index],
+        "neighbour_km": near,
+        "neighbour_value": theirs[index],
+        "threshold_pct": threshold,
+        "readings": readings,
+        "chosen": [r for r in readings if r.continues and r.step_pct <= threshold],
+    }
+
+
+def _judge(h: float, values: np.ndarray, table_usable: bool, entry: dict, path: Path) -> tuple[bool, str]:
+    """Decide usability and write the reason (recovered values first, then what they mean)."""
     reasons = _violations(values)
     if not table_usable and not reasons:
         reasons.append("marked unusable in Table 1's data file")
     if h in _REPORT_NOTES and reasons:
         reasons.append(_REPORT_NOTES[h])
+    elif not stable(values) and all(c is not None for c in entry["computer"]):
+        reasons.append(_settled_remark(entry))
+    elif not stable(values):
+        found = misprint_row(h, path)
+        if found is not None:
+            reasons.append(_misprint_remark(found))
     return (not reasons, "; ".join(reasons))
 
 
@@ -274,7 +330,7 @@ def recover_coefficients(table_path: str | Path | None = None) -> list[Coefficie
     rows = []
     for h, entry in sorted(_read_table1(path).items()):
         values = coefficients_from_frozen(entry["omega"], entry["H"])
-        usable, reason = _judge(h, values, entry["usable"])
+        usable, reason = _judge(h, values, entry["usable"], entry, path)
         rows.append(CoefficientRow(h, *map(float, values), usable=usable, reason=reason))
     return rows
 
@@ -304,7 +360,7 @@ def write_wind_coefficients(
     with path.open("w", newline="", encoding="utf-8") as stream:
         stream.write(
             "# Interim wind-model coefficients recovered from Table 1 by the two-frequency\n"
-            "# method (equations.md section 4); generated by "
+            "# method (analogsim.record.recovery); generated by "
             "analogsim.record.wind_model.write_wind_coefficients.\n"
             "# altitude_km: km; a0: 1/km^2; a1, b0, b1: 1/km.  usable=no rows are kept "
             "for the record only.\n"

@@ -162,7 +162,7 @@ def test_a_chain_of_integrators_is_drawn_left_to_right_on_one_row():
 
 
 def test_summing_points_start_rows_and_their_pots_stand_before_them():
-    # Figure 25: the two equations (36a), (36b) are each a row A2 -> P5 -> A3 -> P6 -> A4 -> A5
+    # Figure 25: the two equations (36), (37) are each a row A2 -> P5 -> A3 -> P6 -> A4 -> A5
     placed = layout_board(load_board(BOARDS / "fig25_system_function_w0p1.board")).placed
     for chain in (("A2", "P5", "A3", "P6", "A4", "A5"), ("A6", "P11", "A7", "P12", "A8", "A9")):
         assert len({placed[d].row for d in chain}) == 1, chain
