@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 
 from ..errors import AnalogsimError  # noqa: E402
 
-__all__ = ["strip_chart", "xy_plot", "bode_plot", "surface_plot"]
+__all__ = ["strip_chart", "recorder_panels", "xy_plot", "bode_plot", "surface_plot"]
 
 
 def strip_chart(result, path: str | Path | None = None, channels=None, title: str | None = None):
@@ -50,6 +50,37 @@ def strip_chart(result, path: str | Path | None = None, channels=None, title: st
         fig.savefig(path)
         plt.close(fig)
     return fig
+
+
+def recorder_panels(panels, path: str | Path | None = None, *, title: str = "", full_scale: float | None = None,
+                    columns: int = 4, xlabel: str = "machine time (s)"):
+    """Recorder sheets side by side, one panel per run: each panel a dict with
+    ``title``, ``t`` and ``traces`` (label -> values), and optionally ``targets``
+    (label -> the value the trace should settle on, drawn dashed in its colour);
+    the ±``full_scale`` limits dotted."""
+    panels = list(panels)
+    rows = max(1, -(-len(panels) // columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 2.4 * rows + 0.8), squeeze=False)
+    colors = ("k", "tab:blue", "tab:red", "tab:green")
+    for ax, panel in zip(axes.flat, panels):
+        for color, (label, values) in zip(colors, panel["traces"].items()):
+            ax.plot(panel["t"], values, color=color, lw=0.9, label=label)
+            target = panel.get("targets", {}).get(label)
+            if target is not None:
+                ax.axhline(target, color=color, lw=0.6, ls="--")
+        for level in (-full_scale, full_scale) if full_scale else ():
+            ax.axhline(level, color="0.6", lw=0.6, ls=":")
+        ax.grid(True, color="0.92", lw=0.5)
+        ax.set_title(panel["title"], fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_xlabel(xlabel, fontsize=7)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.set_visible(False)
+    if panels:
+        axes.flat[0].legend(fontsize=7, loc="best")
+    fig.suptitle(textwrap.fill(title, 110), fontsize=10)
+    fig.tight_layout()
+    return _finish(fig, path)
 
 
 # -- the X-Y plotter, Bode families, surfaces --------------------------------------------------

@@ -35,6 +35,7 @@ __all__ = [
     "IC_PARAMS",
     "STEADY_TOL",
     "MAX_TIME",
+    "CHUNK",
     "FrozenRun",
     "load_sysfun_board",
     "frozen_run",

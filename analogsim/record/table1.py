@@ -25,7 +25,7 @@ import numpy as np
 from ..analysis.sysfun import frozen_system_function
 from ..io.resources import data_path
 from . import Reproduction
-from .sysfun_boards import BOARD_FILES, HM, MAX_TIME, frozen_run, load_sysfun_board, overload_dicts
+from .sysfun_boards import BOARD_FILES, CHUNK, HM, MAX_TIME, channel_scale, frozen_run, load_sysfun_board, overload_dicts
 from .wind_model import TABLE1_FILE, WindModel, recover_coefficients
 
 NAME = "table1"
@@ -33,6 +33,8 @@ TITLE = "Table 1: frozen system function H_f = Hr + j Hi, emulator (frozen Figur
 
 #: Acceptance: the emulator within 1% of Hm of the frozen formula (30).
 TOLERANCE_PCT_HM = 1.0
+#: Samples of each Figure 27 trace.
+FIG27_SAMPLES = 601
 
 
 def read_table1(path=None) -> list[dict]:
@@ -176,4 +178,41 @@ def reproduce(plot_dir=None, profile: str = "ideal", max_time: float = MAX_TIME)
         from .figures import table1_figure
 
         rep.plots.append(str(table1_figure(rows, model, plot_dir)))
+        rep.plots += [str(p) for p in fig27_figures(boards, rows, plot_dir, profile)]
     return rep
+
+
+def fig27_figures(boards: dict, rows: list[dict], plot_dir, profile: str = "ideal") -> list:
+    """The report's Figure 27, its sample computer solutions: each frozen run's transient
+    as the REAC's recorder drew it, Hr and Hi against machine time settling on their
+    frozen values (dashed), one panel per altitude, one sheet per frequency.
+
+    The runs are the frozen runs of ``rows`` again, from the same zero-state ICs, for
+    as long as each took to come to rest, sampled finely enough to draw."""
+    from pathlib import Path
+
+    from ..draw.plot import recorder_panels
+
+    written = []
+    for omega, board in boards.items():
+        panels = []
+        for r in (r for r in rows if r["omega"] == omega):
+            h = r["altitude_km"]
+            result = board.run(profile=profile, freeze={"h": h / channel_scale(board, "h")},
+                               until=max(r["machine_time_s"], CHUNK), samples=FIG27_SAMPLES)
+            traces = result.problem_traces()
+            panels.append({
+                "title": f"{h:g} km" + ("" if r["usable"] else " (unusable row)"),
+                "t": result.t,
+                "traces": {"Hr": traces["Hr"], "Hi": traces["Hi"]},
+                "targets": {"Hr": r["emulator_re"], "Hi": r["emulator_im"]},
+            })
+        path = Path(plot_dir) / ("fig27_w" + f"{omega:g}".replace(".", "p") + ".png")
+        recorder_panels(
+            panels, path, full_scale=HM,
+            title=f"Figure 27, sample computer solutions: {BOARD_FILES[omega]} (omega = {omega:g} rad/km) frozen at "
+                  "each altitude, Hr and Hi from the zero-state start settling on the frozen system function "
+                  "(dashed); ±Hm dotted",
+        )
+        written.append(path)
+    return written

@@ -21,7 +21,7 @@ from analogsim.check import check_board as lint_board
 from analogsim.verify.compare import check_board
 from analogsim.problem import load_problem
 from analogsim.record import REGISTRY, reproduce
-from analogsim.record.sysfun_boards import frozen_run
+from analogsim.record.sysfun_boards import frozen_run, load_sysfun_board
 from analogsim.record.table1 import read_table1
 
 from tests.support import BOARDS
@@ -279,6 +279,21 @@ def test_fig30_plots(tmp_path):
     rep = reproduce("fig30", plot_dir=tmp_path)
     assert sorted(p.rsplit("/", 1)[-1] for p in rep.plots) == ["fig30_w0p01.png", "fig30_w0p1.png"]
     assert all((tmp_path / p.rsplit("/", 1)[-1]).stat().st_size > 10_000 for p in rep.plots)
+
+
+def test_fig27_traces_settle_on_the_frozen_values(tmp_path, table1):
+    from analogsim.record.table1 import fig27_figures
+
+    rows = [r for r in table1.rows if r["altitude_km"] in (2.0, 5.0)]
+    boards = {omega: load_sysfun_board(omega) for omega in (0.1, 0.01)}
+    paths = fig27_figures(boards, rows, tmp_path)
+    assert [p.name for p in paths] == ["fig27_w0p1.png", "fig27_w0p01.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+
+
+def test_table1_plot_writes_figure_27(tmp_path):
+    rep = reproduce("table1", plot_dir=tmp_path)
+    assert sorted(p.rsplit("/", 1)[-1] for p in rep.plots) == ["fig27_w0p01.png", "fig27_w0p1.png", "table1.png"]
 
 
 def test_reproduce_list_names_table1_and_fig30(cli):
