@@ -10,6 +10,7 @@ importing them all.
 from __future__ import annotations
 
 import importlib
+import inspect
 from dataclasses import dataclass, field
 
 from ..errors import AnalogsimError
@@ -69,6 +70,10 @@ def reproduce(name: str, plot_dir=None, profile: str = "ideal", **options) -> Re
     if name not in REGISTRY:
         raise AnalogsimError(f"no reproducible result {name!r}; known: {', '.join(REGISTRY) or 'none'}")
     module = importlib.import_module(REGISTRY[name][0])
+    known = inspect.signature(module.reproduce).parameters
+    unknown = sorted(key for key in options if key not in known)
+    if unknown:
+        raise AnalogsimError(f"reproduce {name} takes no option {', '.join(unknown)}")
     return module.reproduce(plot_dir=plot_dir, profile=profile, **options)
 
 
@@ -84,3 +89,5 @@ register("wind-variance", "analogsim.record.wind_variance", "wind filter varianc
 register("zadeh-check", "analogsim.record.zadeh_check", "transform (5) of the weighting function from adjoint runs vs the zero-state solution of (28)-(29)")
 # the launch vehicle of section V (issue 13): Figure 32 and the adjoint bending-moment envelope (a reconstruction)
 register("launch-vehicle", "analogsim.record.launch_vehicle", "launch vehicle (reconstruction): design-wind bending moment (Figure 32) and 3-sigma envelope from adjoint runs vs Lyapunov")
+# what the REAC's own column says (issue 22): hand-set machines, the setting error fitted to Table 1's computer column
+register("reac-column", "analogsim.record.reac_column", "Table 1's computer column beside hand-set emulated REACs: setting error fitted per set-up")

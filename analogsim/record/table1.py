@@ -39,7 +39,8 @@ FIG27_SAMPLES = 601
 
 def read_table1(path=None) -> list[dict]:
     """Table 1 as rows: ``altitude_km, omega, computer_re/im`` (None where the
-    table gives none), ``calculated_re/im``, ``usable`` (bool)."""
+    table gives none), ``calculated_re/im``, ``usable`` (bool), and ``printed``:
+    the computer column's numbers as the table prints them (their digits)."""
     path = path or data_path(TABLE1_FILE)
     with open(path, encoding="utf-8") as stream:
         lines = [line for line in stream if line.strip() and not line.lstrip().startswith("#")]
@@ -54,6 +55,7 @@ def read_table1(path=None) -> list[dict]:
             "calculated_re": float(rec["calculated_re"]),
             "calculated_im": float(rec["calculated_im"]),
             "usable": rec["usable"].strip().lower() == "yes",
+            "printed": {key: rec[key].strip() for key in ("computer_re", "computer_im")},
         })
     return rows
 
@@ -129,7 +131,8 @@ def reproduce(plot_dir=None, profile: str = "ideal", max_time: float = MAX_TIME)
         "(computer = its REAC); errors are |difference| in % of Hm = 0.2",
         "the interim coefficients are recovered from this table's calculated column (`reproduce wind-coefficients`), so "
         "at the usable altitudes (30) is that column to its rounding by construction, and the emulator's agreement with "
-        "it checks the boards, not the model; the REAC's computer column is the independent measurement",
+        "it checks the boards, not the model; the REAC's computer column is the independent measurement "
+        "(`reproduce reac-column`)",
     ]
     for omega in BOARD_FILES:
         usable = [r for r in rows if r["omega"] == omega and r["usable"]]

@@ -16,7 +16,11 @@ def run(args) -> int:
         from pathlib import Path
 
         Path(args.plot).mkdir(parents=True, exist_ok=True)
-    rep = record.reproduce(args.name, plot_dir=args.plot, profile=args.profile or "ideal")
+    options = {key: value for key, value in (("seed", args.seed), ("members", args.members), ("sigma", args.sigma))
+               if value is not None}
+    if args.no_tolerances:
+        options["tolerances"] = False
+    rep = record.reproduce(args.name, plot_dir=args.plot, profile=args.profile or "ideal", **options)
     print(json.dumps(rep.to_dict(), indent=2, default=_json_default) if args.json else rep.to_text())
     return 0
 
@@ -37,4 +41,11 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object (its `rows` a list of objects)")
     p.add_argument("--plot", metavar="DIR", help="write the result's plots into DIR")
     p.add_argument("--profile", help="machine profile for the emulated runs (default ideal)")
+    # the hand-set machines of `reproduce reac-column`
+    p.add_argument("--seed", type=int, help="reac-column: the seed of the hand-set machines' draws (default 1)")
+    p.add_argument("--members", type=int, help="reac-column: hand-set machines per set-up (default 200)")
+    p.add_argument("--sigma", type=float,
+                   help="reac-column: the rows' setting error in dial units, instead of the fitted one")
+    p.add_argument("--no-tolerances", action="store_true",
+                   help="reac-column: the ideal machine with exact dials; only the setting error")
     p.set_defaults(func=run)
