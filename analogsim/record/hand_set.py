@@ -84,8 +84,8 @@ class Tolerances:
     multiplier: float = 5e-3
 
     def describe(self) -> str:
-        return (f"resistors and capacitors within ±{self.resistor * 100:g} % and ±{self.capacitor * 100:g} %, "
-                f"multiplier static gain error within ±{self.multiplier * 100:g} % (uniform)")
+        return (f"resistors within ±{self.resistor * 100:g} %, capacitors within ±{self.capacitor * 100:g} %, "
+                f"multipliers' static gain error within ±{self.multiplier * 100:g} % (each uniform)")
 
 
 def member_profile(tolerances: Tolerances | None) -> Profile:
