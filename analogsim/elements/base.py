@@ -173,6 +173,11 @@ class ElementRule:
     # ``memory(el, resolver) -> analogsim.elements.modes.Memory``; its code reads the state
     # the runtime keeps (``ModeLock.state``; see analogsim.runtime.switching)
     memory: Callable | None = field(default=None, compare=False, repr=False)
+    # optional, for an element that holds a record of its own while a run goes on (a noise
+    # generator): ``footprint(el, resolver, until, rows) -> bytes`` over ``until`` machine
+    # seconds for ``rows`` realizations side by side (an ensemble's members), for the memory
+    # estimate of a sweep or an ensemble (analogsim.runtime.footprint)
+    footprint: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:
         if self.ports:

@@ -56,6 +56,11 @@ BLOCK = 1024
 MAX_SAMPLES = 1_000_000
 #: Sample rms (machine units) above which the check warns: peaks of 5 rms would overload the output amplifier.
 RMS_WARNING = 0.2
+#: Bytes of drawn blocks a generator keeps (at least two: an interval may straddle two blocks);
+#: a block let go is drawn again, the same, should it be read again.
+CACHE_BYTES = 64_000_000
+#: Values drawn at a time into a block (a block of a large ensemble is drawn in parts).
+_DRAW_VALUES = 1_000_000
 
 
 class NoiseSource:
@@ -71,7 +76,8 @@ class NoiseSource:
         self.members = members
         self.rms = math.sqrt(self.q / self.dt)
         self._rows = members or 1
-        self._blocks: dict[int, np.ndarray] = {}
+        self._blocks: dict[int, np.ndarray] = {}  # in the order last read (the least recent first)
+        self._keep = self.blocks_kept(self._rows)
         # the last interval of an ensemble's one-instant calls: k, the members' z_k and z_{k+1} - z_k
         self._k: int | None = None
         self._z0 = self._dz = None
@@ -80,16 +86,37 @@ class NoiseSource:
         """The same generator in an ensemble of ``members`` independent realizations."""
         return NoiseSource(self.q, self.dt, self.seed, members=int(members))
 
+    @staticmethod
+    def blocks_kept(rows: int) -> int:
+        """Blocks of ``rows`` realizations a generator keeps drawn (:data:`CACHE_BYTES`)."""
+        return max(2, CACHE_BYTES // (BLOCK * rows * 8))
+
+    @staticmethod
+    def footprint(blocks: int, rows: int) -> int:
+        """Bytes a generator holds over a record of ``blocks`` blocks of ``rows`` realizations."""
+        block = BLOCK * rows * 8
+        return min(blocks, NoiseSource.blocks_kept(rows)) * block + min(block, 2 * _DRAW_VALUES * 8)
+
     # -- the record ------------------------------------------------------------------
     def _block(self, b: int) -> np.ndarray:
         """Block ``b`` of the record, (BLOCK, rows): sample by sample, every member's value side by side."""
-        block = self._blocks.get(b)
+        block = self._blocks.pop(b, None)
         if block is None:
-            rng = np.random.default_rng([self.seed, b])
-            # drawn member by member (row by row), kept sample by sample: an ensemble reads
-            # all members of one sample at a time
-            block = np.ascontiguousarray((self.rms * rng.standard_normal((self._rows, BLOCK))).T)
-            self._blocks[b] = block
+            block = self._draw(b)
+            while len(self._blocks) >= self._keep:
+                del self._blocks[next(iter(self._blocks))]
+        self._blocks[b] = block  # (now the most recent)
+        return block
+
+    def _draw(self, b: int) -> np.ndarray:
+        rng = np.random.default_rng([self.seed, b])
+        # drawn member by member (row by row; in parts, the one stream of the block's generator),
+        # kept sample by sample: an ensemble reads all members of one sample at a time
+        block = np.empty((BLOCK, self._rows))
+        part = max(1, _DRAW_VALUES // BLOCK)
+        for r in range(0, self._rows, part):
+            rows = min(part, self._rows - r)
+            block[:, r : r + rows] = (self.rms * rng.standard_normal((rows, BLOCK))).T
         return block
 
     def samples(self, k) -> np.ndarray:
@@ -212,6 +239,14 @@ def _validate_noise(el, resolver, profile):
     return out
 
 
+def _footprint_noise(el, resolver, until: float, rows: int) -> int:
+    """Bytes of the record a run of ``until`` machine seconds holds drawn (:meth:`NoiseSource.footprint`)."""
+    _, dt, _ = _settings(el, resolver)
+    if not (dt > 0 and until > 0 and math.isfinite(until / dt)):
+        return 0
+    return NoiseSource.footprint(math.ceil((until / dt + 2) / BLOCK), rows)
+
+
 NOISE = ElementRule(
     kind="noise",
     aliases=("noisegen",),
@@ -231,6 +266,7 @@ NOISE = ElementRule(
     "segment boundaries",
     emit=_emit_noise,
     validate=_validate_noise,
+    footprint=_footprint_noise,
     ops=one_op,
     symbol=Symbol(shape="box", label="noise", precedes=True),
 )

@@ -62,10 +62,11 @@ class BatchSolve:
     ``x`` (n, P, members) (``CompiledBoard.batch.members``);
     ``index``: the watched nets; ``level``: the overload level; ``record``: the
     nets to record at the samples (:meth:`recorded`), evaluated together with
-    the lamps' look at them."""
+    the lamps' look at them; ``samples``: how many it will record (room for
+    them is laid out at once, in the record's final layout)."""
 
     def __init__(self, rhs, nets, n: int, members: int, index, level: float, options: dict, guard, record, compiled,
-                 meter: "Progress | None" = None):
+                 meter: "Progress | None" = None, samples: int = 0):
         try:
             self.stepper = Stepper(**options)
         except (ValueError, TypeError) as err:
@@ -80,13 +81,13 @@ class BatchSolve:
         self.record = np.asarray(record, dtype=int)
         self._rows = np.concatenate([self.index, self.record])  # the nets evaluated at every point
         self.switching = None  # every member's elements with memory (analogsim.runtime.memory), if any
-        self._recorded: list[tuple[np.ndarray, np.ndarray]] = []
+        self._times = np.empty(samples)
+        self._record = np.empty((self.record.size, members, samples))  # (recorded nets, members, samples)
+        self._filled = 0
 
     def recorded(self) -> tuple[np.ndarray, np.ndarray]:
-        """The samples so far: times (S,) and the recorded nets, (len(record), S, members)."""
-        if not self._recorded:
-            return np.zeros(0), np.zeros((self.record.size, 0, self.m))
-        return np.concatenate([t for t, _ in self._recorded]), np.concatenate([v for _, v in self._recorded], axis=1)
+        """The samples so far: times (S,) and the recorded nets, (len(record), members, S)."""
+        return self._times[: self._filled], self._record[:, :, : self._filled]
 
     def look(self, t: np.ndarray, y: np.ndarray, record: bool = True) -> None:
         """Points that are not the solver's (the start of the run): recorded, and the lamps look."""
@@ -157,8 +158,14 @@ class BatchSolve:
 
     def _keep(self, t: np.ndarray, kept: np.ndarray) -> None:
         check_finite(self.compiled, self.record, t, kept)
-        if t.size:
-            self._recorded.append((t, kept))
+        a, b = self._filled, self._filled + t.size
+        if b > self._times.size:  # more than the samples announced: room for them
+            grow = b - self._times.size
+            self._times = np.concatenate([self._times, np.empty(grow)])
+            self._record = np.concatenate([self._record, np.empty(self._record.shape[:2] + (grow,))], axis=2)
+        self._times[a:b] = t
+        self._record[:, :, a:b] = kept.transpose(0, 2, 1)
+        self._filled = b
 
     def solve(self, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=()) -> Integration:
         """From ``t0`` to ``t1`` (``y0`` raveled); raises :class:`RunError` if the solver fails."""
@@ -168,7 +175,7 @@ class BatchSolve:
             with self.guard.solving(t0, t1):
                 self.guard.start(fun, t0, y0)
                 run = self.stepper.integrate(self.guard.watching(fun), t0, t1, y0, t_eval, corners, on_step=self._step,
-                                             on_steps=self._chunk, switching=self.switching)
+                                             on_steps=self._chunk, switching=self.switching, keep_samples=False)
         except (ValueError, TypeError) as err:
             raise self.guard.solver_error(err, t0, t1) from None
         if run.status < 0:
@@ -224,7 +231,8 @@ def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarra
     channels = channels_of(board, compiled.net_names)
     record = [compiled.net_index(c.net) for c in channels]
     solve = BatchSolve(compiled.batch.rhs, compiled.batch.members, n, m, [k for _, k in compiled.watched],
-                       compiled.profile.overload, options, guard, record, compiled, meter=meter)
+                       compiled.profile.overload, options, guard, record, compiled, meter=meter,
+                       samples=t_eval.size + int(sample_start))
     y0 = x0.reshape(-1)
     switching = MemberSwitching(compiled, m)
     if switching:  # the end of IC: every member's elements with memory take their states
@@ -239,7 +247,7 @@ def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarra
     t, values = solve.recorded()
     return dict(
         members=m, t=t,
-        traces={c.name: np.ascontiguousarray(values[i].T) for i, c in enumerate(channels)},  # (members, samples)
+        traces={c.name: values[i] for i, c in enumerate(channels)},  # (members, samples), each contiguous
         overloads=lit_overloads(compiled, solve.lamps, members=True), modes=np.where(t > 0.0, "OP", "IC"),
         profile=compiled.profile.name, solver=options, **record_fields(board, channels),
     )

@@ -26,6 +26,8 @@ from __future__ import annotations
 import numpy as np
 
 from .batch import Progress, run_members
+from .footprint import check_study
+from .guard import sample_count
 from ..compile import compile_board
 from ..errors import RunError
 from ..netlist.ir import Board
@@ -49,6 +51,7 @@ def run_ensemble(
     profile=None,
     params: dict | None = None,
     progress: bool = False,
+    memory=None,
     **solver,
 ) -> EnsembleResult:
     """IC, then OP for ``until`` machine seconds, for ``members`` noise realizations at once.
@@ -67,6 +70,10 @@ def run_ensemble(
         As :meth:`Board.run`.
     progress : bool
         A progress line on stderr (for a long ensemble).
+    memory : float or str, optional
+        The memory budget in bytes (default: a share of the machine's; 0: none);
+        an ensemble beyond it is refused up front with its estimate
+        (:mod:`analogsim.runtime.footprint`).
     **solver
         ``solve_ivp`` options (default :data:`analogsim.runtime.run.DEFAULT_SOLVER`).
 
@@ -101,6 +108,9 @@ def run_ensemble(
     meter = Progress(f"ensemble of {members} members", until, progress)
     # corners: table breakpoints the time base passes, and every noise sample instant
     corners = single.segment_times(0.0, x0, until)
+    samples = int(np.count_nonzero(grid > 0.0)) + 1
+    check_study(batch, f"the ensemble of {members} members", members, samples, 0, until, options["method"],
+                noise_rows=members, memory=memory)  # (an ensemble records its samples only, not its corners)
     fields = run_members(batch, board, np.repeat(x0[:, None], members, axis=1), until, grid[grid > 0.0], corners,
                          options, guard, meter, sample_start=bool(grid[0] == 0.0))
     return EnsembleResult(notes=notes, **fields)
@@ -108,7 +118,7 @@ def run_ensemble(
 
 def _grid(t_eval, samples, until: float) -> np.ndarray:
     if t_eval is None:
-        return np.linspace(0.0, until, max(int(samples or DEFAULT_SAMPLES), 2))
+        return np.linspace(0.0, until, sample_count(samples) or DEFAULT_SAMPLES)
     grid = np.atleast_1d(np.asarray(t_eval, dtype=float))
     if grid.ndim != 1 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0):
         raise RunError("t_eval: expected increasing, finite machine times")

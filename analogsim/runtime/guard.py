@@ -55,6 +55,7 @@ __all__ = [
     "DIVERGE",
     "MAX_SAMPLES",
     "check_samples",
+    "sample_count",
     "GUARD_OPTIONS",
     "profile_budgets",
 ]
@@ -102,6 +103,15 @@ class _Stopped:
     """What :meth:`RunGuard.failure` reads of a solver that stopped."""
 
     message: str
+
+
+def sample_count(value, option: str = "samples="):
+    """``value`` as a number of samples (None: the default): a whole number, at least 2."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 2:
+        raise RunError(f"{option}{value!r}: expected a whole number of samples, at least 2 (the ends of the run)")
+    return int(value)
 
 
 def check_samples(n: int, duration: float) -> None:

@@ -67,17 +67,24 @@ class _Samples:
     :class:`~scipy.integrate.DenseOutput` evaluates; any other method's dense
     output is called as it comes."""
 
-    def __init__(self, t_eval: np.ndarray, n: int):
+    def __init__(self, t_eval: np.ndarray, n: int, window: int | None = None):
         self.t_eval = t_eval
-        self.values = np.empty((n, t_eval.size))
+        # None: room for every sample; else for about ``window`` at a time (:meth:`release`)
+        self.window = window
+        self.values = np.empty((n, t_eval.size if window is None else min(window, t_eval.size)))
+        self.offset = 0  # samples before it were handed over and let go
         self._held: list[tuple[RkDenseOutput, int, int]] = []
         self._count = 0
         self._limit = max(1, SAMPLE_VALUES // max(n, 1))
 
     def take(self, dense, a: int, b: int, now: bool = False) -> None:
         """Samples ``a`` to ``b`` (exclusive) lie in the step of ``dense`` (``now``: interpolated at once)."""
+        if b - self.offset > self.values.shape[1]:  # (one step may hold more than the window)
+            grown = np.empty((self.values.shape[0], b - self.offset))
+            grown[:, : self.values.shape[1]] = self.values
+            self.values = grown
         if now or RkDenseOutput is None or type(dense) is not RkDenseOutput:
-            self.values[:, a:b] = dense(self.t_eval[a:b])
+            self.values[:, a - self.offset : b - self.offset] = dense(self.t_eval[a:b])
             return
         self._held.append((dense, a, b))
         self._count += b - a
@@ -99,7 +106,20 @@ class _Samples:
         p = np.cumprod(np.repeat(x[:, None], order + 1, axis=1), axis=1)  # x, x^2, ... as scipy forms them
         Q = np.stack([d.Q for d, _, _ in held])  # (steps, n, order + 1)
         y_old = np.stack([d.y_old for d, _, _ in held])  # (steps, n)
-        self.values[:, where] = (h[:, None] * np.einsum("snk,sk->sn", Q[step], p) + y_old[step]).T
+        self.values[:, where - self.offset] = (h[:, None] * np.einsum("snk,sk->sn", Q[step], p) + y_old[step]).T
+
+    def between(self, a: int, b: int) -> np.ndarray:
+        """Samples ``a`` to ``b`` (exclusive), not let go."""
+        return self.values[:, a - self.offset : b - self.offset]
+
+    def held(self, sent: int, done: int) -> bool:
+        """Whether the samples taken since ``sent`` fill the window (time to hand them over)."""
+        return self.window is not None and done - sent >= self.window
+
+    def release(self, upto: int) -> None:
+        """The samples before ``upto`` (all taken so far) were handed over: fresh room for the next."""
+        self.values = np.empty((self.values.shape[0], min(self.window or 1, self.t_eval.size - upto)))
+        self.offset = upto
 
 
 @dataclass
@@ -140,7 +160,7 @@ class Stepper:
         self.progress: tuple[list, list] = ([], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
-                  switching=None) -> Integration:
+                  switching=None, keep_samples: bool = True) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
@@ -149,14 +169,16 @@ class Stepper:
         step_y, t, y)`` with the step ends (times, states (n, k)) in chunks,
         each chunk starting where the one before ended (the first at ``(t0,
         y0)``), and the samples taken since the chunk before; ``switching``:
-        the switches to stop and change over at (see the module's text)."""
+        the switches to stop and change over at (see the module's text);
+        ``keep_samples=False``: the samples handed to ``on_steps`` are let go
+        (the result's ``y`` holds only those taken after the last chunk)."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
         y0 = np.asarray(y0, dtype=float)
         chunk = max(2, CHUNK_VALUES // max(y0.size, 1))
-        sampler = _Samples(t_eval, y0.size)
-        samples = sampler.values
+        # (a batch's samples, states × members × samples, need not all be held at once)
+        sampler = _Samples(t_eval, y0.size, window=None if keep_samples else chunk)
         sent = 0  # samples handed over with a chunk
         step_t, step_y = [float(t0)], [y0]
         self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
@@ -179,9 +201,9 @@ class Stepper:
             if solver.status == "failed":
                 sampler.flush()
                 if on_steps is not None:
-                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
                 return Integration(
-                    t_eval[:done], samples[:, :done], status=-1, message=str(message), steps=steps,
+                    t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=-1, message=str(message), steps=steps,
                     nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
                 )
             t, y = solver.t, solver.y
@@ -200,10 +222,12 @@ class Stepper:
             if upto > done:
                 sampler.take(dense or solver.dense_output(), done, upto, now=dense is not None)
                 done = upto
-            if on_steps is not None and len(step_t) >= chunk:
+            if on_steps is not None and (len(step_t) >= chunk or sampler.held(sent, done)):
                 sampler.flush()
-                on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
                 sent = done
+                if not keep_samples:
+                    sampler.release(sent)
                 step_t, step_y = [t], [y]
                 self.progress = (step_t, step_y)
             if fired is not None:
@@ -217,8 +241,8 @@ class Stepper:
         nfev += solver.nfev
         sampler.flush()
         if on_steps is not None and (len(step_t) > 1 or sent < done):
-            on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
-        return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev, pieces=pieces.done())
+            on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
+        return Integration(t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=0, message="", steps=steps, nfev=nfev, pieces=pieces.done())
 
     def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
         if self._carry_on:

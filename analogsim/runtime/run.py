@@ -20,7 +20,7 @@ import numpy as np
 
 from ..compile import CompiledBoard, compile_board
 from ..errors import RunError
-from .guard import check_samples
+from .guard import check_samples, sample_count
 from .integrate import Stepper
 from .lamps import OVERLOAD_TOLERANCE, Lamps
 from ..netlist.ir import Board
@@ -68,7 +68,7 @@ class Machine:
         # step-count, wall-time and divergence guards (analogsim.runtime.guard): their options leave self.solver
         self.solver, self.guard = solver_settings(compiled, solver)
         self.guard.overloads = self._overloads_so_far
-        self.samples = samples
+        self.samples = sample_count(samples)  # (0 is not "the default")
         self.samples_per_second = samples_per_second
         self.switches = Switches(compiled)  # comparators, limiters: the solver restarts at each switch
         self._running = None  # (stepper, rhs) while a solve is under way
@@ -368,6 +368,7 @@ def run_board(board: Board, until=None, profile=None, params=None, freeze=None, 
     ``holds`` is a sequence of ``(at, duration)``: HOLD at machine time ``at`` for
     ``duration`` seconds, then OP again; the run still ends at ``until``.
     """
+    samples = sample_count(samples)
     compiled = compile_board(board, profile=profile, params=params, freeze=freeze)
     if until is None and freeze:
         return run_to_steady_state(compiled, samples=samples, **solver)

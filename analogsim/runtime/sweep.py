@@ -17,6 +17,8 @@ import numpy as np
 
 from ..check import SettingResolver, resolve_params
 from .batch import Progress, run_members
+from .footprint import check_study
+from .guard import sample_count
 from ..compile import CompiledBoard, compile_board, swept_and_derived
 from ..errors import RunError
 from ..expr import parse_expr
@@ -74,13 +76,16 @@ def sweep_board(
     params: dict | None = None,
     samples: int = 1001,
     progress: bool = False,
+    memory=None,
     **solver,
 ) -> SweepResult:
     """Run ``board`` once for every value of ``param``, all members in one solve.
 
     ``param`` is a board param, or a net: then each member holds that net at
     its value, as ``--freeze`` does for one run (the report froze the time
-    input of its function generators to check the frozen system function)."""
+    input of its function generators to check the frozen system function).
+    ``memory``: the budget in bytes (default: a share of the machine's; 0: none),
+    refused up front with its estimate (:mod:`analogsim.runtime.footprint`)."""
     values = np.atleast_1d(np.asarray(values, dtype=float))
     if values.ndim != 1 or values.size == 0 or not np.isfinite(values).all():
         raise RunError(f"sweep of {param}: expected a list of one or more finite values, got {values.tolist()!r}")
@@ -96,7 +101,9 @@ def sweep_board(
     # the real machine's stiff lags want an implicit method (its raised step budget is a single run's)
     options, guard = solver_settings(compiled, solver, hints=("method",), members=len(values))
     corners = compiled.segment_times(0.0, x0, until)  # every member's corners
-    grid = np.linspace(0.0, until, max(int(samples), 2))
+    grid = np.linspace(0.0, until, sample_count(samples))
     t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
+    check_study(compiled, f"the sweep of {param} ({len(values)} members)", len(values), t_eval.size + 1, len(corners), until,
+                options["method"], memory=memory)
     meter = Progress(f"sweep of {param} ({len(values)} members)", until, progress)
     return SweepResult(param=param, values=values, **run_members(compiled, board, x0, until, t_eval, corners, options, guard, meter))

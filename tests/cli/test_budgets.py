@@ -190,6 +190,13 @@ def test_a_raised_step_budget_is_never_silent():
     result = board.run(profile="reac", until=0.5)
     assert any("may take 1000000 solver steps (--max-steps), not 100000" in n for n in result.notes)
     assert not any("solver steps" in n for n in board.run(until=0.5).notes)
-    with pytest.raises(StepLimitError, match=r"\(--max-steps; the reac profile's amplifier lags make the set-up stiff"):
-        board.run(profile="reac", until=1e6)
-    assert MAX_STEPS == 100_000
+    from analogsim.runtime.options import solver_settings
+
+    compiled = board.compile(profile="reac")
+    _, guard = solver_settings(compiled, {})
+    assert guard.max_steps == 1_000_000 and MAX_STEPS == 100_000
+    guard.max_steps = 3  # (the stop says why its budget is what it is)
+    with guard.solving(0.0, 1.0), pytest.raises(StepLimitError, match=r"\(--max-steps; the reac profile's amplifier lags"):
+        for _ in range(5):
+            guard.step(0.0, compiled.initial_state())
+    assert solver_settings(compiled, {"max_steps": 500})[1].note is None  # the user's own budget needs no word

@@ -9,6 +9,8 @@ import numpy as np
 from ...errors import AnalogsimError
 from ...io.files import add_allow_outside, write_output
 from ...io.output import check_output
+from ...runtime.footprint import MEMORY_FRACTION
+from ...runtime.guard import sample_count
 
 from ._common import add_timeout, budgets_epilog
 from ._common import load_any as _load_any
@@ -31,6 +33,7 @@ def _parse_holds(items) -> list[tuple[float, float]]:
 def run(args) -> int:
     from ...compile import parse_assignments
 
+    sample_count(args.samples, "--samples ")  # (0 is not "the default")
     board = _load_any(args.board)
     for path, what in ((args.csv, "CSV file"), (args.plot, "plot")):  # refused before the run, not after it
         if path:
@@ -92,7 +95,7 @@ def _sweep(args, board, params) -> int:
     name, values = parse_sweep(args.sweep)
     result = sweep_board(
         board, name, values, until=args.until, profile=args.profile, params=params,
-        samples=args.samples or 1001, progress=not args.quiet,
+        samples=args.samples or 1001, progress=not args.quiet, memory=args.memory,
         method=args.method, rtol=args.rtol, atol=args.atol,
         max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
     )
@@ -113,7 +116,7 @@ def _ensemble(args, board, params) -> int:
 
     result = run_ensemble(
         board, args.ensemble, until=args.until, profile=args.profile, params=params,
-        samples=args.samples, progress=not args.quiet,
+        samples=args.samples, progress=not args.quiet, memory=args.memory,
         method=args.method, rtol=args.rtol, atol=args.atol,
         max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
     )
@@ -160,6 +163,8 @@ def add_parser(sub) -> None:
     p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
     p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, all in one batched solve")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    p.add_argument("--memory", metavar="AMOUNT", help=f"memory budget of a sweep or an ensemble, e.g. 2G or 512M (default "
+                   f"{MEMORY_FRACTION:g} of the machine's memory; 0: none); a study beyond it is refused up front with its estimate")
     # the run guards (docs/reliability.md)
     p.add_argument("--max-steps", type=int, metavar="N", help="solver steps a run may take (default: the profile's, below; 0: no limit)")
     p.add_argument("--diverge", type=float, metavar="LEVEL", help="machine units at which an integrator has diverged (default 1e6; 0: never)")
