@@ -38,6 +38,7 @@ import io
 import keyword
 import math
 import re
+import sys
 import tokenize
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -100,6 +101,30 @@ class _Program:
     headers: list[Statement] = field(default_factory=list)
 
 
+def _syntax_error(err: SyntaxError, lines: list[str], path: str) -> ParseError:
+    """Python's refusal of the text as one error at its line and column (none where Python gives none)."""
+    message, col = err.msg, err.offset or None
+    digits = re.search(r"value has (\d+) digits", message)
+    if digits:  # Python's limit on integer literals, in the file's words
+        line = lines[err.lineno - 1] if err.lineno and 0 < err.lineno <= len(lines) else ""
+        literal = re.search(r"\d{%d,}" % int(digits.group(1)), line)
+        col = literal.start() + 1 if literal else None
+        message = f"a number of {digits.group(1)} digits, more than the {sys.get_int_max_str_digits()} a number may have"
+    return ParseError(f"cannot read DDA: {message}; expected lines `name = element(arguments)`", Location(path, err.lineno, col))
+
+
+def _line_too_deep(lines: list[str]) -> int:
+    """The first line that alone is too deeply nested to read (else the longest line)."""
+    for n, line in enumerate(lines, 1):
+        try:
+            parse_source(line)
+        except (ValueError, RecursionError, MemoryError):
+            return n
+        except SyntaxError:  # (a statement over several lines: not this one's fault alone)
+            continue
+    return max(range(len(lines)), key=lambda i: len(lines[i])) + 1 if lines else 1
+
+
 def looks_like_dda(text: str) -> bool:
     """Whether ``text`` reads as a DDA program (assignments of element calls)."""
     try:
@@ -125,19 +150,16 @@ def read_dda(text: str, path: str = "<dda>", profile: str | None = None) -> Boar
 def _parse(text: str, path: str) -> _Program:
     lines = text.splitlines()
     if len(lines) > g.MAX_STATEMENTS * 4:
-        raise ParseError(f"more than {g.MAX_STATEMENTS * 4} lines", Location(path, 1))
+        raise ParseError(f"more than {g.MAX_STATEMENTS * 4} lines", Location(path, g.MAX_STATEMENTS * 4 + 1))
     try:
         tree = parse_source(text, filename=path)
     except SyntaxError as err:
-        raise ParseError(
-            f"cannot read DDA: {err.msg}; expected lines `name = element(arguments)`",
-            Location(path, err.lineno, err.offset),
-        ) from None
+        raise _syntax_error(err, lines, path) from None
     except (ValueError, RecursionError, MemoryError):
-        raise ParseError("cannot read DDA: nested too deeply or not text", Location(path, 1)) from None
+        raise ParseError("cannot read DDA: nested too deeply or not text", Location(path, _line_too_deep(lines))) from None
     notes, headers = _comments(text, path)
     if len(tree.body) > g.MAX_STATEMENTS:
-        raise ParseError(f"more than {g.MAX_STATEMENTS} statements", Location(path, 1))
+        raise ParseError(f"more than {g.MAX_STATEMENTS} statements", Location(path, tree.body[g.MAX_STATEMENTS].lineno))
     assigns: list[_Assign] = []
     seen: dict[str, _Assign] = {}
 

@@ -112,6 +112,13 @@ class _BoardParser:
         self.channels: list[Channel] = []
         self.comments: list[Comment] = []
         self.order: list[tuple[str, int]] = []
+        # name -> what it names, by what is named: one look-up per statement, not a scan of the board
+        self.named: dict[str, dict[str, object]] = {"param": {}, "table": {}, "element": {}, "channel": {}, "include": {}}
+
+    def add_named(self, what: str, name: str, item, into: list) -> None:
+        """``item`` joins the board's ``into`` list under ``name`` (a name of kind ``what``)."""
+        self.named[what].setdefault(name, item)
+        into.append(item)
 
     def loc(self, lineno: int, col: int | None = None) -> Location:
         return Location(self.path, lineno, col)
@@ -296,15 +303,15 @@ class _BoardParser:
         if b["="][0] != "=":
             raise ParseError("expected `param NAME = FORMULA`", b["="][1])
         name = b["name"][0]
-        if any(p.name == name for p in self.params):
+        if name in self.named["param"]:
             raise ParseError(f"param {name!r} defined twice", b["name"][1])
         expr = parse_expr(b["expr"][0], b["expr"][1])
-        self.params.append(Param(name, expr, comment, self.loc(lineno, 1)))
+        self.add_named("param", name, Param(name, expr, comment, self.loc(lineno, 1)), self.params)
         self.order.append(("param", len(self.params) - 1))
 
     def on_channel(self, b, words, comment, lineno):
         name = b["name"][0]
-        if any(c.name == name for c in self.channels):
+        if name in self.named["channel"]:
             raise ParseError(f"channel {name!r} defined twice", b["name"][1])
         scale = b.get("scale", (1.0,))[0]
         if scale == 0:
@@ -312,7 +319,7 @@ class _BoardParser:
         ch = Channel(
             name, b["net"][0], scale, b.get("unit", ("",))[0], b.get("var", ("",))[0], comment, self.loc(lineno, 1)
         )
-        self.channels.append(ch)
+        self.add_named("channel", name, ch, self.channels)
         self.order.append(("channel", len(self.channels) - 1))
 
     # -- tables --------------------------------------------------------------------------
@@ -382,7 +389,7 @@ class _BoardParser:
 
     def add_table(self, name, xs, ys, source, comment, lineno):
         loc = self.loc(lineno, 1)
-        if any(t.name == name for t in self.tables):
+        if name in self.named["table"]:
             raise ParseError(f"table {name!r} defined twice", loc)
         if len(xs) < 2:
             raise ParseError(f"table {name!r} has {len(xs)} points, expected at least 2", loc)
@@ -390,7 +397,7 @@ class _BoardParser:
             raise ParseError(f"table {name!r} has {len(xs)} points, more than the limit of {g.MAX_TABLE_POINTS}", loc)
         if any(b <= a for a, b in zip(xs, xs[1:])):
             raise ParseError(f"table {name!r}: breakpoints must increase strictly", loc)
-        self.tables.append(Table(name, tuple(xs), tuple(ys), source, comment, loc))
+        self.add_named("table", name, Table(name, tuple(xs), tuple(ys), source, comment, loc), self.tables)
         self.order.append(("table", len(self.tables) - 1))
 
     # -- elements --------------------------------------------------------------------------
@@ -409,8 +416,8 @@ class _BoardParser:
                 f"element {des.text}: unknown kind {kind_word.text!r}, expected one of {', '.join(ELEMENTS)}",
                 self.loc(lineno, kind_word.col),
             )
-        if any(e.designator == des.text for e in self.elements):
-            first = next(e for e in self.elements if e.designator == des.text)
+        first = self.named["element"].get(des.text)
+        if first is not None:
             raise ParseError(f"duplicate designator {des.text} (first at line {first.location.line})", self.loc(lineno, des.col))
         if "=" in out_word.text or "*" in out_word.text:
             raise ParseError(f"element {des.text}: expected its output net after the kind, found {out_word.text!r}", self.loc(lineno, out_word.col))
@@ -446,7 +453,7 @@ class _BoardParser:
                 self.loc(lineno, (words[3].col if len(words) > 3 else out_word.col)),
             )
         el = Element(des.text, rule.kind, output, tuple(inputs), tuple(params), comment, self.loc(lineno, des.col))
-        self.elements.append(el)
+        self.add_named("element", des.text, el, self.elements)
         self.order.append(("element", len(self.elements) - 1))
 
     def input(self, designator: str, rule, word: Word, lineno: int) -> Input:
@@ -483,7 +490,7 @@ class _BoardParser:
         prefix = pword.text
         if not g.NAME_RE.match(prefix) or "=" in prefix:
             raise ParseError(f"include prefix {prefix!r} is not a name: expected a letter, then letters, digits or _", self.loc(lineno, pword.col))
-        first = next((inc for inc in self.includes if inc.prefix == prefix), None)
+        first = self.named["include"].get(prefix)
         if first is not None:
             raise ParseError(f"include prefix {prefix} used twice (first at line {first.location.line})", self.loc(lineno, pword.col))
         bindings: list[tuple[str, str, Location]] = []
@@ -508,7 +515,8 @@ class _BoardParser:
             raise ParseError(f"include {prefix}: {err.message} ({fword.text})", floc) from None
         block = _BoardParser(text, str(target), tuple(chain), self.budget).parse()
         self.flatten(block, prefix, fword.text, bindings, lineno)
-        self.includes.append(Include(prefix, fword.text, tuple((k, v) for k, v, _ in bindings), comment, self.loc(lineno, 1)))
+        include = Include(prefix, fword.text, tuple((k, v) for k, v, _ in bindings), comment, self.loc(lineno, 1))
+        self.add_named("include", prefix, include, self.includes)
         self.order.append(("include", len(self.includes) - 1))
 
     def flatten(self, block: Board, prefix: str, rel: str, bindings, lineno: int) -> None:
@@ -553,20 +561,20 @@ class _BoardParser:
         tmap = {t.name: name("table", t.name) for t in block.tables}
         for p in block.params:
             new = pmap[p.name]
-            if any(q.name == new for q in self.params):
+            if new in self.named["param"]:
                 raise ParseError(f"include {prefix}: param {new!r} is already defined", here)
             expr = overrides.get(p.name) or parse_expr(_rename_names(p.expr.text, pmap), p.location)
-            self.params.append(Param(new, expr, p.comment, p.location))
+            self.add_named("param", new, Param(new, expr, p.comment, p.location), self.params)
         for tb in block.tables:
-            if any(t.name == tmap[tb.name] for t in self.tables):
+            if tmap[tb.name] in self.named["table"]:
                 raise ParseError(f"include {prefix}: table {tmap[tb.name]!r} is already defined", here)
-            self.tables.append(Table(tmap[tb.name], tb.x, tb.y, tb.source, tb.comment, tb.location))
+            self.add_named("table", tmap[tb.name], Table(tmap[tb.name], tb.x, tb.y, tb.source, tb.comment, tb.location), self.tables)
         self.budget[0] -= len(block.elements)
         if self.budget[0] < 0:
             raise ParseError(f"include {prefix}: the flattened board has more than {g.MAX_STATEMENTS} elements", here)
         for el in block.elements:
             designator = f"{prefix}.{el.designator}"
-            if any(e.designator == designator for e in self.elements):
+            if designator in self.named["element"]:
                 raise ParseError(f"include {prefix}: designator {designator} is already used", here)
             settings = []
             for key, value in el.params:
@@ -579,7 +587,8 @@ class _BoardParser:
                     value = tmap.get(value, value)
                 settings.append((key, value))
             inputs = tuple(Input(net(i.net), i.gain, i.location) for i in el.inputs)
-            self.elements.append(Element(designator, el.kind, net(el.output), inputs, tuple(settings), el.comment, el.location))
+            element = Element(designator, el.kind, net(el.output), inputs, tuple(settings), el.comment, el.location)
+            self.add_named("element", designator, element, self.elements)
 
 
 def _own_stack(path: str) -> tuple[Path, ...]:

@@ -293,3 +293,34 @@ def test_annotation_errors_name_their_line(text, match, line):
 def test_a_signal_negated_twice_shares_one_sign_changer():
     board = read_dda("dt = const(0.1)\nv = int(x, dt, 0)\nx = int(neg(v), dt, 0.5)\nw = sum(neg(v), x)\n", "/tmp/n.dda")
     assert [el.output for el in board.elements if el.kind == "inv"] == ["-v"]
+
+
+# -- a fault deeper in the file is reported where it is ----------------------------------------------
+_PROGRAM = "dt = const(0.001)\n\nv = int(mult(0.4, v), mult(4, x), dt, 0)\nx = int(neg(v), dt, 0.5)\n"
+
+
+@pytest.mark.parametrize(
+    "extra, message, line, col",
+    [
+        ("z = " + "-" * 100_000 + "x", "nested too deeply", 6, None),
+        ("z = mult(x, " + "+".join(["1"] * 30_000) + ")", "nested too deeply", 6, None),
+        ("z = mult(" + "9" * 5000 + ", x)", "a number of 5000 digits, more than the", 6, 10),
+        ("z = neg(x", "'(' was never closed", 6, 8),
+    ],
+)
+def test_a_fault_deep_in_the_file_names_its_line_and_column(extra, message, line, col):
+    """DDA errors said line 1 (a program nested too deeply) or column 0 (Python's limit on digits)."""
+    with pytest.raises(ParseError) as info:
+        read_dda(_PROGRAM + "\n" + extra + "\n", "p.dda")
+    err = info.value
+    assert message in err.message and "sys.set_int_max_str_digits" not in err.message
+    assert (err.line, err.col) == (line, col)
+
+
+def test_too_many_statements_names_the_first_beyond_the_limit():
+    from analogsim.io.grammar import MAX_STATEMENTS
+
+    text = _PROGRAM + "".join(f"z{i} = neg(x)\n" for i in range(MAX_STATEMENTS))
+    with pytest.raises(ParseError, match=f"more than {MAX_STATEMENTS} statements") as info:
+        read_dda(text, "p.dda")
+    assert info.value.line == MAX_STATEMENTS + 2  # the three statements above, the blank line among them
