@@ -149,7 +149,7 @@ def study_footprint(compiled, members: int, samples: int, until: float, method, 
         if hook is not None:
             noise += hook(el, resolver, until, noise_rows)
     if noise:
-        fp.parts.append((f"the noise records ({noise_rows} realizations each)", noise))
+        fp.parts.append((f"the noise records ({noise_rows} realization{'s' * (noise_rows != 1)} each)", noise))
     return fp
 
 

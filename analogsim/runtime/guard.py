@@ -239,7 +239,7 @@ class RunGuard:
         try:
             with np.errstate(all="ignore"):
                 finite = bool(np.isfinite(np.asarray(fun(t, x), dtype=float)).all())
-        except (ArithmeticError, ValueError, TypeError):  # the solver meets it and says so
+        except Exception:  # (the solver meets it too, and says so)
             return
         if not finite:
             culprit = self._source_of_nonfinite(t, x) or "the derivative"
