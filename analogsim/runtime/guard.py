@@ -224,7 +224,7 @@ class RunGuard:
         def f(t, x):
             self.evals += 1
             if t != t:  # a step of NaN length: the solver would try it for ever
-                raise self._lost(x)
+                raise self._lost()
             if not self.evals & every:
                 self._clock(t, x)
             return rhs(t, x)
@@ -247,6 +247,7 @@ class RunGuard:
                 f"{culprit} at {self._where(t)}: no solver can start from a value beyond floating point",
                 self._location_of(culprit) or self._board_location(),
             )
+
     def checked(self, rhs):
         """``rhs`` with one check per evaluation: the first non-finite derivative
         (even in a trial step the solver goes on to reject) is kept for the
@@ -315,7 +316,7 @@ class RunGuard:
                 self._board_location(),
             )
 
-    def _lost(self, x) -> NonFiniteError:
+    def _lost(self) -> NonFiniteError:
         """The error for a solver whose time became NaN (its step had no length)."""
         t = self.last_t if self.last_t is not None else self.phase[1]
         culprit = self._source_of_nonfinite(t, self.last_x) if self.last_x is not None else None

@@ -203,8 +203,8 @@ class Stepper:
                 if on_steps is not None:
                     on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
                 return Integration(
-                    t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=-1, message=str(message), steps=steps,
-                    nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
+                    t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=-1, message=str(message),
+                    steps=steps, nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
                 )
             t, y = solver.t, solver.y
             steps += 1
@@ -242,7 +242,8 @@ class Stepper:
         sampler.flush()
         if on_steps is not None and (len(step_t) > 1 or sent < done):
             on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
-        return Integration(t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=0, message="", steps=steps, nfev=nfev, pieces=pieces.done())
+        return Integration(t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=0, message="",
+                           steps=steps, nfev=nfev, pieces=pieces.done())
 
     def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
         if self._carry_on:
