@@ -240,11 +240,11 @@ def write_output(path: str | os.PathLike, what: str, write: Callable[[], object]
     target = Path(path)
     loc = Location(str(path))
     check_output(path, what, reading)
-    if target.is_dir():
-        raise AnalogsimError(f"is a folder; expected a path for the {what}", loc)
-    if not target.parent.is_dir():
-        raise AnalogsimError(f"cannot write the {what}: folder {str(target.parent)!r} does not exist", loc)
     try:
+        if target.is_dir():
+            raise AnalogsimError(f"is a folder; expected a path for the {what}", loc)
+        if not target.parent.is_dir():
+            raise AnalogsimError(f"cannot write the {what}: folder {str(target.parent)!r} does not exist", loc)
         return write()
     except OSError as err:
         raise AnalogsimError(f"cannot write the {what}: {err.strerror or err}", loc) from None

@@ -180,3 +180,9 @@ def test_every_writer_goes_through_the_one_helper():
             if pattern.search(line) and not line.lstrip().startswith("#"):
                 offenders.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
     assert offenders == []
+
+
+def test_a_file_name_the_system_refuses_is_one_line(tmp_path, cli):
+    status, _, err = cli("run", BOARDS / "harmonic_oscillator.board", "--csv", tmp_path / ("a" * 300 + ".csv"))
+    assert status == 2 and err.count("\n") == 1 and "cannot write the CSV file: File name too long" in err
+    assert os.listdir(tmp_path) == []
