@@ -55,6 +55,7 @@ __all__ = [
     "DIVERGE",
     "MAX_SAMPLES",
     "check_samples",
+    "sample_count",
     "GUARD_OPTIONS",
     "profile_budgets",
 ]
@@ -102,6 +103,15 @@ class _Stopped:
     """What :meth:`RunGuard.failure` reads of a solver that stopped."""
 
     message: str
+
+
+def sample_count(value, option: str = "samples="):
+    """``value`` as a number of samples (None: the default): a whole number, at least 2."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 2:
+        raise RunError(f"{option}{value!r}: expected a whole number of samples, at least 2 (the ends of the run)")
+    return int(value)
 
 
 def check_samples(n: int, duration: float) -> None:
@@ -214,7 +224,7 @@ class RunGuard:
         def f(t, x):
             self.evals += 1
             if t != t:  # a step of NaN length: the solver would try it for ever
-                raise self._lost(x)
+                raise self._lost()
             if not self.evals & every:
                 self._clock(t, x)
             return rhs(t, x)
@@ -229,7 +239,7 @@ class RunGuard:
         try:
             with np.errstate(all="ignore"):
                 finite = bool(np.isfinite(np.asarray(fun(t, x), dtype=float)).all())
-        except (ArithmeticError, ValueError, TypeError):  # the solver meets it and says so
+        except Exception:  # (the solver meets it too, and says so)
             return
         if not finite:
             culprit = self._source_of_nonfinite(t, x) or "the derivative"
@@ -237,6 +247,7 @@ class RunGuard:
                 f"{culprit} at {self._where(t)}: no solver can start from a value beyond floating point",
                 self._location_of(culprit) or self._board_location(),
             )
+
     def checked(self, rhs):
         """``rhs`` with one check per evaluation: the first non-finite derivative
         (even in a trial step the solver goes on to reject) is kept for the
@@ -305,7 +316,7 @@ class RunGuard:
                 self._board_location(),
             )
 
-    def _lost(self, x) -> NonFiniteError:
+    def _lost(self) -> NonFiniteError:
         """The error for a solver whose time became NaN (its step had no length)."""
         t = self.last_t if self.last_t is not None else self.phase[1]
         culprit = self._source_of_nonfinite(t, self.last_x) if self.last_x is not None else None
