@@ -173,6 +173,12 @@ class ElementRule:
     # ``memory(el, resolver) -> analogsim.elements.modes.Memory``; its code reads the state
     # the runtime keeps (``ModeLock.state``; see analogsim.runtime.switching)
     memory: Callable | None = field(default=None, compare=False, repr=False)
+    # optional, for an element with ``corners``: ``extremes(el, board, ranges) -> (low, high)``, the
+    # least and the greatest output while each input with corners stays within its range (``ranges``:
+    # one ``(lo, hi)`` pair of arrays per port the ``corners`` hook names, in its order); the overload
+    # lamps bound the output over a solver step with it (analogsim.runtime.peaks).  None: the output
+    # is taken to be unbounded over a step in which an input passes a breakpoint
+    extremes: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:
         if self.ports:

@@ -47,6 +47,23 @@ def _corners_fgen(el, board):
     return [(0, board.table(el.param("table")).x)]
 
 
+def _extremes_fgen(el, board, ranges):
+    """The table's least and greatest value over ``[lo, hi]``: at the ends of the range
+    or at a breakpoint inside it (the table is a straight line between its breakpoints)."""
+    tb = board.table(el.param("table"))
+    xs, ys = np.asarray(tb.x, dtype=float), np.asarray(tb.y, dtype=float)
+    lo, hi = (np.asarray(r, dtype=float) for r in ranges[0])
+    at_lo, at_hi = np.interp(lo, xs, ys), np.interp(hi, xs, ys)
+    low, high = np.minimum(at_lo, at_hi), np.maximum(at_lo, at_hi)
+    if lo.size:
+        swept = (xs > np.min(lo)) & (xs < np.max(hi))
+        for x, y in zip(xs[swept], ys[swept]):
+            inside = (lo < x) & (x < hi)
+            low = np.where(inside & (y < low), y, low)
+            high = np.where(inside & (y > high), y, high)
+    return low, high
+
+
 FUNCTION_GENERATOR = ElementRule(
     kind="fgen",
     aliases=("function",),
@@ -62,5 +79,6 @@ FUNCTION_GENERATOR = ElementRule(
     timing=_timing_fgen,
     ops=one_op,
     corners=_corners_fgen,
+    extremes=_extremes_fgen,
     symbol=Symbol(shape="function", settings="{table}"),
 )

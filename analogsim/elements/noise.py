@@ -103,6 +103,15 @@ class NoiseSource:
             out[:, mask] = self._block(int(block))[i[mask]].T
         return out.reshape((self._rows,) + k.shape)
 
+    def _by_sample(self, k: np.ndarray) -> np.ndarray:
+        """The scaled samples ``σ·z_k`` of every member for the integers ``k`` (1-D): (len(k), rows)."""
+        out = np.empty((k.size, self._rows))
+        b, i = np.divmod(k, BLOCK)
+        for block in np.unique(b):
+            mask = b == block
+            out[mask] = self._block(int(block))[i[mask]]
+        return out
+
     def value(self, t: float) -> float:
         """Member 0 at one instant (the fast path of the one-state right-hand side)."""
         u = t / self.dt
@@ -139,12 +148,14 @@ class NoiseSource:
         u = np.maximum(t / self.dt, 0.0)
         k = np.floor(u).astype(np.int64)
         f = u - k
-        z0, z1 = self.samples(k), self.samples(k + 1)
-        values = z0 + f * (z1 - z0)  # (rows, *t.shape)
         if self.members is None:
+            z0, z1 = self.samples(k), self.samples(k + 1)
+            values = z0 + f * (z1 - z0)  # (rows, *t.shape)
             return values[0] if t.ndim else float(values[0])
         # members on the last axis; a trailing axis of length 1 on t (samples × members) is theirs
-        values = np.moveaxis(values, 0, -1)
+        flat = k.reshape(-1)
+        z0, z1 = self._by_sample(flat), self._by_sample(flat + 1)
+        values = (z0 + f.reshape(-1, 1) * (z1 - z0)).reshape(t.shape + (self._rows,))
         if t.ndim and t.shape[-1] == 1:
             values = values.reshape(t.shape[:-1] + (self._rows,))
         return values

@@ -20,6 +20,7 @@ from .integrate import Integration, Stepper
 from .lamps import Lamps
 from .memory import MemberSwitching, holding
 from .options import check_finite, nonfinite, refiner
+from .peaks import PeakSearch, clear
 from .result import channels_of, lit_overloads, record_fields
 
 __all__ = ["BatchSolve", "BLOCK_VALUES", "Progress", "run_members"]
@@ -28,6 +29,8 @@ __all__ = ["BatchSolve", "BLOCK_VALUES", "Progress", "run_members"]
 #: Values per array the nets are evaluated in (instants × members): operands that stay in
 #: the processor's cache and in the allocator's pool cost a third of large ones.
 BLOCK_VALUES = 4_000
+#: Values per array the step ends are screened in (instants × members, three instants a step end).
+SCREEN_VALUES = 400_000
 
 
 class Progress:
@@ -74,6 +77,7 @@ class BatchSolve:
         self.index = np.asarray(index, dtype=int)
         self.level = float(level)
         self.lamps = Lamps(len(self.index), level, members, defer=True)
+        self.search = PeakSearch(compiled, self.index)
         self.guard = guard
         self.compiled = compiled  # to name an element whose value is not finite
         self.meter = meter
@@ -116,25 +120,35 @@ class BatchSolve:
             out[i] = values[k]  # constants and shared nets broadcast
         return out
 
-    def _points(self, t: np.ndarray, Y: np.ndarray, sample: np.ndarray, refine) -> None:
-        """The lamps look at the points ``t`` (states ``Y``) in time order; the
-        ones marked ``sample`` are recorded."""
+    def _points(self, t: np.ndarray, Y: np.ndarray, sample: np.ndarray, refine, steps=None) -> None:
+        """The lamps look at the points ``t`` (states ``Y``) in time order, and inside
+        the ``steps`` they lie on; the ones marked ``sample`` are recorded."""
         C, m = self.record.size, self.m
         kept = np.empty((C, int(np.count_nonzero(sample)), m))
+        watched = np.empty((self.index.size, t.size, m))
         filled = 0
         for a, b, values in self._blocks(t, Y):
-            if self.index.size:
-                try:
-                    self.lamps.look(t[a:b], self._watched(values, b - a), refine)
-                except FloatingPointError as err:
-                    raise nonfinite(self.compiled, int(self.index[err.args[0]]), float(t[b - 1])) from None
+            watched[:, a:b] = self._watched(values, b - a)
             here = sample[a:b]
             count = int(np.count_nonzero(here))
             if C and count:
                 for i, k in enumerate(self.record):
                     kept[i, filled : filled + count] = np.broadcast_to(values[k], (b - a, m))[here]
             filled += count
+        if self.index.size:
+            try:
+                self.lamps.look(t, watched, refine, steps)
+            except FloatingPointError as err:
+                raise nonfinite(self.compiled, int(self.index[err.args[0]]), float(t[-1])) from None
         self._keep(t[sample], kept)
+
+    def _nets_at(self, t: np.ndarray, Y: np.ndarray, rows) -> np.ndarray:
+        """The nets ``rows`` at the points ``t`` (states ``Y``), (rows, points, members)."""
+        out = np.empty((len(rows), t.size, self.m))
+        for a, b, values in self._blocks(t, Y):
+            for r, k in enumerate(rows):
+                out[r, a:b] = values[k]  # constants and shared nets broadcast
+        return out
 
     def _scan(self, t: np.ndarray, Y: np.ndarray, record: bool) -> tuple[np.ndarray, np.ndarray]:
         """The largest |v| of every watched output over the points (any order),
@@ -166,7 +180,7 @@ class BatchSolve:
         try:
             with self.guard.solving(t0, t1):
                 run = self.stepper.integrate(fun, t0, t1, y0, t_eval, corners, on_step=self._step, on_steps=self._chunk,
-                                             switching=self.switching)
+                                             switching=self.switching, slopes=True)
         except (ValueError, TypeError) as err:
             raise RunError(f"solver settings rejected: {err}") from None
         if run.status < 0:
@@ -178,28 +192,24 @@ class BatchSolve:
         if self.meter is not None:
             self.meter.update(t)
 
-    def _chunk(self, step_t, step_y, t, y) -> None:
+    def _chunk(self, step_t, step_y, t, y, step_f) -> None:
         # first a scan of the samples and the step ends as they come: in a run without an
-        # overload no output passes the level, and the lamps need not put the points in order
+        # overload no output passes the level, nor any step's bound, and the lamps need not
+        # put the points in order
         top, _ = self._scan(t, y, record=True)
-        top_steps, last = self._scan(step_t, step_y, record=False)
+        top_steps, last, screen = self._screen(step_t, step_y, step_f)
         top = np.maximum(top, top_steps)
         if not np.isfinite(top).all():
             raise nonfinite(self.compiled, int(self.index[int(np.argmax(~np.isfinite(top)))]), float(step_t[-1]))
-        if not (top > self.level).any():
+        if not (top > self.level).any() and screen.clear:
             if self.index.size:
                 self.lamps.passed(float(step_t[-1]), last)
             return
+        dense = self._dense(step_t, step_y)
+        steps = screen.steps(lambda i: self._on_step(step_t, dense(i)))
         points = np.concatenate([t, step_t])
         order = np.argsort(points, kind="stable")
         n, m, nets = self.n, self.m, self.nets
-
-        memories = self.switching.memories if self.switching else None
-
-        def dense(i):
-            held = memories.at(step_t[i : i + 1])[:, 0] if memories else None  # each member's states over the step
-            with holding(memories.lock if memories else None, held):
-                return self.stepper.dense_between(self.rhs, step_t[i - 1], step_y[:, i - 1], step_t[i])
 
         def value(y, tt, k, member):
             x = y(tt).reshape(n, 1, m)
@@ -208,7 +218,85 @@ class BatchSolve:
 
         refine = refiner(self.lamps, self.index, step_t, dense, value)
         # (the samples are recorded already)
-        self._points(points[order], np.concatenate([y, step_y], axis=1)[:, order], np.zeros(points.size, bool), refine)
+        self._points(points[order], np.concatenate([y, step_y], axis=1)[:, order], np.zeros(points.size, bool), refine, steps)
+
+    def _screen(self, step_t, step_y, step_f):
+        """The largest |v| of every watched output at the step ends, the outputs at the last,
+        and the screen of the steps (:class:`~analogsim.runtime.peaks.Screen`), a block of
+        step ends at a time (each block's first the one before's last)."""
+        W, S, n, m = self.index.size, step_t.size, self.n, self.m
+        screen = self.search.screen(step_t, self.level, m)
+        top, last = np.zeros(W), np.zeros((W, m))
+        span = max(2, SCREEN_VALUES // (3 * m))
+        Ys, Fs = (z.reshape(n, m, S).transpose(0, 2, 1) for z in (step_y, step_f))  # (states, step ends, members)
+        for a in range(0, max(S - 1, 1), span - 1):
+            b = min(S, a + span)
+            k = b - a
+            # the step ends and their offsets in one evaluation
+            X = np.empty((n, 3 * k, m))
+            Y, F = Ys[:, a:b], Fs[:, a:b]
+            X[:, :k] = Y
+            np.multiply(F, -screen.back[a:b, None], out=X[:, k : 2 * k])
+            X[:, k : 2 * k] += Y
+            np.multiply(F, screen.ahead[a:b, None], out=X[:, 2 * k :])
+            X[:, 2 * k :] += Y
+            t = np.concatenate(screen.probed(a, b))
+            with self._holding(t):
+                values = self.nets(t[:, None], X)
+
+            def row(net, values=values, k=k):
+                v = _columns(values[net], 3 * k)
+                return v[:k], v[k : 2 * k], v[2 * k :]
+
+            ra, rb = (float(r.max(initial=0.0)) for r in screen.ratios(a, b))
+            scratch = {width: np.empty((k, width)) for width in (1, m)}
+            near: dict[int, list] = {}  # the outputs a look at the members' largest terms does not clear, by width
+            for w, net in enumerate(self.index):
+                ends = row(int(net))
+                v = ends[0]
+                size = max(v.max(), -v.min())
+                top[w] = max(top[w], size)
+                last[w] = v[-1]
+                if not clear(*ends, ra, rb, screen.level, scratch[v.shape[1]], size):
+                    near.setdefault(v.shape[1], []).append((w, ends))
+            groups = [([w for w, _ in rows], tuple(np.stack([e[j] for _, e in rows]) for j in range(3))) for rows in near.values()]
+            screen.add(a, k, groups, row)
+        return top, last, screen
+
+    def _dense(self, step_t, step_y):
+        """``dense(i)``: the dense output of step ``i`` of a chunk, recomputed at most once."""
+        memories = self.switching.memories if self.switching else None
+        cache: dict[int, object] = {}
+
+        def dense(i):
+            if i not in cache:
+                held = memories.at(step_t[i : i + 1])[:, 0] if memories else None  # each member's states over the step
+                with holding(memories.lock if memories else None, held):
+                    cache[i] = self.stepper.dense_between(self.rhs, step_t[i - 1], step_y[:, i - 1], step_t[i])
+            return cache[i]
+
+        return dense
+
+    def _on_step(self, step_t, y):
+        """``at`` of :meth:`PeakSearch.peaks` on the dense output ``y`` of a step."""
+        n, m = self.n, self.m
+
+        def at(tt):
+            X = np.ascontiguousarray(y(tt).reshape(n, m, tt.size).transpose(0, 2, 1))
+            with self._holding(tt):
+                values = self.nets(tt[:, None], X)
+            return lambda k: np.broadcast_to(values[k], (tt.size, m))
+
+        return at
+
+
+def _columns(value, size: int) -> np.ndarray:
+    """A net of the batch code at ``size`` instants as (instants, columns): one column
+    for a net every member shares, a column a member otherwise."""
+    v = np.asarray(value, dtype=float)
+    if v.ndim < 2:  # a number, or one per member
+        v = np.broadcast_to(v.reshape(1, -1), (size, v.size))
+    return v
 
 
 def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarray, corners, options: dict, guard,

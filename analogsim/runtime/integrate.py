@@ -137,10 +137,10 @@ class Stepper:
         self.method = method
         self.options = {k: v for k, v in options.items() if v is not None}
         self._carry_on = issubclass(method, _CARRY_ON)
-        self.progress: tuple[list, list] = ([], [])
+        self.progress: tuple = ([], [], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
-                  switching=None) -> Integration:
+                  switching=None, slopes: bool = False) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
@@ -149,7 +149,11 @@ class Stepper:
         step_y, t, y)`` with the step ends (times, states (n, k)) in chunks,
         each chunk starting where the one before ended (the first at ``(t0,
         y0)``), and the samples taken since the chunk before; ``switching``:
-        the switches to stop and change over at (see the module's text)."""
+        the switches to stop and change over at (see the module's text);
+        ``slopes``: ``on_steps`` takes a fifth argument, the state's rate at every
+        step end (the solver's last derivative where it keeps one); where the
+        switches change over, the step end comes twice, with the rate before
+        and after."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
@@ -159,10 +163,11 @@ class Stepper:
         samples = sampler.values
         sent = 0  # samples handed over with a chunk
         step_t, step_y = [float(t0)], [y0]
-        self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
+        solver = self.method(fun, t0, y0, bounds[0], **self.options)
+        step_f = [_rate(solver, fun, t0, y0)] if slopes else None
+        self.progress = (step_t, step_y, step_f)  # the step ends not yet handed over (a diagnosis may look)
         done = 0  # samples taken
         steps = nfev = 0
-        solver = self.method(fun, t0, y0, bounds[0], **self.options)
         pieces = _Pieces(self.method, switching, t0, y0, t1 - t0)
         if on_step is not None:
             on_step(float(t0), y0)
@@ -179,7 +184,7 @@ class Stepper:
             if solver.status == "failed":
                 sampler.flush()
                 if on_steps is not None:
-                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                    on_steps(*_chunk(step_t, step_y), t_eval[sent:done], samples[:, sent:done], *_rates(step_f))
                 return Integration(
                     t_eval[:done], samples[:, :done], status=-1, message=str(message), steps=steps,
                     nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
@@ -196,28 +201,35 @@ class Stepper:
                     t, y = fired, dense(fired)  # the step ends at the switching instant
             step_t.append(t)
             step_y.append(y)
+            if slopes:
+                step_f.append(_rate(solver, fun, t, y) if fired is None else np.asarray(fun(t, y), dtype=float))
             upto = bisect_right(grid, t)
             if upto > done:
                 sampler.take(dense or solver.dense_output(), done, upto, now=dense is not None)
                 done = upto
             if on_steps is not None and len(step_t) >= chunk:
                 sampler.flush()
-                on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+                on_steps(*_chunk(step_t, step_y), t_eval[sent:done], samples[:, sent:done], *_rates(step_f))
                 sent = done
                 step_t, step_y = [t], [y]
-                self.progress = (step_t, step_y)
+                step_f = step_f[-1:] if slopes else None
+                self.progress = (step_t, step_y, step_f)
             if fired is not None:
                 if done == len(grid):  # (the samples end at t1: the switch fell on the run's end)
                     break
                 nfev += solver.nfev
                 pieces.change(t, y)
                 solver = self.method(fun, t, y, bounds[b], **self.options)  # afresh: the right-hand side jumped
+                if slopes:  # the same instant again, with the rate the new positions give
+                    step_t.append(t)
+                    step_y.append(y)
+                    step_f.append(_rate(solver, fun, t, y))
                 if on_step is not None:
                     on_step(t, y)
         nfev += solver.nfev
         sampler.flush()
         if on_steps is not None and (len(step_t) > 1 or sent < done):
-            on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], samples[:, sent:done])
+            on_steps(*_chunk(step_t, step_y), t_eval[sent:done], samples[:, sent:done], *_rates(step_f))
         return Integration(t_eval[:done], samples[:, :done], status=0, message="", steps=steps, nfev=nfev, pieces=pieces.done())
 
     def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
@@ -235,6 +247,22 @@ class Stepper:
         options = {k: v for k, v in self.options.items() if k != "first_step"}
         sol = solve_ivp(fun, (t_old, t_new), y_old, method=self.method, first_step=t_new - t_old, dense_output=True, **options)
         return sol.sol
+
+
+def _rate(solver: OdeSolver, fun, t: float, y: np.ndarray) -> np.ndarray:
+    """The state's rate at ``(t, y)``: the solver's last derivative where it keeps one
+    (the explicit Runge-Kutta methods and Radau), else one more evaluation."""
+    f = getattr(solver, "f", None)
+    return f if f is not None else np.asarray(fun(t, y), dtype=float)
+
+
+def _chunk(step_t: list, step_y: list) -> tuple[np.ndarray, np.ndarray]:
+    # (states, step ends) as a view of (step ends, states): each state vector stays one piece of memory
+    return np.array(step_t), np.array(step_y).T
+
+
+def _rates(step_f) -> tuple:
+    return () if step_f is None else (np.array(step_f).T,)
 
 
 class _Pieces:

@@ -22,17 +22,32 @@ defer (``defer=True``), whose right-hand side does not change after the solve.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["Lamps", "LitLamp", "OVERLOAD_TOLERANCE", "crossing"]
+__all__ = ["Lamps", "LitLamp", "OVERLOAD_TOLERANCE", "Steps", "crossing"]
 
 #: An output must pass the overload level by more than this to count as overloaded.
 OVERLOAD_TOLERANCE = 1e-9
 #: Root tolerance of a crossing instant (solve_ivp's for its events).
 _EPS = np.finfo(float).eps
+
+
+class Steps(NamedTuple):
+    """The solver steps a look's points lie on (step ``i`` from ``t[i-1]`` to ``t[i]``),
+    and those whose bound of ``|v|`` comes beyond the level: output ``w[j]`` of member
+    ``m[j]`` over step ``i[j]``, ``bound[j]`` (:mod:`analogsim.runtime.peaks`);
+    ``peaks(i, w, members)``: for each member, (instants, values) of the extremes of
+    output ``w`` over step ``i``."""
+
+    t: np.ndarray
+    w: np.ndarray
+    i: np.ndarray
+    m: np.ndarray
+    bound: np.ndarray
+    peaks: Callable
 
 
 class LitLamp(NamedTuple):
@@ -71,11 +86,13 @@ class Lamps:
         # that so far passed the level by no more than the tolerance
         self._pending: dict[tuple[int, int], tuple] = {}
 
-    def look(self, t: np.ndarray, values: np.ndarray, refine=None) -> None:
+    def look(self, t: np.ndarray, values: np.ndarray, refine=None, steps: "Steps | None" = None) -> None:
         """Points in time order: ``t`` (P,), ``values`` (watched, P, members).
 
         ``refine(w, m, ta, tb)`` gives the instant output ``w`` of member ``m``
-        reaches the level between the points ``ta`` and ``tb`` (default ``tb``).
+        reaches the level between the points ``ta`` and ``tb`` (default ``tb``);
+        ``steps``: the solver steps the points lie on, searched between the
+        points where their bound comes beyond the level.
         Raises ``FloatingPointError`` naming the output index if one is not finite."""
         t = np.asarray(t, dtype=float)
         if t.size == 0 or self.first.shape[0] == 0:
@@ -84,29 +101,68 @@ class Lamps:
         bad = ~np.isfinite(top)
         if bad.any():
             raise FloatingPointError(int(np.argmax(bad)))
-        for w in np.nonzero(top > self.level)[0]:
+        near = np.zeros(top.size, dtype=bool)
+        if steps is not None:
+            near[steps.w] = True
+        for w in np.nonzero((top > self.level) | near)[0]:
             # (below the level nothing lights, and nothing beats the peak of a lamp that lit)
-            self._look_one(int(w), t, values[w], refine)
+            extra = self._search(int(w), t, values[w], steps) if near[w] else {}
+            self._look_one(int(w), t, values[w], refine, extra)
         self._last_t, self._last_v = float(t[-1]), values[:, -1, :].copy()
 
-    def _look_one(self, w: int, t: np.ndarray, v: np.ndarray, refine) -> None:
+    def _search(self, w: int, t: np.ndarray, v: np.ndarray, steps: "Steps") -> dict:
+        """The extremes inside the steps that may hold this lamp's first crossing or a
+        peak beyond every value looked at: member -> (instants, values)."""
+        mag = np.abs(v)
+        best = np.maximum(np.abs(self.peak[w]), mag.max(axis=0))
+        over = mag > self.level
+        unlit = ~np.isfinite(self.first[w])
+        before = np.where(unlit, np.where(over.any(axis=0), t[np.argmax(over, axis=0)], np.inf), -np.inf)
+        mine = steps.w == w
+        i, m, bound = steps.i[mine], steps.m[mine], steps.bound[mine]
+        wanted = (bound > best[m]) | (steps.t[i - 1] < before[m])
+        found: dict[int, list] = {}
+        for step in np.unique(i[wanted]):
+            members = m[wanted & (i == step)]
+            for member, (times, vals) in zip(members, steps.peaks(int(step), w, members)):
+                if not np.isfinite(vals).all():
+                    raise FloatingPointError(w)
+                found.setdefault(int(member), []).append((times, vals))
+        return {member: (np.concatenate([a for a, _ in parts]), np.concatenate([b for _, b in parts]))
+                for member, parts in found.items()}
+
+    def _look_one(self, w: int, t: np.ndarray, v: np.ndarray, refine, extra: dict) -> None:
         mag = np.abs(v)
         j = np.argmax(mag, axis=0)
         cols = np.arange(v.shape[1])
         better = mag[j, cols] > np.abs(self.peak[w])
         self.peak[w] = np.where(better, v[j, cols], self.peak[w])
         self.peak_time[w] = np.where(better, t[j], self.peak_time[w])
+        inside = {}  # member -> the first instant inside a step beyond the level
+        for m, (times, vals) in extra.items():
+            self.at(w, m, float(times[np.argmax(np.abs(vals))]), float(vals[np.argmax(np.abs(vals))]))
+            beyond = np.abs(vals) > self.level
+            if beyond.any():
+                inside[m] = float(times[beyond].min())
         over = mag > self.level
-        for m in np.nonzero(~np.isfinite(self.first[w]) & over.any(axis=0))[0]:
-            p = int(np.argmax(over[:, m]))
+        lit = over.any(axis=0)
+        lit[list(inside)] = True
+        for m in np.nonzero(~np.isfinite(self.first[w]) & lit)[0]:
+            p = int(np.argmax(over[:, m])) if over[:, m].any() else t.size
+            if m in inside and (p == t.size or inside[m] < t[p]):
+                p = int(np.searchsorted(t, inside[m], side="left"))  # the points before it are within the level
+                tb = inside[m]
+            else:
+                tb = float(t[p])
             if p > 0:
-                ta, tb = t[p - 1], t[p]
+                ta = t[p - 1]
             elif self._last_t is not None and abs(self._last_v[w, m]) <= self.level:
-                ta, tb = self._last_t, t[0]
+                ta = self._last_t
             else:  # beyond the level at the first point of the run
                 self.first[w, m] = t[0]
                 continue
-            if self.defer and refine is not None and mag[:, m].max() <= self.level + OVERLOAD_TOLERANCE:
+            most = max(mag[:, m].max(), np.abs(extra[m][1]).max() if m in extra else 0.0)
+            if self.defer and refine is not None and most <= self.level + OVERLOAD_TOLERANCE:
                 self._pending[(w, int(m))] = (refine, float(ta), float(tb))
                 self.first[w, m] = float(tb)
                 continue

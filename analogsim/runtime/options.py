@@ -84,6 +84,8 @@ def refiner(lamps, index, step_t: np.ndarray, dense, value):
     level = lamps.level
 
     def refine(w, m, ta, tb):
+        if not tb > ta:  # (the two sides of a switching instant)
+            return tb
         i = max(1, min(int(np.searchsorted(step_t, tb, side="left")), step_t.size - 1))
         if i not in cache:
             cache[i] = dense(i)

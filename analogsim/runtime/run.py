@@ -25,6 +25,7 @@ from .integrate import Stepper
 from .lamps import OVERLOAD_TOLERANCE, Lamps
 from ..netlist.ir import Board
 from .options import DEFAULT_SOLVER, check_finite, nonfinite, operate_time, refiner, solver_settings
+from .peaks import PeakSearch
 from .result import Overload, Result, lit_overloads
 from .memory import holding
 from .switching import Switches
@@ -39,12 +40,13 @@ class _Watch:
         self.index = np.array([k for _, k in compiled.watched], dtype=int)
         self.names = [d for d, _ in compiled.watched]
         self.lamps = Lamps(len(self.index), compiled.profile.overload)
+        self.search = PeakSearch(compiled, self.index)
 
-    def look(self, t: np.ndarray, values: np.ndarray, refine=None) -> None:
+    def look(self, t: np.ndarray, values: np.ndarray, refine=None, steps=None) -> None:
         """Watched outputs ``values`` (watched, points) at times ``t`` in order."""
         if self.index.size:
             try:
-                self.lamps.look(t, values[:, :, None], refine)
+                self.lamps.look(t, values[:, :, None], refine, steps)
             except FloatingPointError as err:  # (the samples' check names it first; a step end can too)
                 raise nonfinite(self.compiled, int(self.index[err.args[0]]), float(t[-1])) from None
 
@@ -274,10 +276,11 @@ class Machine:
         stepper, fun = running
         step_t = np.array(stepper.progress[0])
         step_y = np.column_stack(stepper.progress[1])
+        step_f = np.column_stack(stepper.progress[2])
         saved = copy.deepcopy(self.watch.lamps)  # a look ahead of the run's own: put back after
         try:
             self._look(np.zeros(0), np.zeros((len(self.compiled.net_names), 0)), step_t, step_y,
-                       lambda i: stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i]))
+                       lambda i: stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i]), _along(step_t, step_y, step_f))
             return self.watch.overloads()
         finally:
             self.watch.lamps = saved
@@ -288,9 +291,10 @@ class Machine:
         if switching is None:
             self._running = (stepper, fun)
         steps = []
-        collect = None if switching is not None else (lambda t, y, *samples: steps.append((t, y)))
+        collect = None if switching is not None else (lambda t, y, st, sy, f: steps.append((t, y, f)))
         try:
-            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=collect, switching=switching)
+            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=collect, switching=switching,
+                                    slopes=switching is None)
         except (ValueError, TypeError) as err:
             raise RunError(f"solver settings rejected: {err}") from None
         finally:
@@ -305,36 +309,58 @@ class Machine:
             values = self.compiled.net_values(run.t, run.y)
         self._check_finite(run.t, values)
         if switching is None:
-            step_t = np.concatenate([t for t, _ in steps])
-            step_y = np.concatenate([y for _, y in steps], axis=1)
+            step_t = np.concatenate([t for t, _, _ in steps])
+            step_y = np.concatenate([y for _, y, _ in steps], axis=1)
+            near = _along(step_t, step_y, np.concatenate([f for _, _, f in steps], axis=1))
 
             def dense(i):
                 return stepper.dense_between(fun, step_t[i - 1], step_y[:, i - 1], step_t[i])
         else:
-            step_t, step_y, dense = _steps_of(run.pieces)
-        self._look(run.t, values, step_t, step_y, dense)
+            step_t, step_y, dense, near = _steps_of(run.pieces)
+        self._look(run.t, values, step_t, step_y, dense, near)
         return run.y
 
-    def _look(self, t, values, step_t, step_y, dense) -> None:
-        """The lamps look at the samples and the step ends together; a crossing
-        is found on the dense output of its step (``dense(i)``: step ``i``, from
-        ``step_t[i-1]`` to ``step_t[i]``)."""
+    def _look(self, t, values, step_t, step_y, dense, near) -> None:
+        """The lamps look at the samples and the step ends together, and inside the
+        steps whose bound comes near the level (:mod:`analogsim.runtime.peaks`); a
+        crossing is found on the dense output of its step (``dense(i)``: step ``i``,
+        from ``step_t[i-1]`` to ``step_t[i]``); ``near(offsets)``: the states at the
+        step ends moved by ``offsets`` along their own step."""
         watch = self.watch
         if not watch.index.size:
             return
-        with self._holding(step_t):
-            at_steps = self.compiled.net_values(step_t, step_y)[watch.index]
+        screen = watch.search.screen(step_t, watch.lamps.level)
+        ends = []
+        for tt, y in zip(screen.probed(0, step_t.size), (step_y, near(-screen.back), near(screen.ahead))):
+            with self._holding(tt):
+                ends.append(self.compiled.net_values(tt, y))
+        groups = [(np.arange(watch.index.size), tuple(e[watch.index][:, :, None] for e in ends))]
+        screen.add(0, step_t.size, groups, lambda k: tuple(e[k][:, None] for e in ends))
         points = np.concatenate([t, step_t])
         order = np.argsort(points, kind="stable")
         nets = self.compiled.nets_point
+        dense = _cached(dense)
+
         def value(y, tt, k, m):
             if not self.switches.memories:
                 return float(nets(tt, y(tt))[k])
             with holding(self.switches.memories.lock, self.switches.memories.at([tt])[:, 0]):
                 return float(nets(tt, y(tt))[k])
 
+        def on_step(i):
+            y = dense(i)
+
+            def at(tt):
+                with self._holding(tt):
+                    v = self.compiled.net_values(tt, y(tt))
+                return lambda k: v[k][:, None]
+
+            return at
+
         refine = refiner(watch.lamps, watch.index, step_t, dense, value)
-        watch.look(points[order], np.concatenate([values[watch.index], at_steps], axis=1)[:, order], refine)
+        steps = screen.steps(on_step)
+        at_steps = ends[0][watch.index]
+        watch.look(points[order], np.concatenate([values[watch.index], at_steps], axis=1)[:, order], refine, steps)
 
     def _watched(self, t, states) -> np.ndarray:
         if not len(self.watch.index):
@@ -346,12 +372,35 @@ class Machine:
 
 
 def _steps_of(pieces):
-    """The step ends of a switched run's pieces and the dense output of each step."""
+    """The step ends of a switched run's pieces, the dense output of each step, and
+    ``near(offsets)`` of :meth:`Machine._look` (on the piece of each step end)."""
     ends = [piece.ts for piece, _ in pieces]
     step_t = np.concatenate(ends)
     step_y = np.concatenate([piece(ts) for (piece, _), ts in zip(pieces, ends)], axis=1)
     owner = np.concatenate([np.full(ts.size, i) for i, ts in enumerate(ends)])
-    return step_t, step_y, lambda i: pieces[owner[i]][0]
+    cut = np.cumsum([0] + [ts.size for ts in ends])
+
+    def near(offsets):
+        return np.concatenate([piece(ts + offsets[a:b]) for (piece, _), ts, a, b in zip(pieces, ends, cut, cut[1:])], axis=1)
+
+    return step_t, step_y, lambda i: pieces[owner[i]][0], near
+
+
+def _along(step_t: np.ndarray, step_y: np.ndarray, step_f: np.ndarray):
+    """``near(offsets)`` of :meth:`Machine._look` from the state's rate at each step end."""
+    return lambda offsets: step_y + offsets[None, :] * step_f
+
+
+def _cached(dense):
+    """``dense(i)``, each step's dense output recomputed at most once."""
+    cache: dict[int, object] = {}
+
+    def once(i):
+        if i not in cache:
+            cache[i] = dense(i)
+        return cache[i]
+
+    return once
 
 
 def run_board(board: Board, until=None, profile=None, params=None, freeze=None, samples=None, holds=(), **solver) -> Result:
