@@ -41,3 +41,10 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.write_line(
             f"fuzzed {total} inputs ({kinds}); `analogsim run` on {counts.get('runs', 0)} of them"
         )
+    module = sys.modules.get("tests.fuzz.options")
+    options = getattr(module, "COUNTS", None)
+    if options:
+        commands = ", ".join(f"{k} {v}" for k, v in sorted(options.items()))
+        broken = module.BROKEN
+        rules = ", ".join(f"{v} {k}" for k, v in sorted(broken.items())) if broken else "0 tracebacks, 0 over the budget"
+        terminalreporter.write_line(f"fuzzed {sum(options.values())} option inputs ({commands}); {rules}")

@@ -7,6 +7,7 @@ generated code runs in from them.
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
@@ -14,6 +15,7 @@ import numpy as np
 from ..check import SettingResolver
 from ..elements import ELEMENTS
 from ..elements.modes import ModeLock
+from ..errors import BoardError, Location
 from ..expr import parse_expr
 from ..machine.profiles import Profile
 from ..netlist.ir import Board, Element
@@ -42,6 +44,7 @@ class EmitContext:
         self.lock: ModeLock | None = None  # made by the first switching element
         self.made: dict[str, set[str]] = {}  # designator -> the constants its code names
         self.per_member: set[str] = set()  # designators whose code names a per-member constant
+        self._current: Element | None = None  # the element whose code is being written
 
     # -- what the hooks use
     def net(self, name: str) -> str:
@@ -49,7 +52,21 @@ class EmitContext:
 
     def gained(self, inp) -> str:
         ref = self.net(inp.net)
-        return ref if inp.gain == 1.0 else f"{float(inp.gain)!r}*{ref}"
+        return ref if inp.gain == 1.0 else f"{self.literal(inp.gain, f'the gain of its input {inp.net}')}*{ref}"
+
+    def literal(self, value, what: str = "a coefficient") -> str:
+        """``value`` as a number of the generated code; one beyond floating point is
+        refused, naming the element whose code it is and what it is."""
+        number = float(value)
+        if not math.isfinite(number):
+            el = self._current
+            who = f"{el.designator}: " if el is not None else ""
+            raise BoardError(
+                f"{who}{what} comes to {number} on this machine, beyond floating point: the gains, settings "
+                "or imperfections that make it are too large or too small",
+                el.location if el is not None else Location(self.board.path),
+            )
+        return repr(number)
 
     def number(self, el: Element, key: str) -> float:
         return self.resolver.number(el, key)
@@ -103,7 +120,11 @@ class EmitContext:
     def emit(self, el: Element) -> str:
         """The element's code, noting the constants it names and whether one is per member."""
         before = (set(self.constants), len(self.batch_constants), len(self.ensemble_constants))
-        expr = ELEMENTS[el.kind].emit(el, self)
+        self._current = el
+        try:
+            expr = ELEMENTS[el.kind].emit(el, self)
+        finally:
+            self._current = None
         self.made[el.designator] = set(self.constants) - before[0]
         if len(self.batch_constants) > before[1] or len(self.ensemble_constants) > before[2]:
             self.per_member.add(el.designator)

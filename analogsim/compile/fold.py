@@ -42,6 +42,10 @@ def _combine(terms, const, forms):
     return {a: c for a, c in form.items() if not (isinstance(c, float) and c == 0.0)}
 
 
+def _finite(form) -> bool:
+    return all(np.isfinite(c).all() for c in form.values())
+
+
 def _ops(form) -> int:
     """Array operations of a form's code: a product per coefficient other than ±1, an addition per term after the first."""
     products = sum(1 for a, c in form.items() if a is not ONE and not (isinstance(c, float) and abs(c) == 1.0))
@@ -92,6 +96,10 @@ def fold_rhs(board, drivers, net_names, names, states, freeze, exprs, read, ctx)
         else:
             terms, const = rule.linear(el, ctx)
             rates.append(_combine(terms, const, forms))
+    if not all(_finite(form) for form in [*forms.values(), *rates]):
+        # gains that multiply out beyond floating point: the element-by-element code
+        # computes them as the machine would, and the run says where a value overflowed
+        return None
 
     # what must be computed: the atoms the rates name, and for each nonlinear atom its inputs
     needed: set[str] = set()

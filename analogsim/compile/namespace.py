@@ -64,7 +64,21 @@ def namespace(constants: dict[str, object], clip: float | None, batch: bool, fre
     return ns
 
 
+#: The attributes the generated code reads (of numpy arrays): every other name it uses is one of
+#: its namespace's.
+_ATTRIBUTES = frozenset({"reshape", "shape", "tolist"})
+
+
 def run(code, ns: dict[str, object]) -> dict[str, object]:
-    """``ns`` with the functions of ``code`` defined in it."""
+    """``ns`` with the functions of ``code`` defined in it; code that names something its
+    namespace does not define (a number written as ``inf``) is refused before it runs."""
+    names = set()  # (the module itself only defines the functions)
+    for const in code.co_consts:
+        if hasattr(const, "co_names"):
+            names.update(const.co_names)
+    undefined = sorted(names - ns.keys() - _ATTRIBUTES)
+    if undefined:
+        raise BoardError(f"the board's generated code would name {', '.join(undefined)}, which it does not define "
+                         "(a number beyond floating point?)")
     exec(code, ns)  # generated from validated IR only
     return ns

@@ -29,7 +29,7 @@ def emit_board(ctx: EmitContext, net_names: list[str], drivers, states: list[Ele
         if net in held:  # one value per member: a per-member constant, member 0's in the one-state code
             exprs[net] = ctx.held(el, held[net])
         elif net in freeze:
-            exprs[net] = repr(float(freeze[net]))
+            exprs[net] = ctx.literal(freeze[net], f"the value net {net} is frozen at")
         elif not rule.integrates:
             expr = ctx.emit(el)
             exprs[net] = f"_clip({expr})" if clip and rule.watched else expr

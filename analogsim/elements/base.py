@@ -93,6 +93,10 @@ class EmitContext(Protocol):
     def number(self, el, key: str) -> float:
         """The setting ``key`` of ``el`` as a number (its default if unset)."""
 
+    def literal(self, value, what: str = "a coefficient") -> str:
+        """The code of the number ``value``; one beyond floating point is refused
+        (a :class:`~analogsim.errors.BoardError` naming the element and ``what``)."""
+
     def dial(self, k):
         """``k`` rounded to the profile's pot resolution (a float, or an array of them)."""
 

@@ -19,7 +19,7 @@ def _sum_code(el, ctx: EmitContext) -> str:
 def _emit_limiter(el, ctx: EmitContext) -> str:
     k = ctx.modes().register(el.designator)
     lo, hi = _limits(el, ctx)
-    return f"_limit({_sum_code(el, ctx)}, {lo!r}, {hi!r}, {k})"
+    return f"_limit({_sum_code(el, ctx)}, {ctx.literal(lo, 'its lower limit')}, {ctx.literal(hi, 'its upper limit')}, {k})"
 
 
 def _validate_limiter(el, resolver, profile):

@@ -19,7 +19,7 @@ def _setting(el, ctx: EmitContext):
 
 def _emit_pot(el, ctx: EmitContext) -> str:
     k = _setting(el, ctx)
-    code = repr(k) if isinstance(k, float) else ctx.member_constant("_k", k)
+    code = ctx.literal(k, "its setting") if isinstance(k, float) else ctx.member_constant("_k", k)
     return f"{code}*{ctx.net(el.inputs[0].net)}"
 
 

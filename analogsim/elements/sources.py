@@ -12,7 +12,7 @@ def _value(el, ctx: EmitContext) -> float:
 
 
 def _emit_reference(el, ctx: EmitContext) -> str:
-    return repr(_value(el, ctx))
+    return ctx.literal(_value(el, ctx), "its value")
 
 
 def _linear_reference(el, ctx: EmitContext):

@@ -227,12 +227,16 @@ def allow_outside(enabled: bool = True):
         _ALLOW_OUTSIDE.reset(token)
 
 
-def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = ()) -> None:
+def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = (),
+                 option: str | None = None) -> None:
     """Call ``write()`` (which writes ``path``), reporting failures as one error.
 
-    ``what`` names the output in messages ("CSV file", "plot"); ``reading``
-    lists the files the command reads, which the output may not replace.
+    ``what`` names the output in messages ("CSV file", "plot"), with the
+    command's ``option`` that gave the path (``--csv``); ``reading`` lists the
+    files the command reads, which the output may not replace.
     """
+    if option:
+        what = f"{what} ({option})"
     target = Path(path)
     loc = Location(str(path))
     try:
@@ -242,10 +246,13 @@ def write_output(path: str | os.PathLike, what: str, write: Callable[[], object]
                 raise AnalogsimError(f"the {what} would overwrite {src}, which this command reads; give another path", loc)
     except (OSError, RuntimeError, ValueError) as err:
         raise AnalogsimError(f"cannot write the {what}: {err}", loc) from None
-    if target.is_dir():
-        raise AnalogsimError(f"is a folder; expected a path for the {what}", loc)
-    if not target.parent.is_dir():
-        raise AnalogsimError(f"cannot write the {what}: folder {str(target.parent)!r} does not exist", loc)
+    try:
+        if target.is_dir():
+            raise AnalogsimError(f"is a folder; expected a path for the {what}", loc)
+        if not target.parent.is_dir():
+            raise AnalogsimError(f"cannot write the {what}: folder {str(target.parent)!r} does not exist", loc)
+    except OSError as err:  # (a name too long for the file system, a folder not to be read)
+        raise AnalogsimError(f"cannot write the {what}: {err.strerror or err}", loc) from None
     try:
         write()
     except OSError as err:

@@ -17,7 +17,22 @@ from dataclasses import dataclass, fields, replace
 
 from ..errors import ProfileError
 
-__all__ = ["EFFECTS", "REAC_NONIDEAL", "NonIdeal", "parse_nonideal"]
+__all__ = ["EFFECTS", "RANGES", "REAC_NONIDEAL", "NonIdeal", "parse_nonideal"]
+
+
+#: The sizes an imperfection may be given: the machine's physics spans far less, and within
+#: these every coefficient the real machine's elements are built with stays a number
+#: (a lag's 1/tau, a leak's 1/(R C), the loads and gains multiplied through a board).
+RANGES = {
+    "pot_loading": (1e-9, 1e3),
+    "finite_gain": (1.0, 1e15),
+    "bandwidth": (1e-6, 1e12),  # Hz
+    "leakage": (1e-6, 1e15),  # s
+    "absorption": (1e-12, 1.0),
+    "absorption_tau": (1e-6, 1e15),  # s
+    "drift": (1e-15, 1e6),  # machine units per second
+    "servo_lag": (1e-6, 1e12),  # Hz
+}
 
 
 @dataclass(frozen=True)
@@ -41,6 +56,15 @@ class NonIdeal:
     servo_lag: float | None = None  # servo-multiplier bandwidth, Hz (a lag on the x input)
     multiplier_error: float | None = None  # static gain error of a multiplier (0.005: +0.5 %)
     fgen_segments: bool = False  # tables re-fitted to the profile's segment count
+
+    def __post_init__(self):
+        # a size the machine's elements could not be built with is refused here, however given
+        for name, (low, high) in RANGES.items():
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, (int, float)) and low <= value <= high):
+                raise ProfileError(f"non-ideality {name}={value!r}: expected {low:g} to {high:g}{_unit(name)} (or off)")
+        if self.multiplier_error is not None and not -1 < self.multiplier_error < 1:
+            raise ProfileError(f"non-ideality multiplier_error={self.multiplier_error!r}: expected a fraction between -1 and 1")
 
     # -- switching ---------------------------------------------------------------------
     def active(self) -> list[str]:
@@ -134,6 +158,11 @@ REAC_NONIDEAL = NonIdeal(
 )
 
 
+def _unit(name: str) -> str:
+    unit = EFFECTS[name].unit if name in EFFECTS else "s"  # (absorption_tau)
+    return f" {unit}" if unit else ""
+
+
 def parse_nonideal(items, base: NonIdeal | None, what: str = "--nonideal") -> NonIdeal:
     """Apply ``["finite_gain=1e4", "drift=off", "bandwidth=on", "off", ...]`` to ``base``.
 
@@ -183,6 +212,9 @@ def parse_nonideal(items, base: NonIdeal | None, what: str = "--nonideal") -> No
                     raise ProfileError(f"{what} {item!r}: expected a fraction between -1 and 1 (0.005 is +0.5 %)")
             elif not (math.isfinite(number) and number > 0):
                 raise ProfileError(f"{what} {item!r}: expected a positive number (or off)")
+            elif not RANGES[name][0] <= number <= RANGES[name][1]:
+                low, high = RANGES[name]
+                raise ProfileError(f"{what} {item!r}: expected {name} from {low:g} to {high:g}{_unit(name)} (or off)")
             ni = replace(ni, **{name: number})
     return ni
 

@@ -4,8 +4,9 @@ A batch stacks ``m`` members of one board side by side (``n`` states × ``m``
 members, raveled state first) and integrates them together with the batch
 right-hand side.  The members share the solver's steps; their overload
 lamps (:mod:`analogsim.runtime.lamps`) look at every member's watched outputs at the
-samples and the step ends, a chunk of steps at a time, and find each
-crossing on the recomputed dense output of its step.
+samples and the step ends, a chunk of steps at a time, and inside the steps
+whose bound comes near the level (:mod:`analogsim.runtime.peaks`), and find
+each crossing on the recomputed dense output of its step.
 """
 
 from __future__ import annotations
@@ -82,7 +83,6 @@ class BatchSolve:
         self.compiled = compiled  # to name an element whose value is not finite
         self.meter = meter
         self.record = np.asarray(record, dtype=int)
-        self._rows = np.concatenate([self.index, self.record])  # the nets evaluated at every point
         self.switching = None  # every member's elements with memory (analogsim.runtime.memory), if any
         self._recorded: list[tuple[np.ndarray, np.ndarray]] = []
 
@@ -142,32 +142,20 @@ class BatchSolve:
                 raise nonfinite(self.compiled, int(self.index[err.args[0]]), float(t[-1])) from None
         self._keep(t[sample], kept)
 
-    def _nets_at(self, t: np.ndarray, Y: np.ndarray, rows) -> np.ndarray:
-        """The nets ``rows`` at the points ``t`` (states ``Y``), (rows, points, members)."""
-        out = np.empty((len(rows), t.size, self.m))
-        for a, b, values in self._blocks(t, Y):
-            for r, k in enumerate(rows):
-                out[r, a:b] = values[k]  # constants and shared nets broadcast
-        return out
-
-    def _scan(self, t: np.ndarray, Y: np.ndarray, record: bool) -> tuple[np.ndarray, np.ndarray]:
-        """The largest |v| of every watched output over the points (any order),
-        the watched outputs at the last point, and (``record``) the samples recorded."""
+    def _scan(self, t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        """The samples ``t`` (states ``Y``) recorded, and the largest |v| of every watched
+        output over them (in any order)."""
         W, C, m = self.index.size, self.record.size, self.m
         top = np.zeros(W)
-        last = np.zeros((W, m))
-        kept = np.empty((C, t.size if record else 0, m))
+        kept = np.empty((C, t.size, m))
         for a, b, values in self._blocks(t, Y):
             if W:
                 watched = self._watched(values, b - a)
                 top = np.maximum(top, np.maximum(watched.max(axis=(1, 2)), -watched.min(axis=(1, 2))))
-                last = watched[:, -1]
-            if record:
-                for i, k in enumerate(self.record):
-                    kept[i, a:b] = values[k]
-        if record:
-            self._keep(t, kept)
-        return top, last
+            for i, k in enumerate(self.record):
+                kept[i, a:b] = values[k]
+        self._keep(t, kept)
+        return top
 
     def _keep(self, t: np.ndarray, kept: np.ndarray) -> None:
         check_finite(self.compiled, self.record, t, kept)
@@ -196,7 +184,7 @@ class BatchSolve:
         # first a scan of the samples and the step ends as they come: in a run without an
         # overload no output passes the level, nor any step's bound, and the lamps need not
         # put the points in order
-        top, _ = self._scan(t, y, record=True)
+        top = self._scan(t, y)
         top_steps, last, screen = self._screen(step_t, step_y, step_f)
         top = np.maximum(top, top_steps)
         if not np.isfinite(top).all():

@@ -122,7 +122,7 @@ class RunGuard:
         self.timeout = _number(timeout, "timeout")
         level = DIVERGE if diverge is None else diverge
         self.diverge = None if level == 0 else _number(level, "diverge")
-        self._square = self.diverge**2 if self.diverge else math.inf
+        self._square = self.diverge * self.diverge if self.diverge else math.inf  # (beyond floating point: inf)
         self.overloads = lambda: []  # the machine points this at its overload log
         self.members = 1  # a batched solve (sweep) lays out (states, members), raveled
         self.method = "DOP853"

@@ -22,9 +22,13 @@ switches change over, and a new solver starts from that state.
 
 The loop calls ``on_step(t, y)`` once per accepted step (the run guards:
 :mod:`analogsim.runtime.guard`) and keeps what the overload lamps need
-(:mod:`analogsim.runtime.lamps`): the state at every step end.  The lamps look at
-those and at the samples after the solve, all at once, and find the instant
-of a crossing on the dense output of its step, recomputed: a step is a
+(:mod:`analogsim.runtime.lamps`): the state at every step end, and its rate
+there (``slopes``: the solver's last derivative, which the explicit methods
+keep anyway).  The lamps look at those and at the samples after the solve,
+all at once, bound every output over every step from them
+(:mod:`analogsim.runtime.peaks`), and find the instant of a crossing, and the
+extremes inside a step near the level, on the dense output of its step,
+recomputed: a step is a
 deterministic function of where it starts and how long it is
 (:meth:`Stepper.dense_between`).  Step ends are handed over in chunks
 (``on_steps``) so that a long run of a large batch (an ensemble) never holds

@@ -3,14 +3,16 @@
 Every watched output (amplifiers, multipliers, function generators) of every
 member of a run (one for a plain run; a sweep's or an ensemble's members)
 has a lamp.  The lamps look at the run after the solver has made it, at the
-samples and at every solver step end together: a lamp lights where ``|v|``
-first goes beyond the overload level between two points looked at, at the
-root of ``|v(t)| = level`` on the dense output of that step, found to the
-precision of floating point, as a solver event would find it -- but with no
-event function evaluated at every step for every output.  A lit lamp's peak
-is the largest ``|v|`` at the points looked at and at its crossing; a dark
-lamp reports none (an output that never passed the level is not looked at
-member by member).
+samples and at every solver step end together, and inside every step whose
+bound of the output comes beyond the overload level, at the extremes of the
+output on the step's dense output (:mod:`analogsim.runtime.peaks`): no peak
+between two points looked at goes unseen.  A lamp lights where ``|v|`` first
+goes beyond the overload level, at the root of ``|v(t)| = level`` on the
+dense output of that step, found to the precision of floating point, as a
+solver event would find it -- but with no event function evaluated at every
+step for every output.  A lit lamp's peak is the largest ``|v|`` of the run
+and its instant (the first, of equal ones); a dark lamp reports none (an
+output that never passed the level is not looked at member by member).
 
 A lamp that lit on a value within :data:`OVERLOAD_TOLERANCE` of the level is
 no overload: a variable scaled to reach exactly full scale does not light it
@@ -174,8 +176,10 @@ class Lamps:
         self._last_t, self._last_v = float(t), np.array(last, dtype=float)
 
     def at(self, w: int, m: int, t: float, value: float) -> None:
-        """A value looked at outside the points (a crossing's root) joins the peak."""
-        if abs(value) > abs(self.peak[w, m]):
+        """A value looked at outside the points (a crossing's root, an extreme inside a
+        step) joins the peak; of two equal peaks (a clipped output), the earlier."""
+        size, peak = abs(value), abs(self.peak[w, m])
+        if size > peak or (size == peak and t < self.peak_time[w, m]):
             self.peak[w, m], self.peak_time[w, m] = value, t
 
     def merge(self, other: "Lamps") -> None:

@@ -2,40 +2,48 @@
 
 A lamp looks at the samples and at every step end (:mod:`analogsim.runtime.lamps`);
 an output can peak between two of them.  Every step is screened with a bound
-of each watched output over it, from what the step ends give at no solver
+of each watched output over it from what the step ends give at no solver
 cost: the values ``v_a``, ``v_b`` at its two ends and the output's rates
-``d_a``, ``d_b`` there (one-sided differences along the state's own rate,
-the solver's last derivative).  The cubic Hermite interpolant of these four
-numbers lies within ``max(|v_a|, |v_b|) + (4/27)·h·(|d_a| + |d_b|)`` over the
-step; the dense output of an accepted step differs from it by the step's
-terms of fourth and higher order, so the bound takes twice the excursion
-term (:data:`MARGIN`).  Only a step whose bound comes beyond the overload
-level is searched.
+``d_a``, ``d_b`` there (one-sided differences along the state's own rate, the
+solver's last derivative, into the step from each end).  The cubic Hermite
+interpolant of these four numbers departs from the chord by at most
+``(4/27)·h·(|d_a - s| + |d_b - s|)`` (``s`` the chord's slope, ``h`` the step);
+the dense output of an accepted step differs from that interpolant by the
+step's terms of fourth and higher order, so the bound takes twice the
+departure (:data:`MARGIN`): ``max(|v_a|, |v_b|) + (8/27)·h·(|d_a - s| + |d_b - s|)``.
+A straight line (a time base) has no departure, and a run whose output ends
+exactly at full scale searches nothing.  Only a step whose bound comes beyond
+the overload level is searched.
 
 The search interpolates the output on the step's dense output at
 :data:`NODES` Chebyshev points (exact for a polynomial of degree
-``NODES - 1``: an output linear in the state, or a product of two, is one
-on a step) and takes the extremes of the interpolant, polished by Newton's
-method on its derivative.
+``NODES - 1``: an output linear in the state is one on a step, and so is a
+product of two) and takes the extremes of the interpolant, polished by
+Newton's method on its derivative.  On a clipping machine an output that
+reaches the clip level stays there a while: the output itself is looked at
+where the interpolant reaches the level, and its peak is the first instant
+it gets there.
 
-A function generator driven by a state is piecewise linear in it: its
-output can spike where its input passes a breakpoint inside a step, which
-no interpolant of the ends sees.  Its bound comes from the kind's
-``extremes`` hook instead (the least and greatest output over the range its
-input swept, the input's own bound), and a step on which that range goes
-beyond the output's Hermite bound makes every watched output downstream of
-it (on the algebraic paths, not through an integrator) searched; the search
-cuts the step at the instants the input passes a breakpoint and interpolates
-each piece on its own.
+A function generator driven by a state is piecewise linear in it: its output
+can spike where its input passes a breakpoint inside a step, which no
+interpolant of the ends sees.  Its bound comes from the kind's ``extremes``
+hook instead (the least and greatest output over the range its input swept,
+the input's own bound), and a step on which that range goes beyond the
+output's own bound makes every watched output downstream of it (on the
+algebraic paths, not through an integrator) searched; the search cuts the
+step at the instants the input passes a breakpoint and interpolates each
+piece on its own.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
+from scipy.optimize import brentq
 
 from ..elements import ELEMENTS
 from .lamps import OVERLOAD_TOLERANCE, Steps
@@ -51,6 +59,7 @@ GRID = 129
 #: The one-sided differences' offset, a fraction of the step.
 PROBE = 2.0**-20
 
+_EPS = np.finfo(float).eps
 _X = np.cos(np.pi * np.arange(NODES)[::-1] / (NODES - 1))  # increasing, -1 and 1 included
 _G = np.cos(np.pi * np.arange(GRID)[::-1] / (GRID - 1))
 _FIT = np.linalg.inv(cheb.chebvander(_X, NODES - 1))  # values at the nodes -> Chebyshev coefficients
@@ -226,6 +235,32 @@ class PeakSearch:
         return Screen(self, step_t, level, members)
 
     # -- the search ------------------------------------------------------------------------
+    def _clipped(self, at: Callable, k: int, nodes, values, m: int, found):
+        """``found`` (instants, values) of one member on a clipping machine: where the
+        interpolant reaches the clip level (near the corner of a clipped output it
+        overshoots), the output itself, and the first instant it reaches the clip level
+        first among them (a clipped output stays there a while: its peak is when it
+        first gets there)."""
+        times, vals = found
+        top = self.clip * (1.0 - 1e-12)
+        there = np.abs(vals) >= top
+        if not there.any():
+            return found
+        vals = vals.copy()
+        vals[there] = at(times[there])(k)[:, m]
+        t = np.concatenate([nodes, times[there]])
+        order = np.argsort(t, kind="stable")
+        size = np.abs(np.concatenate([values, vals[there]]))[order] - top
+        if not (size >= 0).any():
+            return times, vals
+
+        def g(tt):
+            return abs(float(at(np.array([tt]))(k)[0, m])) - top
+
+        first = _first_at(g, t[order], size)
+        at_first = math.copysign(self.clip, float(at(np.array([first]))(k)[0, m]))  # (reached, to the root's precision)
+        return np.concatenate([[first], times]), np.concatenate([[at_first], vals])
+
     def peaks(self, at: Callable, ta: float, tb: float, w: int, members) -> list[tuple[np.ndarray, np.ndarray]]:
         """The extremes of watched output ``w`` over the step from ``ta`` to ``tb``, for
         each of ``members``: (instants, values).  ``at(tt)`` gives ``row(k)``: net ``k``
@@ -239,7 +274,11 @@ class PeakSearch:
         nodes = mid + half * _X
         row = at(nodes)
         if not self.cuts[w]:
-            return [(mid + half * s, v) for s, v in _maxima(_FIT @ row(k)[:, members], self.clip)]
+            values = row(k)[:, members]
+            found = [(mid + half * s, v) for s, v in _maxima(_FIT @ values, self.clip)]
+            if self.clip is not None:
+                found = [self._clipped(at, k, nodes, values[:, j], m, f) for j, (m, f) in enumerate(zip(members, found))]
+            return found
         inputs = {ku: _FIT @ row(ku)[:, members] for ku in {ku for ku, _ in self.cuts[w]}}
         out = []
         for j, m in enumerate(members):
@@ -308,6 +347,15 @@ class Screen:
         """The instants of the step ends ``a`` to ``b - 1`` and of their offsets: (t, t - back, t + ahead)."""
         t = self.t[a:b]
         return t, t - self.back[a:b], t + self.ahead[a:b]
+
+
+def _first_at(g, t: np.ndarray, g_nodes: np.ndarray) -> float:
+    """The first instant of ``t`` (increasing) on or after which ``g`` is no longer negative,
+    found between the nodes ``t`` where ``g_nodes`` changes sign first."""
+    j = int(np.argmax(g_nodes >= 0))
+    if j == 0:
+        return float(t[0])
+    return float(brentq(g, t[j - 1], t[j], xtol=4 * _EPS, rtol=4 * _EPS)) if g(t[j]) >= 0 > g(t[j - 1]) else float(t[j])
 
 
 def _reachable(start: int, feeds: dict[int, set[int]]) -> set[int]:

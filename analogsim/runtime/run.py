@@ -443,4 +443,7 @@ def run_to_steady_state(compiled: CompiledBoard, samples=None, tol: float = 1e-9
 
 def _share(samples, part, whole):
     n = samples or 1001
-    return max(2, int(round(n * part / whole)))
+    share = n * part / whole
+    if not math.isfinite(share):  # (a run so long that n·part overflows)
+        share = n * (part / whole)
+    return max(2, int(round(share)))

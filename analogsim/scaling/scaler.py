@@ -38,7 +38,7 @@ from ..netlist.ir import Board, Channel, Element, Input, Table, TimeBase
 from ..netlist.writer import format_number
 from .terms import expand_terms
 
-__all__ = ["ScaledBoard", "scale_problem", "nice_ceiling", "nice_floor", "MARGIN", "SMALL_POT"]
+__all__ = ["ScaledBoard", "scale_problem", "nice_ceiling", "nice_floor", "ESTIMATE_EVALUATIONS", "MARGIN", "SMALL_POT"]
 
 #: Margin on maxima taken from the estimate run (stated in every such warning).
 MARGIN = 1.25
@@ -48,8 +48,24 @@ SMALL_POT = 0.05
 MAX_COEFFICIENT = 10.0
 #: Points of a table sampled from a function expression.
 FUNCTION_POINTS = 401
+#: Right-hand-side evaluations the estimate run of the maxima may take (a third more than the
+#: largest shipped problem takes): a problem the solver cannot get through is given up.
+ESTIMATE_EVALUATIONS = 100_000
 
 _NICE = (1.0, 2.0, 2.5, 5.0, 10.0)
+
+
+def _sampled(problem, name: str, samples: np.ndarray) -> np.ndarray:
+    """A function of the problem at the samples (a constant function gives one number: repeated)."""
+    return np.broadcast_to(np.asarray(problem.coefficient(name, samples), dtype=float), samples.shape)
+
+
+def _finite_maxima(observed: dict[str, float], problem) -> dict[str, float]:
+    """The estimate run's maxima, refused where one is not a number."""
+    for name, value in observed.items():
+        if not math.isfinite(value):
+            raise ProblemError(f"the estimate run gives |{name}| = {value}: not finite", problem.location)
+    return observed
 
 
 def nice_ceiling(x: float) -> float:
@@ -130,8 +146,8 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
     observed: dict[str, float] = {}
     try:
         grid = np.linspace(ind.start, ind.stop, 2001)
-        estimate = solve_exact(problem, t_eval=grid)
-        observed = {name: float(np.max(np.abs(tr))) for name, tr in estimate.traces.items()}
+        estimate = solve_exact(problem, t_eval=grid, max_evaluations=ESTIMATE_EVALUATIONS)
+        observed = _finite_maxima({name: float(np.max(np.abs(tr))) for name, tr in estimate.traces.items()}, problem)
     except ProblemError as err:
         if needs_estimate:
             raise ProblemError(f"a maximum is missing and the estimate run failed: {err.message}", problem.location) from None
@@ -166,8 +182,10 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
         if name in problem.tables:
             xs, ys = problem.tables[name]
         else:
-            xs, ys = samples, np.asarray(problem.coefficient(name, samples), dtype=float)
+            xs, ys = samples, _sampled(problem, name, samples)
         peak = float(np.max(np.abs(ys)))
+        if not math.isfinite(peak):
+            raise ProblemError(f"{name} is not finite over {ind.name} from {ind.start:g} to {ind.stop:g}: it cannot be patched", problem.location)
         factors[call_name(name)] = _Factor(call_name(name), name, nice_ceiling(peak) if peak > 0 else 1.0)
 
     # -- terms of each equation ---------------------------------------------------------
@@ -202,11 +220,16 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
         return out
 
     g1 = max(coefficients(1.0), default=1.0)
+    if not math.isfinite(g1):
+        raise ProblemError(
+            f"a coefficient of the scaled equations comes to {g1} (beyond floating point): the problem's constants "
+            "or maxima are too large or too small to patch", problem.location,
+        )
     if time_scale is None:
         beta = 1.0 if g1 <= MAX_COEFFICIENT else nice_floor(MAX_COEFFICIENT / g1)
     else:
         beta = float(time_scale)
-        if not beta > 0:
+        if not (math.isfinite(beta) and beta > 0):
             raise ProblemError(f"time scale {time_scale!r}: expected a positive number of problem units per machine second")
         if beta * g1 > MAX_COEFFICIENT * (1 + 1e-12):
             raise ProblemError(
@@ -224,8 +247,9 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
 
     def coefficient_input(source: str, g: float, what: str) -> Input:
         """An input worth ``g`` times ``source``: direct, or through a pot."""
-        if g <= 0:
-            raise AssertionError(g)
+        if not g > 0:
+            raise ProblemError(f"coefficient {g:.4g} of {what}: too small to patch (the time scale or the maxima lie too far out)",
+                               problem.location)
         for gain in (1.0, 10.0):
             if math.isclose(g, gain, rel_tol=1e-12):
                 return Input(source, gain)
@@ -256,7 +280,7 @@ def scale_problem(problem, *, time_scale: float | None = None, problem_ref: str 
             if name in problem.tables:
                 xs, ys = problem.tables[name]
             else:
-                xs, ys = samples, np.asarray(problem.coefficient(name, samples), dtype=float)
+                xs, ys = samples, _sampled(problem, name, samples)
             tables.append(Table(f"{name}_bar", tuple(float(x) / t_max for x in xs), tuple(float(y) / f.maximum for y in ys),
                                 (), f"{name}({ind.name}) / {f.maximum:g}"))
             b.add("F", "fgen", f.net, [Input(tb_net)], [("table", f"{name}_bar")], f"{name}({ind.name}) / {f.maximum:g}")

@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import prime_name
-from .scaler import MARGIN, ScaledBoard, nice_ceiling, scale_problem
+from .scaler import ESTIMATE_EVALUATIONS, MARGIN, ScaledBoard, nice_ceiling, scale_problem
 
 __all__ = ["MAX_ORDER", "SystemFunctionBoard", "system_function_board", "estimate_maxima"]
 
@@ -99,7 +99,7 @@ def estimate_maxima(sfp, given: Mapping[int, float] | None = None, margin: float
     start, stop = system.span
     grid = np.unique(np.concatenate([np.linspace(start, stop, ESTIMATE_POINTS), system.corners()]))
     try:
-        run = solve_exact(sfp.problem, t_eval=grid)
+        run = solve_exact(sfp.problem, t_eval=grid, max_evaluations=ESTIMATE_EVALUATIONS)
     except ProblemError as err:
         raise ProblemError(
             f"the estimate run of the system function failed ({err.message}); give the maxima "

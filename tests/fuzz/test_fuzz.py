@@ -2,9 +2,11 @@
 an error that does not say where.
 
 The CI-sized run feeds more than 10,000 inputs to the loaders and to
-``analogsim lint``/``run`` (the count is printed at the end of the session);
+``analogsim lint``/``run``, and more than 1,000 option inputs to the
+commands (both counts are printed at the end of the session);
 ``ANALOGSIM_FUZZ=long`` (or ``-m slow``) runs a longer one.  See
-``tests/fuzz/fuzzing.py`` for the corpus, the mutations and the rules.
+``tests/fuzz/fuzzing.py`` for the corpus, the mutations and the rules, and
+``tests/fuzz/options.py`` for the option values.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tests.fuzz import fuzzing as fz
+from tests.fuzz import options as fo
 from tests.fuzz.fuzzing import LOADERS, loader_for
 
 LONG = os.environ.get("ANALOGSIM_FUZZ", "") == "long"
@@ -126,6 +129,22 @@ def test_fuzz_random_bytes(checker, parser_once, data, suffix):
 def test_fuzz_lines_of_grammar_words(checker, parser_once, text):
     body, suffix = text
     _check_text(checker, body.encode(), suffix, "grammar words")
+
+
+# -- the command line's options -----------------------------------------------------------------
+
+#: Option inputs of the CI-sized run (``ANALOGSIM_FUZZ=long``: twenty times as many).
+OPTION_INPUTS = int(os.environ.get("ANALOGSIM_FUZZ_OPTIONS", 24_000 if LONG else 1_200))
+
+
+def test_fuzz_command_line_options(tmp_path_factory, parser_once):
+    run = fo.OptionFuzz(fo.workspace(tmp_path_factory.mktemp("options")), seed=20250214)
+    run.fuzz(OPTION_INPUTS)
+    assert run.count == OPTION_INPUTS and set(fo.COUNTS) >= {"run", "check", "scale", "sysfun", "adjoint", "draw"}
+    assert run.outcomes["done"] > 0.2 * run.count and run.outcomes["refused"] > 0.2 * run.count, run.outcomes
+    assert not run.failures, run.report()
+    if "ANALOGSIM_FUZZ_OPTIONS" not in os.environ:
+        assert run.count >= 1_000
 
 
 def test_fuzz_count_reaches_ten_thousand():

@@ -8,7 +8,12 @@ import math
 
 from ...errors import AnalogsimError
 
-__all__ = ["add_nonideal", "parse_rep", "profile_of", "run_repetitive"]
+__all__ = ["add_nonideal", "parse_rep", "profile_of", "run_repetitive", "MAX_CYCLES", "MAX_PERIOD"]
+
+#: Cycles of repetitive operation at most (each is a run of its own).
+MAX_CYCLES = 10_000
+#: The longest period of repetitive operation, machine seconds.
+MAX_PERIOD = 1e9
 
 
 def add_nonideal(p) -> None:
@@ -49,8 +54,11 @@ def parse_rep(text: str) -> tuple[float, int, float]:
         reset = float(parts[2]) if len(parts) > 2 else 0.0
     except ValueError:
         raise AnalogsimError(f"--rep {text!r}: expected PERIOD[:CYCLES[:RESET]] (seconds, a whole count, seconds)") from None
-    if not (math.isfinite(period) and period > 0) or cycles < 1 or not (math.isfinite(reset) and 0 <= reset < period):
-        raise AnalogsimError(f"--rep {text!r}: expected a positive period, at least one cycle and 0 <= RESET < PERIOD")
+    if not (math.isfinite(period) and 0 < period <= MAX_PERIOD) or not 1 <= cycles <= MAX_CYCLES \
+            or not (math.isfinite(reset) and 0 <= reset < period):
+        raise AnalogsimError(
+            f"--rep {text!r}: expected a positive period up to {MAX_PERIOD:g} s, 1 to {MAX_CYCLES} cycles and 0 <= RESET < PERIOD"
+        )
     return period, cycles, reset
 
 
@@ -71,11 +79,11 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
     sweeps = machine.repetitive(period, cycles, reset)
     record = machine.result()
     if args.csv:
-        write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv), reading=[args.board])
+        write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv), reading=[args.board], option="--csv")
     if args.plot:
         from ...draw.scope import scope_display
 
-        write_output(args.plot, "plot", lambda: scope_display(sweeps, args.plot), reading=[args.board])
+        write_output(args.plot, "plot", lambda: scope_display(sweeps, args.plot), reading=[args.board], option="--plot")
     if args.json:
         print(json.dumps({
             "board": record.board_path,

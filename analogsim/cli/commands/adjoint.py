@@ -7,6 +7,7 @@ from ...io.files import write_output
 import sys
 
 from ...errors import AnalogsimError
+from ._common import number_option, time_scale_option
 
 
 def run(args) -> int:
@@ -17,6 +18,8 @@ def run(args) -> int:
     from ...problem import load_problem
     from ...scaling.adjoint_board import adjoint_board
 
+    intensity = number_option(args.intensity, "--intensity", "a positive finite noise intensity", 0.0, above=True)
+    time_scale = time_scale_option(args.time_scale)
     out = Path(args.output)
     if out.suffix != ".board":
         raise AnalogsimError(f"-o {out}: a board file ends in .board")
@@ -29,11 +32,11 @@ def run(args) -> int:
             "or give --problem-out"
         )
     forward = load_problem(args.problem)
-    adjoint = adjoint_problem(forward, args.input, args.output_var, intensity=args.intensity, path=str(target))
+    adjoint = adjoint_problem(forward, args.input, args.output_var, intensity=intensity, path=str(target))
     ref = os.path.relpath(target.resolve(), out.resolve().parent)
-    patched = adjoint_board(adjoint, time_scale=args.time_scale, problem_ref=ref)
-    write_output(target, "problem file", lambda: target.write_text(adjoint.text), reading=[args.problem])  # (analogsim.io.files)
-    write_output(out, "board", lambda: out.write_text(patched.text), reading=[args.problem])
+    patched = adjoint_board(adjoint, time_scale=time_scale, problem_ref=ref)
+    write_output(target, "problem file", lambda: target.write_text(adjoint.text), reading=[args.problem], option="--problem-out" if args.problem_out else "-o")  # (analogsim.io.files)
+    write_output(out, "board", lambda: out.write_text(patched.text), reading=[args.problem], option="-o")
     for w in (*adjoint.system.warnings, *patched.warnings):
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
     if ref.startswith(".."):

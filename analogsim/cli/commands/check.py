@@ -7,6 +7,7 @@ from ...io.files import add_allow_outside
 
 
 from ._common import load_any as _load_any
+from ._common import number_option
 from ._machine import add_nonideal, profile_of
 
 
@@ -14,6 +15,7 @@ def run(args) -> int:
     from ...verify.compare import check_board
     from ...compile import parse_assignments
 
+    number_option(args.tolerance, "--tolerance", "a pass mark in percent of full scale, above 0 and up to 100", 0.0, 100.0, above=True)
     board = _load_any(args.board)
     profile = profile_of(args, board)  # with --nonideal: the real machine changed
     if _real_machine(board, profile):  # the error budget: each imperfection alone (analogsim.verify.budget)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ...errors import AnalogsimError, Location
 from ._common import load_any as _load_any
 
 
@@ -9,7 +10,10 @@ def run(args) -> int:
     from ...diagram import draw_board
 
     board = _load_any(args.board)
-    layout = draw_board(board, args.output, title=args.title)
+    try:
+        layout = draw_board(board, args.output, title=args.title)
+    except OSError as err:  # (a name too long for the file system, a folder that cannot be made)
+        raise AnalogsimError(f"cannot write the diagram (-o): {err.strerror or err}", Location(str(args.output))) from None
     n, c, r = len(layout.placed), layout.columns, layout.rows
     print(f"wrote {args.output} ({n} element{'s' * (n != 1)} in {c} column{'s' * (c != 1)} and {r} row{'s' * (r != 1)})")
     return 0

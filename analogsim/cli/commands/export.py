@@ -19,7 +19,7 @@ def run(args) -> int:
     source = read_as(args.board, target.makes)
     text = target.write(source, dt=args.dt)
     if args.output:
-        write_output(args.output, target.what, lambda: Path(args.output).write_text(text), reading=[args.board])
+        write_output(args.output, target.what, lambda: Path(args.output).write_text(text), reading=[args.board], option="-o")
         print(f"wrote {args.output}")
     else:
         print(text, end="")

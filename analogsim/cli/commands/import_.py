@@ -27,7 +27,7 @@ def run(args) -> int:
         raise DiagnosticsError(diags)
     for d in diags:
         print(d, file=sys.stderr)
-    write_output(out, "board", lambda: out.write_text(board.write()), reading=[args.file])  # one-line errors (analogsim.io.files)
+    write_output(out, "board", lambda: out.write_text(board.write()), reading=[args.file], option="-o")  # one-line errors (analogsim.io.files)
     channels = ", ".join(ch.name for ch in board.channels) or "none"
     print(f"wrote {out} ({len(board.elements)} elements; channels {channels})")
     return 0

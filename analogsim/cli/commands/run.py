@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numpy as np
@@ -9,8 +10,15 @@ import numpy as np
 from ...errors import AnalogsimError
 from ...io.files import add_allow_outside, write_output
 
+from ._common import count_option, number_option
 from ._common import load_any as _load_any
 from ._machine import add_nonideal, profile_of, run_repetitive
+
+
+#: The longest run the options may ask for, machine seconds.
+MAX_UNTIL = 1e9
+#: The largest divergence level, machine units (its square must stay a number).
+MAX_DIVERGE = 1e100
 
 
 def _parse_holds(items) -> list[tuple[float, float]]:
@@ -18,17 +26,29 @@ def _parse_holds(items) -> list[tuple[float, float]]:
     for item in items or ():
         at, sep, dur = item.partition(":")
         try:
-            holds.append((float(at), float(dur)))
+            hold = (float(at), float(dur))
         except ValueError:
             raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds") from None
-        if not sep:
-            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION in machine seconds")
+        if not sep or not all(math.isfinite(v) and 0 <= v <= MAX_UNTIL for v in hold):
+            raise AnalogsimError(f"--hold {item!r}: expected AT:DURATION, two finite machine seconds from 0 to {MAX_UNTIL:g}")
+        holds.append(hold)
     return holds
+
+
+def _check_options(args) -> None:
+    """The numbers of the options, each where it is read: finite and in range (one error naming it)."""
+    from ...runtime.guard import MAX_SAMPLES
+
+    number_option(args.until, "--until", f"a positive number of machine seconds up to {MAX_UNTIL:g}", 0.0, MAX_UNTIL, above=True,
+                  label="operate time")
+    count_option(args.samples, "--samples", "a whole number of samples", 2, MAX_SAMPLES)
+    number_option(args.diverge, "--diverge", f"a level in machine units from 0 (never) to {MAX_DIVERGE:g}", 0.0, MAX_DIVERGE)
 
 
 def run(args) -> int:
     from ...compile import parse_assignments
 
+    _check_options(args)
     board = _load_any(args.board)
     args.profile = profile_of(args, board)  # with --nonideal: the real machine changed (commands/_machine.py)
     batch = [flag for flag, on in (("--sweep", args.sweep), ("--ensemble", args.ensemble is not None)) if on]
@@ -61,9 +81,9 @@ def run(args) -> int:
         diverge=args.diverge,
     )
     if args.csv:  # outputs only where the user said, failures as one line (analogsim.io.files)
-        write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv), reading=[args.board])
+        write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv), reading=[args.board], option="--csv")
     if args.plot:
-        write_output(args.plot, "plot", lambda: result.plot(args.plot), reading=[args.board])
+        write_output(args.plot, "plot", lambda: result.plot(args.plot), reading=[args.board], option="--plot")
     if args.json:
         print(result.to_json())
     else:

@@ -7,6 +7,7 @@ from ...io.files import write_output
 import sys
 
 from ...errors import AnalogsimError
+from ._common import time_scale_option
 
 def run(args) -> int:
     import os
@@ -15,13 +16,14 @@ def run(args) -> int:
     from ...problem import load_problem
     from ...scaling.scaler import scale_problem
 
+    time_scale = time_scale_option(args.time_scale)
     problem = load_problem(args.problem)
     out = Path(args.output)
     if out.suffix != ".board":
         raise AnalogsimError(f"-o {out}: a board file ends in .board")
     ref = os.path.relpath(Path(args.problem).resolve(), out.resolve().parent)
-    scaled = scale_problem(problem, time_scale=args.time_scale, problem_ref=ref)
-    write_output(out, "board", lambda: out.write_text(scaled.text), reading=[args.problem])  # one-line errors (analogsim.io.files)
+    scaled = scale_problem(problem, time_scale=time_scale, problem_ref=ref)
+    write_output(out, "board", lambda: out.write_text(scaled.text), reading=[args.problem], option="-o")  # one-line errors (analogsim.io.files)
     for w in scaled.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
     if ref.startswith(".."):

@@ -7,7 +7,10 @@ from ...io.files import write_output
 import sys
 
 from ...errors import AnalogsimError
+from ._common import number_option, time_scale_option
 
+#: The highest ``--omega``, rad per unit of the independent variable.
+MAX_OMEGA = 1e6
 #: How `--max` names the derivatives of H (both parts): H, H', H'' ...
 _MAX_HELP = "maximum of a derivative of H, both parts: H=0.2, H'=0.05 (default: estimated)"
 
@@ -35,6 +38,7 @@ def _maxima(items) -> dict[int, float]:
             out[order] = parse_expr(value).value()
         except AnalogsimError as err:
             raise AnalogsimError(f"--max {name}={value}: {err.message}") from None
+        number_option(out[order], f"--max {name}", "a finite maximum, problem units")
     return out
 
 
@@ -47,6 +51,7 @@ def _inits(items, env: dict[str, float]) -> dict[str, float]:
             out[name] = parse_expr(value).value(env)
         except AnalogsimError as err:
             raise AnalogsimError(f"--init {name}={value}: {err.message} (params of the problem and omega may be used)") from None
+        number_option(out[name], f"--init {name}", "a finite initial value, problem units")
     return out
 
 
@@ -56,6 +61,8 @@ def run(args) -> int:
     from ...problem import load_problem
     from ...scaling.sysfun import system_function_board
 
+    omega = number_option(args.omega, "--omega", f"a frequency above 0 and up to {MAX_OMEGA:g} rad per unit", 0.0, MAX_OMEGA, above=True)
+    time_scale = time_scale_option(args.time_scale)
     source = load_problem(args.problem)
     out = Path(args.output)
     if out.suffix != ".board":
@@ -65,21 +72,21 @@ def run(args) -> int:
         raise AnalogsimError(
             f"-o {out}: its problem file {problem_out} would overwrite the source problem; choose another board name"
         )
-    env = {**source.params, "omega": args.omega}
+    env = {**source.params, "omega": omega}
     setup = system_function_board(
         source,
-        args.omega,
+        omega,
         input=args.input,
         output=args.output_var,
         start=args.start,
         init=_inits(args.init, env),
         maxima=_maxima(args.max),
-        time_scale=args.time_scale,
+        time_scale=time_scale,
         problem_ref=problem_out.name,
         problem_path=str(problem_out),
     )
-    write_output(problem_out, "problem file", lambda: problem_out.write_text(setup.problem_text), reading=[args.problem])  # (analogsim.io.files)
-    write_output(out, "board", lambda: out.write_text(setup.board_text), reading=[args.problem])
+    write_output(problem_out, "problem file", lambda: problem_out.write_text(setup.problem_text), reading=[args.problem], option="-o")  # (analogsim.io.files)
+    write_output(out, "board", lambda: out.write_text(setup.board_text), reading=[args.problem], option="-o")
     system = setup.sfp.system
     for w in setup.warnings:
         print(f"{args.problem}: warning: {w}", file=sys.stderr)
