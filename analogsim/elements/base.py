@@ -93,6 +93,10 @@ class EmitContext(Protocol):
     def number(self, el, key: str) -> float:
         """The setting ``key`` of ``el`` as a number (its default if unset)."""
 
+    def literal(self, value, what: str = "a coefficient") -> str:
+        """The code of the number ``value``; one beyond floating point is refused
+        (a :class:`~analogsim.errors.BoardError` naming the element and ``what``)."""
+
     def dial(self, k):
         """``k`` rounded to the profile's pot resolution (a float, or an array of them)."""
 
@@ -178,6 +182,12 @@ class ElementRule:
     # seconds for ``rows`` realizations side by side (an ensemble's members), for the memory
     # estimate of a sweep or an ensemble (analogsim.runtime.footprint)
     footprint: Callable | None = field(default=None, compare=False, repr=False)
+    # optional, for an element with ``corners``: ``extremes(el, board, ranges) -> (low, high)``, the
+    # least and the greatest output while each input with corners stays within its range (``ranges``:
+    # one ``(lo, hi)`` pair of arrays per port the ``corners`` hook names, in its order); the overload
+    # lamps bound the output over a solver step with it (analogsim.runtime.peaks).  None: the output
+    # is taken to be unbounded over a step in which an input passes a breakpoint
+    extremes: Callable | None = field(default=None, compare=False, repr=False)
 
     def port(self, index: int) -> str:
         if self.ports:

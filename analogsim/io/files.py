@@ -230,13 +230,17 @@ def allow_outside(enabled: bool = True):
         _ALLOW_OUTSIDE.reset(token)
 
 
-def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = ()):
+def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = (),
+                 option: str | None = None):
     """Call ``write()`` (which writes ``path``, whole or not at all: :mod:`analogsim.io.output`),
     reporting failures as one error; returns what ``write()`` returns.
 
-    ``what`` names the output in messages ("CSV file", "plot"); it may not
+    ``what`` names the output in messages ("CSV file", "plot"), with the
+    command's ``option`` that gave the path (``--csv``); it may not
     replace a file the command reads (those noted while reading, and ``reading``).
     """
+    if option:
+        what = f"{what} ({option})"
     target = Path(path)
     loc = Location(str(path))
     check_output(path, what, reading)

@@ -22,9 +22,13 @@ switches change over, and a new solver starts from that state.
 
 The loop calls ``on_step(t, y)`` once per accepted step (the run guards:
 :mod:`analogsim.runtime.guard`) and keeps what the overload lamps need
-(:mod:`analogsim.runtime.lamps`): the state at every step end.  The lamps look at
-those and at the samples after the solve, all at once, and find the instant
-of a crossing on the dense output of its step, recomputed: a step is a
+(:mod:`analogsim.runtime.lamps`): the state at every step end, and its rate
+there (``slopes``: the solver's last derivative, which the explicit methods
+keep anyway).  The lamps look at those and at the samples after the solve,
+all at once, bound every output over every step from them
+(:mod:`analogsim.runtime.peaks`), and find the instant of a crossing, and the
+extremes inside a step near the level, on the dense output of its step,
+recomputed: a step is a
 deterministic function of where it starts and how long it is
 (:meth:`Stepper.dense_between`).  Step ends are handed over in chunks
 (``on_steps``) so that a long run of a large batch (an ensemble) never holds
@@ -157,10 +161,10 @@ class Stepper:
         self.method = method
         self.options = {k: v for k, v in options.items() if v is not None}
         self._carry_on = issubclass(method, _CARRY_ON)
-        self.progress: tuple[list, list] = ([], [])
+        self.progress: tuple = ([], [], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
-                  switching=None, keep_samples: bool = True) -> Integration:
+                  switching=None, keep_samples: bool = True, slopes: bool = False) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
@@ -171,7 +175,11 @@ class Stepper:
         y0)``), and the samples taken since the chunk before; ``switching``:
         the switches to stop and change over at (see the module's text);
         ``keep_samples=False``: the samples handed to ``on_steps`` are let go
-        (the result's ``y`` holds only those taken after the last chunk)."""
+        (the result's ``y`` holds only those taken after the last chunk);
+        ``slopes``: ``on_steps`` takes a fifth argument, the state's rate at every
+        step end (the solver's last derivative where it keeps one); where the
+        switches change over, the step end comes twice, with the rate before
+        and after."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
@@ -181,10 +189,11 @@ class Stepper:
         sampler = _Samples(t_eval, y0.size, window=None if keep_samples else chunk)
         sent = 0  # samples handed over with a chunk
         step_t, step_y = [float(t0)], [y0]
-        self.progress = (step_t, step_y)  # the step ends not yet handed over (a diagnosis may look)
+        solver = self.method(fun, t0, y0, bounds[0], **self.options)
+        step_f = [_rate(solver, fun, t0, y0)] if slopes else None
+        self.progress = (step_t, step_y, step_f)  # the step ends not yet handed over (a diagnosis may look)
         done = 0  # samples taken
         steps = nfev = 0
-        solver = self.method(fun, t0, y0, bounds[0], **self.options)
         pieces = _Pieces(self.method, switching, t0, y0, t1 - t0)
         if on_step is not None:
             on_step(float(t0), y0)
@@ -201,7 +210,7 @@ class Stepper:
             if solver.status == "failed":
                 sampler.flush()
                 if on_steps is not None:
-                    on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
+                    on_steps(*_chunk(step_t, step_y), t_eval[sent:done], sampler.between(sent, done), *_rates(step_f))
                 return Integration(
                     t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=-1, message=str(message),
                     steps=steps, nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
@@ -218,30 +227,37 @@ class Stepper:
                     t, y = fired, dense(fired)  # the step ends at the switching instant
             step_t.append(t)
             step_y.append(y)
+            if slopes:
+                step_f.append(_rate(solver, fun, t, y) if fired is None else np.asarray(fun(t, y), dtype=float))
             upto = bisect_right(grid, t)
             if upto > done:
                 sampler.take(dense or solver.dense_output(), done, upto, now=dense is not None)
                 done = upto
             if on_steps is not None and (len(step_t) >= chunk or sampler.held(sent, done)):
                 sampler.flush()
-                on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
+                on_steps(*_chunk(step_t, step_y), t_eval[sent:done], sampler.between(sent, done), *_rates(step_f))
                 sent = done
                 if not keep_samples:
                     sampler.release(sent)
                 step_t, step_y = [t], [y]
-                self.progress = (step_t, step_y)
+                step_f = step_f[-1:] if slopes else None
+                self.progress = (step_t, step_y, step_f)
             if fired is not None:
                 if done == len(grid):  # (the samples end at t1: the switch fell on the run's end)
                     break
                 nfev += solver.nfev
                 pieces.change(t, y)
                 solver = self.method(fun, t, y, bounds[b], **self.options)  # afresh: the right-hand side jumped
+                if slopes:  # the same instant again, with the rate the new positions give
+                    step_t.append(t)
+                    step_y.append(y)
+                    step_f.append(_rate(solver, fun, t, y))
                 if on_step is not None:
                     on_step(t, y)
         nfev += solver.nfev
         sampler.flush()
         if on_steps is not None and (len(step_t) > 1 or sent < done):
-            on_steps(np.array(step_t), np.column_stack(step_y), t_eval[sent:done], sampler.between(sent, done))
+            on_steps(*_chunk(step_t, step_y), t_eval[sent:done], sampler.between(sent, done), *_rates(step_f))
         return Integration(t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=0, message="",
                            steps=steps, nfev=nfev, pieces=pieces.done())
 
@@ -260,6 +276,22 @@ class Stepper:
         options = {k: v for k, v in self.options.items() if k != "first_step"}
         sol = solve_ivp(fun, (t_old, t_new), y_old, method=self.method, first_step=t_new - t_old, dense_output=True, **options)
         return sol.sol
+
+
+def _rate(solver: OdeSolver, fun, t: float, y: np.ndarray) -> np.ndarray:
+    """The state's rate at ``(t, y)``: the solver's last derivative where it keeps one
+    (the explicit Runge-Kutta methods and Radau), else one more evaluation."""
+    f = getattr(solver, "f", None)
+    return f if f is not None else np.asarray(fun(t, y), dtype=float)
+
+
+def _chunk(step_t: list, step_y: list) -> tuple[np.ndarray, np.ndarray]:
+    # (states, step ends) as a view of (step ends, states): each state vector stays one piece of memory
+    return np.array(step_t), np.array(step_y).T
+
+
+def _rates(step_f) -> tuple:
+    return () if step_f is None else (np.array(step_f).T,)
 
 
 class _Pieces:

@@ -42,12 +42,15 @@ from ..problem import solve_exact
 from ..problem.names import call_name, derivative_name, display_name, prime_name
 from .outputs import output_terms, patch_outputs
 
-__all__ = ["ScaledBoard", "scale_problem", "setting_text", "term_source", "SMALL_POT", "MAX_COEFFICIENT", "FUNCTION_POINTS"]
+__all__ = ["ScaledBoard", "scale_problem", "setting_text", "term_source", "SMALL_POT", "MAX_COEFFICIENT", "FUNCTION_POINTS", "ESTIMATE_EVALUATIONS"]
 
 #: Pot settings below this lose precision on a 4-digit dial.
 SMALL_POT = 0.05
 #: The largest coefficient one pot and a gain-10 input make.
 MAX_COEFFICIENT = 10.0
+#: Right-hand-side evaluations the estimate run of the maxima may take (a third more than the
+#: largest shipped problem takes): a problem the solver cannot get through is given up.
+ESTIMATE_EVALUATIONS = 100_000
 #: Points of a table sampled from a function expression.
 FUNCTION_POINTS = 401
 
@@ -89,8 +92,8 @@ class _Builder:
 
     def coefficient_input(self, source: str, g: float, what: str) -> Input:
         """An input worth ``g`` times ``source``: direct, or through a pot."""
-        if g <= 0:
-            raise AssertionError(g)
+        if not g > 0:
+            raise ProblemError(f"coefficient {g:.4g} of {what}: too small to patch (the time scale or the maxima lie too far out)")
         for gain in (1.0, 10.0):
             if math.isclose(g, gain, rel_tol=1e-12):
                 return Input(source, gain)
@@ -171,8 +174,12 @@ def _estimate_peaks(problem, variables) -> dict[str, float]:
     needs_estimate = needs_estimate or any(o.max is None for o in problem.outputs.values())
     try:
         grid = np.linspace(ind.start, ind.stop, 2001)
-        estimate = solve_exact(problem, t_eval=grid)
-        return {name: float(np.max(np.abs(tr))) for name, tr in estimate.traces.items()}
+        estimate = solve_exact(problem, t_eval=grid, max_evaluations=ESTIMATE_EVALUATIONS)
+        observed = {name: float(np.max(np.abs(tr))) for name, tr in estimate.traces.items()}
+        for name, value in observed.items():
+            if not math.isfinite(value):
+                raise ProblemError(f"the estimate run gives |{name}| = {value}: not finite", problem.location)
+        return observed
     except ProblemError as err:
         if needs_estimate:
             raise ProblemError(f"a maximum is missing and the estimate run failed: {err.message}", problem.location) from None
@@ -209,7 +216,8 @@ def _coefficient_table(problem, name: str):
         return problem.tables[name]
     ind = problem.independent
     xs = np.linspace(ind.start, ind.stop, FUNCTION_POINTS)
-    return xs, np.asarray(problem.coefficient(name, xs), dtype=float)
+    # (a constant function gives one number: repeated)
+    return xs, np.broadcast_to(np.asarray(problem.coefficient(name, xs), dtype=float), xs.shape)
 
 
 def _factors(problem, variables, maxima: dict[str, float]) -> tuple[dict[str, _Factor], float]:
@@ -224,6 +232,9 @@ def _factors(problem, variables, maxima: dict[str, float]) -> tuple[dict[str, _F
     for name in [*problem.tables, *problem.functions]:
         _, ys = _coefficient_table(problem, name)
         peak = float(np.max(np.abs(ys)))
+        if not math.isfinite(peak):
+            raise ProblemError(f"{name} is not finite over {ind.name} from {ind.start:g} to {ind.stop:g}: it cannot be patched",
+                               problem.location)
         factors[call_name(name)] = _Factor(call_name(name), name, nice_ceiling(peak) if peak > 0 else 1.0)
     return factors, t_max
 
@@ -260,10 +271,15 @@ def _time_scale(variables, terms, factors, maxima, t_max: float | None, time_sca
         return out
 
     g1 = max(coefficients(1.0), default=1.0)
+    if not math.isfinite(g1):
+        raise ProblemError(
+            f"a coefficient of the scaled equations comes to {g1} (beyond floating point): the problem's constants "
+            "or maxima are too large or too small to patch"
+        )
     if time_scale is None:
         return 1.0 if g1 <= MAX_COEFFICIENT else nice_floor(MAX_COEFFICIENT / g1)
     beta = float(time_scale)
-    if not beta > 0:
+    if not (math.isfinite(beta) and beta > 0):
         raise ProblemError(f"time scale {time_scale!r}: expected a positive number of problem units per machine second")
     if beta * g1 > MAX_COEFFICIENT * (1 + 1e-12):
         raise ProblemError(

@@ -106,7 +106,7 @@ def test_a_csv_write_that_fails_midway_leaves_the_old_file_and_no_partial_file(b
     listing = sorted(os.listdir(boards))
     _failing_writerow(monkeypatch, after=40)
     status, _, err = cli("run", boards / "pb" / "harmonic_oscillator.board", "--csv", target)
-    assert status == 2 and "cannot write the CSV file: No space left on device" in err
+    assert status == 2 and "cannot write the CSV file (--csv): No space left on device" in err
     assert target.read_text() == "the old record\n"
     assert sorted(os.listdir(boards)) == listing  # no temporary file left beside it
 
@@ -184,5 +184,5 @@ def test_every_writer_goes_through_the_one_helper():
 
 def test_a_file_name_the_system_refuses_is_one_line(tmp_path, cli):
     status, _, err = cli("run", BOARDS / "harmonic_oscillator.board", "--csv", tmp_path / ("a" * 300 + ".csv"))
-    assert status == 2 and err.count("\n") == 1 and "cannot write the CSV file: File name too long" in err
+    assert status == 2 and err.count("\n") == 1 and "cannot write the CSV file (--csv): File name too long" in err
     assert os.listdir(tmp_path) == []

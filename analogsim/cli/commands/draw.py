@@ -18,13 +18,13 @@ def run(args) -> int:
         raise AnalogsimError(f"--geometry {args.geometry}: the geometry is written as .json")
     board = _load_any(args.board)
     if args.output:
-        layout = write_output(args.output, "diagram", lambda: draw_board(board, args.output, title=args.title))
+        layout = write_output(args.output, "diagram", lambda: draw_board(board, args.output, title=args.title), option="-o")
         n, c, r = len(layout.placed), layout.columns, layout.rows
         print(f"wrote {args.output} ({n} element{'s' * (n != 1)} in {c} column{'s' * (c != 1)} and {r} row{'s' * (r != 1)})")
     else:
         layout = layout_board(board)
     if args.geometry:
-        write_output(args.geometry, "geometry", lambda: write_geometry(layout, args.geometry))
+        write_output(args.geometry, "geometry", lambda: write_geometry(layout, args.geometry), option="--geometry")
         print(f"wrote {args.geometry}")
     if args.stats:
         print(figures(geometry(layout)).to_text())
