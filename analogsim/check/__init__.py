@@ -13,12 +13,13 @@ from dataclasses import dataclass
 import networkx as nx
 
 from ..elements import ELEMENTS
+from ..elements.loops import implicit_loops, signal_graph, torn_graph
 from ..errors import AnalogsimError, Diagnostic, Location
 from ..expr import parse_expr
 from ..machine.profiles import Profile, get_profile
 from ..netlist.ir import Board, Element
 
-__all__ = ["check_board", "resolve_params", "algebraic_graph", "SettingResolver", "errors_of"]
+__all__ = ["check_board", "resolve_params", "algebraic_graph", "implicit_loops", "SettingResolver", "errors_of"]
 
 
 def errors_of(diags: list[Diagnostic]) -> list[Diagnostic]:
@@ -79,16 +80,10 @@ class SettingResolver:
 
 def algebraic_graph(board: Board) -> nx.MultiDiGraph:
     """Nets as nodes; an edge in -> out for every input of every element that
-    does not integrate (a loop in this graph is an algebraic loop)."""
-    graph = nx.MultiDiGraph()
-    for el in board.elements:
-        rule = ELEMENTS[el.kind]
-        graph.add_node(el.output)
-        if rule.integrates:
-            continue
-        for i, inp in enumerate(el.inputs):
-            graph.add_edge(inp.net, el.output, element=el.designator, port=rule.port(i))
-    return graph
+    does not integrate, each loop an implicit element closes torn at its output
+    (:func:`analogsim.elements.loops.torn_graph`): a loop left in this graph is an
+    algebraic loop."""
+    return torn_graph(board)
 
 
 def _tables_of(el: Element) -> list[str]:
@@ -118,6 +113,7 @@ class _Checker:
         self.readers(drivers)
         self.channels(drivers)
         self.loops()
+        self.implicit()
         if params is not None:
             resolver = SettingResolver(self.board, params, set(drivers))
             self.settings(resolver, profile)
@@ -205,9 +201,35 @@ class _Checker:
             first = self.board.drivers()[cycle[0][1]]
             self.error(
                 "algebraic loop (a closed path through no integrator): " + ", ".join(steps)
-                + "; break it with an integrator or re-patch",
+                + "; break it with an integrator or re-patch (only a high-gain amplifier, alone on a loop, closes one)",
                 first.location,
             )
+
+    def implicit(self) -> None:
+        """Every implicit element (a high-gain amplifier) closes a loop of its own."""
+        graph = signal_graph(self.board)
+        closed = implicit_loops(self.board, graph)
+        implicit = {el.output: el for el in self.board.elements if ELEMENTS[el.kind].implicit}
+        for net, el in implicit.items():
+            if net in closed:
+                continue
+            component = next(c for c in nx.strongly_connected_components(graph) if net in c)
+            sharing = [d for d in self.board.elements if d.output in component and d.output in implicit]
+            others = [d.designator for d in sharing if d is not el]
+            if others and sharing[0] is not el:
+                continue  # (said once, at the first of them)
+            if others:
+                self.error(
+                    f"{el.designator} and {', '.join(others)} close one algebraic loop together; a loop is solved "
+                    "at one high-gain amplifier (solve them one after the other, or break the loop with an integrator)",
+                    el.location,
+                )
+            else:
+                self.error(
+                    f"{el.designator} ({el.kind}) closes no loop: its output reaches none of its inputs, so nothing "
+                    "sets it (patch its feedback through the elements that make the function, e.g. a multiplier)",
+                    el.location,
+                )
 
     def settings(self, resolver: SettingResolver, profile: Profile | None) -> None:
         for el in self.board.elements:

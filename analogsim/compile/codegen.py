@@ -24,6 +24,9 @@ class Emitted:
     derivs: list[str]  # each state's derivative
     integrated: dict[str, int]  # net -> the state it is read from (integrator outputs not frozen)
     clip: float | None
+    # the functions of the algebraic loops implicit elements close, which their code calls
+    # (analogsim.compile.schedule.loop_functions): lines ahead of every generated function
+    helpers: tuple[str, ...] = ()
 
     def body(self, read: Callable[[int], str]) -> tuple[list[str], list[str]]:
         """The lines that compute every net, and the derivatives; ``read(i)``: the code
@@ -55,7 +58,7 @@ def _with_states(lines: list[str], derivs: list[str]) -> str:
 
 def one_state_source(emitted: Emitted, body: list[str], derivs: list[str], folded=None) -> str:
     """``_nets``, ``_rhs`` and ``_rhs_batch``; ``folded``: (lines, rates) of a folded ``_rhs`` (analogsim.compile.fold)."""
-    lines = ["def _nets(t, x):", *body, f"    return ({emitted.all_nets},)", ""]
+    lines = [*emitted.helpers, "def _nets(t, x):", *body, f"    return ({emitted.all_nets},)", ""]
     rhs_body, rates = folded if folded is not None else (body, derivs)
     # one state: the values as Python floats, whose arithmetic costs a fraction of numpy scalars
     lines += ["def _rhs(t, x):", "    x = x.tolist()", *rhs_body, f"    return _array([{', '.join(rates)}])", ""]
@@ -65,10 +68,10 @@ def one_state_source(emitted: Emitted, body: list[str], derivs: list[str], folde
 def batch_source(emitted: Emitted, body: list[str], derivs: list[str], rhs_body=None) -> str:
     """``_nets_batch(t, x)`` and ``_rhs_batch(t, y)`` for one instant and a batch of members
     (``rhs_body``: the right-hand side's own lines, if they are not ``body``: analogsim.compile.fold)."""
-    lines = ["def _nets_batch(t, x):", *body, f"    return ({emitted.all_nets},)", ""]
+    lines = [*emitted.helpers, "def _nets_batch(t, x):", *body, f"    return ({emitted.all_nets},)", ""]
     return _with_states(lines + _rhs_batch(body if rhs_body is None else rhs_body, derivs), derivs)
 
 
 def members_source(emitted: Emitted, body: list[str]) -> str:
     """``_nets_members(t, x)``: many instants of every member."""
-    return "\n".join(["def _nets_members(t, x):", *body, f"    return ({emitted.all_nets},)", ""])
+    return "\n".join([*emitted.helpers, "def _nets_members(t, x):", *body, f"    return ({emitted.all_nets},)", ""])

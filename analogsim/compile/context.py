@@ -13,6 +13,7 @@ import numpy as np
 
 from ..check import SettingResolver
 from ..elements import ELEMENTS
+from ..elements.loops import implicit_loops
 from ..elements.modes import ModeLock
 from ..expr import parse_expr
 from ..machine.profiles import Profile
@@ -42,6 +43,9 @@ class EmitContext:
         self.lock: ModeLock | None = None  # made by the first switching element
         self.made: dict[str, set[str]] = {}  # designator -> the constants its code names
         self.per_member: set[str] = set()  # designators whose code names a per-member constant
+        # (function, output net, the loop's other nets, the nets it reads from outside, residual)
+        self.loops: list[tuple[str, str, frozenset, tuple[str, ...], str]] = []
+        self._implicit: dict | None = None
 
     # -- what the hooks use
     def net(self, name: str) -> str:
@@ -98,6 +102,18 @@ class EmitContext:
             self.constants["_switch"] = self.lock.switch
             self.constants["_limit"] = self.lock.limit
         return self.lock
+
+    def loop(self, el: Element, residual: str) -> tuple[str, str]:
+        if self._implicit is None:
+            self._implicit = implicit_loops(self.board)
+        _, nets = self._implicit[el.output]
+        drivers = self.board.drivers()
+        inside = nets | {el.output}
+        read = {inp.net for d in (el, *(drivers[n] for n in nets)) for inp in d.inputs}
+        outside = tuple(sorted((n for n in read if n not in inside), key=lambda n: int(self.names[n][1:])))
+        name = f"_loop{len(self.loops)}"
+        self.loops.append((name, el.output, nets, outside, residual))
+        return name, "".join(f"{self.net(n)}, " for n in outside).rstrip()
 
     # -- what the compiler uses
     def emit(self, el: Element) -> str:

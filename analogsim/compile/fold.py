@@ -61,11 +61,14 @@ def element_ops(board, freeze) -> int:
 
 def fold_rhs(board, drivers, net_names, names, states, freeze, exprs, read, ctx):
     """``(lines, derivatives, constants, ops)`` of a folded batch right-hand side, or None
-    if an element's family is not known to be linear or not.
+    if an element's family is not known to be linear or not, or an element closes an
+    algebraic loop (``ElementRule.implicit``: its code reads the nets of its loop's function).
 
     ``exprs``: each non-integrator net's element-by-element code (the nonlinear
     elements' code is kept as it is); ``read(i)``: the code reading state i;
     ``constants``: the coefficient arrays the code names; ``ops``: its array operations."""
+    if any(ELEMENTS[el.kind].implicit for el in board.elements):
+        return None
     forms: dict[str, dict] = {}
     state_index = {el.output: i for i, el in enumerate(states)}
     nonlinear: list[str] = []

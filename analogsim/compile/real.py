@@ -43,6 +43,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 from functools import lru_cache
+from typing import Callable
 
 import networkx as nx
 import numpy as np
@@ -86,6 +87,9 @@ STIFF_TAU = 1e-3
 
 #: The step budget of a run with stiff lags (analogsim.runtime.guard's default is 100,000).
 STIFF_MAX_STEPS = 1_000_000
+
+#: Passes at most that settle the states at rest and the lags in their loops (RealizedBoard.settled).
+_REST_PASSES = 200
 
 #: Modes the realization can be made for.
 MODES = ("op", "hold", "ic")
@@ -213,6 +217,7 @@ class Realization:
     pots: list[PotSetting]
     notes: list[str]
     fastest_lag: float | None = None  # seconds
+    rests: list[tuple[str, Callable]] = field(default_factory=list)  # states that start OP at rest (RealizeContext.at_rest)
 
 
 class Namer:
@@ -262,6 +267,7 @@ class RealizeContext:
     settle: list[tuple[str, float]] = field(default_factory=list)
     lags: list[float] = field(default_factory=list)
     pots: list[PotSetting] = field(default_factory=list)
+    rests: list[tuple[str, Callable]] = field(default_factory=list)
 
     @classmethod
     def of(cls, board: Board, profile: Profile, params=None, freeze=None, mode: str = "op") -> RealizeContext:
@@ -283,6 +289,12 @@ class RealizeContext:
         self.origin[designator] = (real, what)
         if tau is not None:
             self.settle.append((designator, tau))
+
+    def at_rest(self, designator: str, solve: Callable) -> None:
+        """The state of the new element ``designator`` starts OP at rest, where its rate is
+        zero (as a high-gain amplifier's output settles in IC): ``solve(f, ())`` is the root
+        of ``f`` (minus its rate, a function of the state) it comes to from zero."""
+        self.rests.append((designator, solve))
 
     def lagging(self, tau: float) -> None:
         """A lag of ``tau`` seconds: the fastest one decides whether the set-up is stiff."""
@@ -393,6 +405,7 @@ def realize(board: Board, profile: Profile, params=None, freeze=None, mode: str 
         pots=ctx.pots,
         notes=notes,
         fastest_lag=min(ctx.lags) if ctx.lags else None,
+        rests=ctx.rests,
     )
 
 
@@ -492,6 +505,8 @@ class RealizedBoard(CompiledBoard):
     realization: Realization | None = None
     settle: list[tuple[int, float]] = field(default_factory=list)  # (state index, time constant)
     synthetic_states: list[int] = field(default_factory=list)
+    rests: list[tuple[int, Callable]] = field(default_factory=list)  # (state index, its solver: RealizeContext.at_rest)
+    looped: bool = False  # lags may sit in loops closed by implicit elements: settled until they agree
 
     def initial_state(self) -> np.ndarray:
         """IC mode held long: integrators at their ICs, lags and absorption branches settled."""
@@ -499,14 +514,37 @@ class RealizedBoard(CompiledBoard):
 
     def settled(self, x: np.ndarray) -> np.ndarray:
         x = np.array(x, dtype=float)
-        if self.settle and self.mode_rhs.reset is not None:
+        if (self.settle or self.rests) and self.mode_rhs.reset is not None:
             # each lag and branch obeys s' = (target - s)/tau, so s + tau*s' is its target;
             # one pass per element settles chains of lags in order
-            for _ in range(len(self.settle) + 1):
-                d = self.mode_rhs.reset(0.0, x)
-                for i, tau in self.settle:
-                    x[i] = x[i] + tau * d[i]
+            for _ in range(len(self.settle) + len(self.rests) + 1):
+                self._settle_pass(x, 1.0)
+            # a state at rest (a high-gain amplifier's) is solved for where its rate vanishes in
+            # every pass; a lag in the loop of an implicit element (a servo in a high-gain
+            # amplifier's feedback) follows it: half-way passes, until both agree
+            for _ in range(_REST_PASSES if self.looped else 0):
+                before = x.copy()
+                self._settle_pass(x, 0.5)
+                if np.all(np.abs(x - before) <= 1e-14 * (1.0 + np.abs(x))):
+                    break
         return x
+
+    def _settle_pass(self, x: np.ndarray, step: float) -> None:
+        d = self.mode_rhs.reset(0.0, x)
+        for i, tau in self.settle:
+            x[i] = x[i] + step * tau * d[i]
+        for i, solve in self.rests:
+            x[i] = solve(self._minus_rate(x, i), ())
+
+    def _minus_rate(self, x: np.ndarray, i: int) -> Callable:
+        """``-dx_i/dt`` in IC as a function of ``x_i``, the rest of ``x`` as it is."""
+
+        def f(value: float) -> float:
+            y = x.copy()
+            y[i] = value
+            return -float(self.mode_rhs.reset(0.0, y)[i])
+
+        return f
 
     def reset_state(self, x: np.ndarray) -> np.ndarray:
         """The IC relays close: integrators jump to their ICs; lags and branches keep their charge."""
@@ -582,6 +620,8 @@ def compile_real(board: Board, profile: Profile, params=None, freeze=None, sweep
     compiled.profile = profile.with_(clip=flat.clip)
     compiled.mode_rhs = MachineModes(hold=variants.get("hold"), reset=variants.get("ic"))
     compiled.settle = [(state_of[d], tau) for d, tau in real.settle]
+    compiled.rests = [(state_of[d], solve) for d, solve in real.rests]
+    compiled.looped = any(ELEMENTS[el.kind].implicit for el in board.elements)
     compiled.synthetic_states = synthetic
     if real.fastest_lag is not None and real.fastest_lag < STIFF_TAU:
         # the lags make the set-up stiff: LSODA with a BDF fallback; its many short steps

@@ -11,7 +11,7 @@ from ..netlist.ir import Element
 from .codegen import Emitted
 from .context import EmitContext
 
-__all__ = ["emit_board", "initial_conditions", "schedule"]
+__all__ = ["emit_board", "initial_conditions", "loop_functions", "schedule"]
 
 
 def schedule(graph: nx.DiGraph) -> list[str]:
@@ -35,7 +35,20 @@ def emit_board(ctx: EmitContext, net_names: list[str], drivers, states: list[Ele
             exprs[net] = f"_clip({expr})" if clip and rule.watched else expr
     derivs = ["0.0" if el.output in freeze else ctx.emit(el) for el in states]
     integrated = {el.output: i for i, el in enumerate(states) if el.output not in freeze}
-    return Emitted(net_names, ctx.names, exprs, derivs, integrated, clip)
+    helpers = loop_functions(ctx, net_names, exprs)
+    return Emitted(net_names, ctx.names, exprs, derivs, integrated, clip, helpers)
+
+
+def loop_functions(ctx: EmitContext, net_names: list[str], exprs: dict[str, str]) -> tuple[str, ...]:
+    """The lines of the function of each loop an implicit element closes (``EmitContext.loop``):
+    from the element's output, the loop's nets in schedule order, each as the board computes
+    it, and then the residual the element's code drives to zero."""
+    lines: list[str] = []
+    for name, z, loop, outside, residual in ctx.loops:
+        lines.append(f"def {name}({', '.join(ctx.net(n) for n in (z, *outside))}):")
+        lines += [f"    {ctx.net(n)} = {exprs[n]}" for n in net_names if n in loop]
+        lines += [f"    return {residual}", ""]
+    return tuple(lines)
 
 
 def initial_conditions(states: list[Element], resolver: SettingResolver, graph: nx.DiGraph):

@@ -111,6 +111,20 @@ DEMOS: dict[str, Demo] = {
             "lingers near the top.",
         ),
         Demo(
+            "division", "division.board",
+            "z = x/y by a high-gain amplifier with a multiplier in its feedback, three periods",
+            channels=("z", "x", "y"),
+            about="Implicit function generation: the amplifier's output takes the value that makes "
+            "-x + y z zero, so z = 0.4 cos t / (0.6 + 0.3 sin t), solved at every step of the run.",
+        ),
+        Demo(
+            "square-root", "square_root.board",
+            "z = sqrt(x) by a high-gain amplifier squaring its own output, three periods",
+            channels=("z", "s"),
+            about="The amplifier rests where z^2 = 0.25 + 0.2 sin t on the positive root, the one its "
+            "negative feedback makes stable.",
+        ),
+        Demo(
             "balloon", "balloon_coupled_ramp.board",
             "balloon-borne platform (a double pendulum) driven by a straight-line support acceleration",
             channels=("theta1", "theta2"),

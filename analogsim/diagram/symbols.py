@@ -9,7 +9,8 @@ middle of its left edge, y upward.  Conventions of the computer diagrams of
 the period:
 
 * amplifiers are triangles pointing the way the signal goes, the input gain
-  written inside beside each input; an integrator carries a box on its back,
+  written inside beside each input (a high-gain amplifier, whose feedback runs
+  through other elements, marked ∞); an integrator carries a box on its back,
   its IC input entering the top of the box; a limiter shows its clipped
   characteristic;
 * a coefficient potentiometer is a circle with its number inside and its
@@ -148,6 +149,17 @@ class Amplifier(Box):
     def decorate(self, ax, el, shape, x0, y0, text, small):
         _input_marks(ax, el, shape, x0, y0, small)
         self.settings(ax, shape, x0, y0, text, small)
+
+
+class HighGain(Amplifier):
+    """A high-gain amplifier: the triangle with no feedback of its own, marked ∞ (its gain)."""
+
+    def name_at(self, shape, x0, y0):
+        return (x0 + shape.width * 0.4, y0 + 0.1)
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        _text(ax, x0 + shape.width * 0.4, y0 - 0.16, ELEMENTS[el.kind].symbol.label, small * 1.5)
+        super().decorate(ax, el, shape, x0, y0, text, small)
 
 
 class Inverter(Amplifier):
@@ -331,6 +343,7 @@ SHAPES: dict[str, Box] = {
     "relay": Relay(),
     "track-hold": TrackHold(),
     "resolver": Resolver(),
+    "high-gain": HighGain(),
 }
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from .base import ElementRule, ParamSpec, Symbol, TimeClass
 from .comparator import COMPARATOR
 from .functions import FUNCTION_GENERATOR
+from .highgain import HIGH_GAIN
 from .integrator import INTEGRATOR
 from .inverter import INVERTER
 from .limiter import LIMITER
@@ -40,6 +41,7 @@ ELEMENTS: dict[str, ElementRule] = {
         NOISE,
         TRACK_HOLD,
         RESOLVER,
+        HIGH_GAIN,
     )
 }
 

@@ -116,6 +116,13 @@ class EmitContext(Protocol):
         """The board's switch positions (one lock per compile, which the runtime locks);
         the generated code reaches it through ``_switch`` and ``_limit``."""
 
+    def loop(self, el, residual: str) -> tuple[str, str]:
+        """For an element whose output closes an algebraic loop (``ElementRule.implicit``):
+        ``(function, arguments)``, the name of a generated function ``function(z, *args)``
+        that computes the loop's nets from the output ``z`` and returns ``residual`` (code
+        of those nets and the element's other inputs), and the code of the arguments it
+        takes besides ``z`` (the nets the loop reads from outside it), a tuple's items."""
+
 
 #: ``emit(element, ctx) -> code`` (the element an :class:`analogsim.netlist.ir.Element`);
 #: see :mod:`analogsim.compile`.
@@ -143,6 +150,10 @@ class ElementRule:
     equation: str = ""
     doc: str = ""
     integrates: bool = False  # its output is a state of the machine
+    # its output takes the value that zeroes a function of its inputs (a high-gain amplifier):
+    # the algebraic loop it closes through other elements is solved, not refused
+    # (analogsim.check.implicit_loops), its code a root finder over ``EmitContext.loop``
+    implicit: bool = False
     watched: bool = True  # an amplifier stands behind its output: overload lamp and clipping
     emit: Emit | None = field(default=None, compare=False, repr=False)
     # optional: findings on the settings, ``validate(el, resolver, profile) -> [(severity, message)]``

@@ -13,6 +13,8 @@ elements and their meaning follow anabrid's PyAnalog (``dda/dsl.py``,
 ``mult(a, b, ...)``     ``a·b·...``                          -> a multiplier; a constant factor
                                                                 is a coefficient (pot, input gain)
 ``div(a, c)``           ``a / c`` for a constant ``c``       -> a coefficient
+``div(a, b)``, ``sqrt(a)`` ``a / b`` by a signal, ``√a``      -> a high-gain amplifier with a multiplier
+                                                                in its feedback (``z·b``, ``z·z``)
 ``sin(a)``, ``cos(a)``  the sine and cosine of ``a`` radians  -> a servo resolver (``res``), a constant
                                                                 factor of ``a`` its range; ``mult(r, sin(a))``
                                                                 excites its rotor with ``r``
@@ -65,11 +67,11 @@ from .build import CircuitBuilder, Statement
 __all__ = ["read_dda", "load_dda", "write_dda", "looks_like_dda", "SUPPORTED", "UNSUPPORTED", "MARK"]
 
 #: DDA elements with a counterpart on the emulated machines.
-SUPPORTED = ("const", "neg", "sum", "int", "mult", "div", "sin", "cos")
+SUPPORTED = ("const", "neg", "sum", "int", "mult", "div", "sqrt", "sin", "cos")
 #: DDA elements (PyAnalog's list and the older Perl dda2c) that the machines lack.
 UNSUPPORTED = (
     "funcgen", "dead_upper", "dead_lower", "min", "max", "lt", "le", "gt", "ge",
-    "sqrt", "abs", "exp", "floor", "diff",
+    "abs", "exp", "floor", "diff",
 )  # fmt: skip
 #: The DDA calls a resolver's windings stand for (its ``fn=``).
 _RESOLVED = ("sin", "cos")
@@ -77,7 +79,7 @@ _RESOLVED = ("sin", "cos")
 MARK = "# analogsim:"
 _HEADER_KEYWORDS = ("title", "profile", "operate", "time", "problem", "param", "channel")
 _MAX_DEPTH = 100  # nesting of calls in one statement
-_EXPORTABLE = ("int", "sum", "inv", "pot", "mul", "ref", "res")
+_EXPORTABLE = ("int", "sum", "inv", "pot", "mul", "ref", "res", "hg")
 
 
 # -- reading --------------------------------------------------------------------------------
@@ -453,6 +455,8 @@ class _Lowering:
             raise AssertionError
         if head in _RESOLVED:
             return self._resolver(t, out)
+        if head == "sqrt" or self._divides(t):
+            return self._implicit(t, out)
         k, signals = self._factors(t)
         if not signals:
             return self._constant_product(t, out)
@@ -467,6 +471,32 @@ class _Lowering:
             target = product if i == len(signals) - 1 else self._fresh()
             m = self._add("mul", target, [(m, 1.0), (self.net(s), 1.0)], (), t)
         return m if k == 1 else self._scaled_net(k, m, out, t)
+
+    def _divides(self, t: _Term) -> bool:
+        """Whether ``t`` is a division by a signal (a high-gain amplifier's)."""
+        return t.kind == "call" and t.name == "div" and len(t.args) == 2 and not self._is_const(t.args[1])
+
+    def _implicit(self, t: _Term, out: str) -> str:
+        """``div(a, b)`` by a signal or ``sqrt(a)``: a high-gain amplifier ``z`` summing ``-a`` and its
+        feedback ``z·b`` (``b`` on the multiplier's servo) or ``z·z``, so that it rests at a/b or √a.
+        An annotation ``via=p`` names the program's own statement of that product."""
+        if t.name == "sqrt" and len(t.args) != 1:
+            raise ParseError(f"sqrt() takes one argument, found {len(t.args)}", t.loc)
+        factor = t.args[1] if t.name == "div" else _Term("name", t.loc, name=out)
+        via = dict(self.cur.note[2]).get("via") if self.cur.note and out == self.cur.name else None
+        if via and self._is_product(via, factor, out):
+            feedback = self._signal(_Term("name", t.loc, name=via))
+        else:
+            feedback = self._add("mul", self._fresh(), [(self.net(factor), 1.0), (out, 1.0)], (), t)
+        return self._add("hg", out, [*self.inputs(t.args[0], -1.0), (feedback, 1.0)], (), t)
+
+    def _is_product(self, name: str, factor: _Term, out: str) -> bool:
+        """Whether the statement ``name`` is ``mult(factor, out)`` (the named factor and the output)."""
+        a = self.defs.get(name)
+        if a is None or a.term.kind != "call" or a.term.name != "mult" or len(a.term.args) != 2:
+            return False
+        x, y = a.term.args
+        return x.kind == y.kind == "name" and factor.kind == "name" and (x.name, y.name) == (factor.name, out)
 
     def _resolver(self, t: _Term, out: str, rotor: _Term | None = None) -> str:
         """``sin(a)``/``cos(a)`` (times ``rotor``): a resolver whose range is the constant factor of ``a``."""
@@ -549,7 +579,7 @@ class _Lowering:
             return self.inputs(t.args[0], -coef)
         if t.name == "sum" and coef < 0 and t.args:
             return [i for a in t.args for i in self.inputs(a, -coef)]
-        if t.name in ("mult", "div"):
+        if t.name in ("mult", "div") and not self._divides(t):
             k, signals = self._factors(t)
             if len(signals) == 1:
                 return self.inputs(signals[0], coef * k)
@@ -673,13 +703,16 @@ def write_dda(board: Board, dt: float = 1e-3) -> str:
         raise DiagnosticsError(diags)
     drivers = board.drivers()
     resolver = SettingResolver(board, resolve_params(board), set(drivers))
+    implicit = _implicit_feedback(board)
     lacking = [f"{el.designator} ({el.kind})" for el in board.elements if el.kind not in _EXPORTABLE]
+    lacking += [f"{el.designator} (hg: its feedback is not one multiplier z·b or z·z that only it reads)"
+                for el in board.elements if el.kind == "hg" and el.designator not in implicit]  # fmt: skip
     lacking += [f"{el.designator} (IC from net {resolver.net_or_number(el, 'ic')[0]!r})" for el in board.elements
                 if el.kind == "int" and resolver.net_or_number(el, "ic")[0] is not None]  # fmt: skip
     lacking += [f"table {tb.name}" for tb in board.tables]
     if lacking:
         raise ParseError(
-            f"not expressible in DDA: {', '.join(lacking)}; DDA has int, sum, neg, mult, const, sin and cos only",
+            f"not expressible in DDA: {', '.join(lacking)}; DDA has int, sum, neg, mult, const, div, sqrt, sin and cos only",
             Location(board.path),
         )
     ident = _identifiers(board)
@@ -693,7 +726,7 @@ def write_dda(board: Board, dt: float = 1e-3) -> str:
     lines += [f"{MARK} {_param_line(p)}" for p in board.params]
     lines += ["", f"dt = const({format_number(dt)})", ""]
     for el in board.elements:
-        lines.append(_statement(el, ident, resolver))
+        lines.append(_statement(el, ident, resolver, implicit.get(el.designator)))
     if board.channels:
         lines.append("")
         lines += [f"{MARK} {_channel_line(ch)}" for ch in board.channels]
@@ -721,7 +754,33 @@ def _identifiers(board: Board) -> dict[str, str]:
     return out
 
 
-def _statement(el, ident: dict[str, str], resolver: SettingResolver) -> str:
+def _implicit_feedback(board: Board) -> dict:
+    """The high-gain amplifiers DDA spells ``div(a, b)`` or ``sqrt(a)``: designator -> (the input
+    of its feedback, the divisor's net or None for a square root).  The feedback is a
+    multiplier of the amplifier's output by a net (or by itself) on a gain-1 input, read by
+    nothing else; its other inputs sum to ``-a``."""
+    readers: dict[str, int] = {}
+    for el in board.elements:
+        for inp in el.inputs:
+            readers[inp.net] = readers.get(inp.net, 0) + 1
+    for ch in board.channels:
+        readers[ch.net] = readers.get(ch.net, 0) + 1
+    drivers = board.drivers()
+    out = {}
+    for el in board.elements:
+        if el.kind != "hg" or len(el.inputs) < 2:
+            continue
+        for inp in el.inputs:
+            d = drivers.get(inp.net)
+            ports = [i.net for i in d.inputs] if d is not None and d.kind == "mul" else []
+            if inp.gain != 1.0 or readers.get(inp.net) != 1 or el.output not in ports[1:]:
+                continue
+            out[el.designator] = (inp, None if ports[0] == el.output else ports[0])
+            break
+    return out
+
+
+def _statement(el, ident: dict[str, str], resolver: SettingResolver, feedback=None) -> str:
     def arg(inp) -> str:
         return ident[inp.net] if inp.gain == 1.0 else f"mult({format_number(inp.gain)}, {ident[inp.net]})"
 
@@ -741,9 +800,14 @@ def _statement(el, ident: dict[str, str], resolver: SettingResolver) -> str:
         angle, k = ident[el.inputs[0].net], resolver.number(el, "range")
         code = f"{el.param('fn', 'sin')}({angle if k == 1 else f'mult({format_number(k)}, {angle})'})"
         code = f"mult({ident[el.inputs[1].net]}, {code})" if len(el.inputs) > 1 else code
+    elif el.kind == "hg":  # (a division or a square root: _implicit_feedback)
+        via, divisor = feedback
+        summed = f"sum({', '.join(arg(i) for i in el.inputs if i is not via)})"
+        code = f"div({summed}, {ident[divisor]})" if divisor is not None else f"sqrt({summed})"
     else:  # ref
         code = f"const({format_number(resolver.number(el, 'value'))})"
-    note = " ".join([el.designator, el.output, *(f"{k}={v}" for k, v in el.params)])
+    extra = [f"via={ident[feedback[0].net]}"] if feedback is not None else []
+    note = " ".join([el.designator, el.output, *(f"{k}={v}" for k, v in el.params), *extra])
     if el.comment:
         note += f" # {el.comment}"
     return f"{ident[el.output] + ' = ' + code:<40} {MARK} {note}"

@@ -112,8 +112,8 @@ def test_locations_point_into_the_dda_file(tmp_path):
 @pytest.mark.parametrize(
     "text, match, line",
     [
-        ("x = abs(y)\ny = int(x, 0.1, 0)\nz = sqrt(y)\n", r"lack.*abs \(line 1\); sqrt \(line 3\)", 1),
-        ("y = int(x, 0.1, 0)\nx = div(y, y)\n", r"div\(\) by a signal needs a divider", 2),
+        ("x = abs(y)\ny = int(x, 0.1, 0)\nz = exp(y)\n", r"lack.*abs \(line 1\); exp \(line 3\)", 1),
+        ("y = int(x, 0.1, 0)\nx = div(y, y, y)\n", r"div\(\) takes two arguments, found 3", 2),
         ("y = int(w, 0.1, 0)\n", r"w is used but never defined", 1),
         ("y = int(y, 0.1, 0)\ny = neg(y)\n", r"y is defined twice \(first at line 1\)", 2),
         ("y = int(y, 0.1, 0)\ny + 1\n", r"expected an assignment", 2),
@@ -169,7 +169,7 @@ def test_reac_profile_realizes_coefficients_as_pots():
 
 
 # -- writing: every shipped board that DDA expresses comes back equal ------------------------------
-_EXPRESSIBLE = {"int", "sum", "inv", "pot", "mul", "ref", "res"}
+_EXPRESSIBLE = {"int", "sum", "inv", "pot", "mul", "ref", "res", "hg"}
 
 
 @pytest.mark.parametrize("path", sorted(BOARDS.glob("*.board")), ids=lambda p: p.stem)
@@ -323,3 +323,24 @@ def test_a_resolvers_excited_rotor_is_written_and_read_as_a_product():
     code, _ = _strip(text)
     plain = read_dda(code, "/tmp/rotor.dda")
     assert plain.run(until=5).final["c"] == pytest.approx(board.run(until=5).final["c"], abs=1e-12)
+
+
+# -- div by a signal and sqrt: high-gain amplifiers -------------------------------------------------
+def test_div_by_a_signal_and_sqrt_are_high_gain_amplifiers():
+    # y = 0.5 + t/10, z = 0.3/y, r = sqrt(y)
+    text = ("dt = const(0.01)\nhalf = const(0.5)\ny = int(neg(mult(0.1, one)), dt, 0.5)\none = const(1)\n"
+            "z = div(mult(0.3, one), y)\nr = sqrt(y)\n")
+    board = read_dda(text, "/tmp/implicit.dda")
+    kinds = sorted(el.kind for el in board.elements)
+    assert kinds.count("hg") == 2 and kinds.count("mul") == 2
+    r = board.run(until=5, samples=51)
+    y = 0.5 + r.t / 10
+    np.testing.assert_allclose(r.traces["y"], y, atol=1e-12)
+    np.testing.assert_allclose(r.traces["z"], 0.3 / y, atol=1e-12)
+    np.testing.assert_allclose(r.traces["r"], np.sqrt(y), atol=1e-12)
+
+
+def test_a_high_gain_amplifier_dda_cannot_spell_is_refused():
+    board = analogsim.loads("R1 ref x\nA1 hg z x z*2\nchannel z z\n", "/tmp/hg.board")
+    with pytest.raises(ParseError, match=r"A1 \(hg: its feedback is not one multiplier"):
+        write_dda(board)
