@@ -125,6 +125,23 @@ DEMOS: dict[str, Demo] = {
             "negative feedback makes stable.",
         ),
         Demo(
+            "kepler-orbit", "kepler_orbit.board",
+            "the Kepler orbit of eccentricity 0.5 in polar form: 1/r by a high-gain amplifier, x and y by resolvers",
+            picture="xy", channels=("x", "y"),
+            about="The satellite problem of the analog computing textbooks: r'' = h^2/r^3 - mu/r^2 with "
+            "theta' = h/r^2, the reciprocal of r an implicit function (a high-gain amplifier with R U in its "
+            "feedback), and two resolvers excited by r turning r and theta into x and y: one orbit of "
+            "period 2 pi, from perihelion 0.5 out to aphelion 1.5 and back.",
+        ),
+        Demo(
+            "projectile-drag", "projectile_drag.board",
+            "a projectile with quadratic drag thrown at 20 m/s and 45 degrees: the speed by a high-gain amplifier",
+            picture="xy", channels=("x", "y"),
+            about="x'' = -k v x', y'' = -g - k v y' with v = sqrt(x'^2 + y'^2), the square root an implicit "
+            "function (a high-gain amplifier squaring its own output): the path is steeper coming down than "
+            "going up, and it lands 17.5 m away (40.8 m without drag).",
+        ),
+        Demo(
             "balloon", "balloon_coupled_ramp.board",
             "balloon-borne platform (a double pendulum) driven by a straight-line support acceleration",
             channels=("theta1", "theta2"),

@@ -95,3 +95,33 @@ def test_readme_shows_the_reconstructed_figures_25_and_26():
     for fig in ("fig25", "fig26"):
         assert f"docs/figures/{fig}-diagram.svg" in readme
         assert (ROOT / "docs" / "figures" / f"{fig}-diagram.svg").is_file()
+
+
+def test_kepler_orbit_keeps_to_its_ellipse_and_closes_after_one_period():
+    result = load_board(BOARDS / "kepler_orbit.board").run(samples=2001)
+    got = result.problem_traces()
+    r, theta = got["r"], got["theta"]
+    np.testing.assert_allclose(r, 0.75 / (1 + 0.5 * np.cos(theta)), atol=1e-8)  # r = p/(1 + e cos theta)
+    assert theta[-1] == pytest.approx(2 * np.pi, abs=1e-8) and r[-1] == pytest.approx(0.5, abs=1e-8)
+    assert r.max() == pytest.approx(1.5, abs=1e-6)  # the aphelion, half a period on
+    np.testing.assert_allclose(got["x"], r * np.cos(theta), atol=1e-8)
+    np.testing.assert_allclose(got["y"], r * np.sin(theta), atol=1e-8)
+
+
+def test_the_projectile_with_drag_lands_short_of_the_parabola():
+    from scipy.integrate import solve_ivp
+
+    result = load_board(BOARDS / "projectile_drag.board").run(samples=2201)
+    got = result.problem_traces()
+
+    def fall(t, s):
+        vx, vy = s[2], s[3]
+        v = np.hypot(vx, vy)
+        return [vx, vy, -0.05 * v * vx, -9.81 - 0.05 * v * vy]
+
+    v0 = 20 / np.sqrt(2)
+    exact = solve_ivp(fall, (0, 2.2), [0, 0, v0, v0], t_eval=result.problem_t, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(got["x"], exact.y[0], atol=1e-6)
+    np.testing.assert_allclose(got["y"], exact.y[1], atol=1e-6)
+    np.testing.assert_allclose(got["v"], np.hypot(exact.y[2], exact.y[3]), atol=1e-6)
+    assert got["y"].max() == pytest.approx(6.035, abs=1e-3) and got["x"][-1] < 17.6 < 40.8
