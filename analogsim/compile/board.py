@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..elements.history import Histories
 from ..elements.modes import ModeLock
 from ..machine.profiles import Profile
 from ..netlist.ir import Board, Element
@@ -112,6 +113,9 @@ class CompiledBoard:
     # the runtime locks between switching instants (None: the board has no switching element)
     modes: ModeLock | None = None
     mode_rhs: MachineModes = field(default_factory=MachineModes)
+    # the pasts of the transport delays, which their code reads and the runtime records
+    # (None: the board has no delay)
+    histories: Histories | None = None
     solver_hint: dict = field(default_factory=dict)  # solver settings the set-up needs (e.g. stiff lags)
     notes: list[str] = field(default_factory=list)  # said in every result of this board
 

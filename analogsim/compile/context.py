@@ -14,6 +14,7 @@ import numpy as np
 from ..check import SettingResolver
 from ..elements import ELEMENTS
 from ..elements.loops import implicit_loops
+from ..elements.history import Histories
 from ..elements.modes import ModeLock
 from ..expr import parse_expr
 from ..machine.profiles import Profile
@@ -41,6 +42,7 @@ class EmitContext:
         self.ensemble_constants: dict[str, object] = {}  # an ensemble's per-member twins
         self.segment_sources: list[Callable] = []
         self.lock: ModeLock | None = None  # made by the first switching element
+        self.pasts: Histories | None = None  # made by the first transport delay
         self.made: dict[str, set[str]] = {}  # designator -> the constants its code names
         self.per_member: set[str] = set()  # designators whose code names a per-member constant
         # (function, output net, the loop's other nets, the nets it reads from outside, residual)
@@ -103,6 +105,12 @@ class EmitContext:
             self.constants["_limit"] = self.lock.limit
         return self.lock
 
+    def histories(self) -> Histories:
+        if self.pasts is None:
+            self.pasts = Histories()
+            self.add_segment_source(self.pasts.corners)
+        return self.pasts
+
     def loop(self, el: Element, residual: str) -> tuple[str, str]:
         if self._implicit is None:
             self._implicit = implicit_loops(self.board)
@@ -110,7 +118,8 @@ class EmitContext:
         drivers = self.board.drivers()
         inside = nets | {el.output}
         read = {inp.net for d in (el, *(drivers[n] for n in nets)) for inp in d.inputs}
-        outside = tuple(sorted((n for n in read if n not in inside), key=lambda n: int(self.names[n][1:])))
+        order = {net: i for i, net in enumerate(self.names)}  # (the schedule's)
+        outside = tuple(sorted((n for n in read if n not in inside), key=order.__getitem__))
         name = f"_loop{len(self.loops)}"
         self.loops.append((name, el.output, nets, outside, residual))
         return name, "".join(f"{self.net(n)}, " for n in outside).rstrip()

@@ -54,7 +54,11 @@ def compile_board(
     watched = [(drivers[n].designator, k) for k, n in enumerate(net_names) if ELEMENTS[drivers[n].kind].watched]
     x0 = layout.initial_state(functions.nets_point)
     timing = timing_of(board, layout, drivers, setup.freeze, functions.rhs, x0, ctx.segment_sources)
-    return CompiledBoard(board, prof, setup.values, setup.freeze, layout, functions, timing, watched, batch, ctx.lock)
+    compiled = CompiledBoard(board, prof, setup.values, setup.freeze, layout, functions, timing, watched, batch, ctx.lock)
+    if ctx.pasts is not None:
+        compiled.histories = ctx.pasts
+        ctx.pasts.attach(functions.nets_point, layout.net_index)
+    return compiled
 
 
 def _fold(board: Board, ctx: EmitContext, emitted: Emitted, setup: Setup, states: list[Element], freeze, read):

@@ -267,7 +267,7 @@ class RealizeContext:
     settle: list[tuple[str, float]] = field(default_factory=list)
     lags: list[float] = field(default_factory=list)
     pots: list[PotSetting] = field(default_factory=list)
-    rests: list[tuple[str, Callable]] = field(default_factory=list)
+    rests: list[tuple[str, Callable | None]] = field(default_factory=list)
 
     @classmethod
     def of(cls, board: Board, profile: Profile, params=None, freeze=None, mode: str = "op") -> RealizeContext:
@@ -290,10 +290,11 @@ class RealizeContext:
         if tau is not None:
             self.settle.append((designator, tau))
 
-    def at_rest(self, designator: str, solve: Callable) -> None:
+    def at_rest(self, designator: str, solve: Callable | None) -> None:
         """The state of the new element ``designator`` starts OP at rest, where its rate is
         zero (as a high-gain amplifier's output settles in IC): ``solve(f, ())`` is the root
-        of ``f`` (minus its rate, a function of the state) it comes to from zero."""
+        of ``f`` (minus its rate, a function of the state) it comes to from zero; None: it
+        is one of a linear network's states, which come to rest together."""
         self.rests.append((designator, solve))
 
     def lagging(self, tau: float) -> None:
@@ -534,7 +535,25 @@ class RealizedBoard(CompiledBoard):
         for i, tau in self.settle:
             x[i] = x[i] + step * tau * d[i]
         for i, solve in self.rests:
-            x[i] = solve(self._minus_rate(x, i), ())
+            if solve is not None:
+                x[i] = solve(self._minus_rate(x, i), ())
+        self._linear_rest(x)
+
+    def _linear_rest(self, x: np.ndarray) -> None:
+        """The states at rest without a solver of their own (a linear network's, a Padé
+        delay's) together: one Newton step on their rates (exact for a linear network)."""
+        linear = [i for i, solve in self.rests if solve is None]
+        if not linear:
+            return
+        rate = self.mode_rhs.reset
+        d = np.asarray(rate(0.0, x), dtype=float)[linear]
+        jac = np.empty((len(linear), len(linear)))
+        for c, i in enumerate(linear):
+            y = x.copy()
+            h = 1e-6 * max(1.0, abs(x[i]))
+            y[i] += h
+            jac[:, c] = (np.asarray(rate(0.0, y), dtype=float)[linear] - d) / h
+        x[linear] = x[linear] - np.linalg.solve(jac, d)
 
     def _minus_rate(self, x: np.ndarray, i: int) -> Callable:
         """``-dx_i/dt`` in IC as a function of ``x_i``, the rest of ``x`` as it is."""

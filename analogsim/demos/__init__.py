@@ -111,6 +111,15 @@ DEMOS: dict[str, Demo] = {
             "lingers near the top.",
         ),
         Demo(
+            "delay", "delay_demo.board",
+            "x'(t) = -x(t - 1) with x = 1 for t <= 0: an integrator and a transport delay, five seconds",
+            channels=("x", "xd"),
+            about="The delay equation solved exactly, as the method of steps does by hand: the run stops at every "
+            "whole second, where the start of the run comes out of the delay again, and x is a polynomial of "
+            "one degree more on each second: an oscillation of period 4.70 s that decays as exp(-0.318 t) "
+            "(the roots of lambda = -exp(-lambda)).",
+        ),
+        Demo(
             "division", "division.board",
             "z = x/y by a high-gain amplifier with a multiplier in its feedback, three periods",
             channels=("z", "x", "y"),

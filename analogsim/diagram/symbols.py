@@ -18,7 +18,7 @@ the period:
 * multipliers (×) and function generators (a broken line) are boxes, as are
   relay comparators (a change-over contact) and anything else;
 * references are small terminals marked +1 or -1 (±100 V);
-* a servo resolver is a box with its rotor;
+* a servo resolver is a box with its rotor, a transport delay one with e^(-sτ);
 * a track-and-hold is an amplifier with its holding capacitor on its back and
   the relay's contact in its input line.
 """
@@ -329,6 +329,20 @@ class Resolver(Box):
         self.settings(ax, shape, x0, y0, text, small)
 
 
+class Delay(Box):
+    """A transport delay: a box with its transfer function e^(-sτ), its delay underneath."""
+
+    def shape(self, el) -> Shape:
+        return Shape(1.1, 0.7, _ports(len(el.inputs)), (1.1, 0.0))
+
+    def name_at(self, shape, x0, y0):
+        return (x0 + shape.width / 2, y0 + shape.height * 0.2)
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        _text(ax, x0 + shape.width / 2, y0 - shape.height * 0.18, ELEMENTS[el.kind].symbol.label, small * 1.1)
+        self.settings(ax, shape, x0, y0, text, small)
+
+
 #: shape name (``ElementRule.symbol.shape``) -> its drawer
 SHAPES: dict[str, Box] = {
     "box": Box(),
@@ -344,6 +358,7 @@ SHAPES: dict[str, Box] = {
     "track-hold": TrackHold(),
     "resolver": Resolver(),
     "high-gain": HighGain(),
+    "delay-line": Delay(),
 }
 
 

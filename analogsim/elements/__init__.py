@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from .base import ElementRule, ParamSpec, Symbol, TimeClass
 from .comparator import COMPARATOR
+from .delay import DELAY
 from .functions import FUNCTION_GENERATOR
 from .highgain import HIGH_GAIN
 from .integrator import INTEGRATOR
@@ -42,6 +43,7 @@ ELEMENTS: dict[str, ElementRule] = {
         TRACK_HOLD,
         RESOLVER,
         HIGH_GAIN,
+        DELAY,
     )
 }
 

@@ -9,6 +9,7 @@ from enum import IntEnum
 from typing import TYPE_CHECKING, Callable, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
+    from .history import Histories
     from .modes import ModeLock
 
 __all__ = [
@@ -115,6 +116,10 @@ class EmitContext(Protocol):
     def modes(self) -> "ModeLock":
         """The board's switch positions (one lock per compile, which the runtime locks);
         the generated code reaches it through ``_switch`` and ``_limit``."""
+
+    def histories(self) -> "Histories":
+        """The pasts of the board's transport delays (one store per compile, which the
+        runtime records a single run into; a sweep or an ensemble of the board is refused)."""
 
     def loop(self, el, residual: str) -> tuple[str, str]:
         """For an element whose output closes an algebraic loop (``ElementRule.implicit``):

@@ -41,6 +41,7 @@ class NonIdeal:
     servo_lag: float | None = None  # servo bandwidth, Hz (a lag on a multiplier's x, a resolver's angle)
     multiplier_error: float | None = None  # static gain error of a servo (0.005: +0.5 %) on the same path
     fgen_segments: bool = False  # tables re-fitted to the profile's segment count
+    transport_pade: bool = False  # transport delays as their Padé networks (each delay's pade= order)
 
     # -- switching ---------------------------------------------------------------------
     def active(self) -> list[str]:
@@ -106,6 +107,7 @@ EFFECTS: dict[str, Effect] = {
         Effect("servo_lag", "servo bandwidth (multipliers, resolvers)", "Hz"),
         Effect("multiplier_error", "servo static gain error (multipliers, resolvers)"),
         Effect("fgen_segments", "function tables re-fitted to the profile's segment count", flag=True),
+        Effect("transport_pade", "transport delays as their Padé networks", flag=True),
     )
 }
 
@@ -131,6 +133,7 @@ REAC_NONIDEAL = NonIdeal(
     servo_lag=2.0,  # sourced range 0.5-4 Hz; 2 Hz taken
     multiplier_error=0.005,  # sourced "static error about 0.5 %", taken as a gain error
     fgen_segments=True,  # assumption: ten-segment diode function generators (the profile's 10)
+    transport_pade=True,  # sourced practice: a delay was patched as a Padé network of amplifiers
 )
 
 

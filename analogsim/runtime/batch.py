@@ -218,6 +218,11 @@ def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarra
     ``t_eval`` the sample times after 0 (``sample_start``: 0 is one too),
     ``corners`` every member's.  Gives the fields of the record
     (:class:`~analogsim.runtime.result.Result`) that every batch has."""
+    if compiled.histories is not None:
+        raise RunError(
+            "a transport delay reads the past of one run: a sweep or an ensemble of a board with a delay is "
+            "not available (run the members one at a time, --set)"
+        )
     n, m = x0.shape
     channels = channels_of(board, compiled.net_names)
     record = [compiled.net_index(c.net) for c in channels]

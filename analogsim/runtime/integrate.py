@@ -140,7 +140,7 @@ class Stepper:
         self.progress: tuple[list, list] = ([], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
-                  switching=None) -> Integration:
+                  switching=None, on_dense=None) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
@@ -149,7 +149,8 @@ class Stepper:
         step_y, t, y)`` with the step ends (times, states (n, k)) in chunks,
         each chunk starting where the one before ended (the first at ``(t0,
         y0)``), and the samples taken since the chunk before; ``switching``:
-        the switches to stop and change over at (see the module's text)."""
+        the switches to stop and change over at (see the module's text); ``on_dense(t_old,
+        t, dense)`` after every accepted step, with its dense output (a transport delay's past)."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
@@ -194,6 +195,8 @@ class Stepper:
                 fired = pieces.step(solver.t_old, t, y, dense)
                 if fired is not None:
                     t, y = fired, dense(fired)  # the step ends at the switching instant
+            if on_dense is not None:
+                on_dense(solver.t_old, t, dense if dense is not None else solver.dense_output())
             step_t.append(t)
             step_y.append(y)
             upto = bisect_right(grid, t)

@@ -93,11 +93,14 @@ class Machine:
             self.watch.look(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
 
     def _remember(self) -> None:
-        """The end of IC: the elements with memory take their states from the nets."""
+        """The end of IC: the elements with memory take their states from the nets, the
+        transport delays hold their inputs' values."""
         memories = self.switches.memories
         if memories:
             memories.lock.states = None  # (their code reads its inputs until they have states)
             memories.begin((self.compiled.nets_point or self.compiled.nets)(self.t, self.x))
+        if self.compiled.histories is not None:
+            self.compiled.histories.begin(self.t, self.x)
 
     def _keep(self, t: np.ndarray, x: np.ndarray, mode: str) -> None:
         """Samples join the record."""
@@ -290,7 +293,9 @@ class Machine:
         steps = []
         collect = None if switching is not None else (lambda t, y, *samples: steps.append((t, y)))
         try:
-            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=collect, switching=switching)
+            pasts = self.compiled.histories
+            run = stepper.integrate(fun, ta, tb, x0, t_eval, corners, on_step=self.guard.step, on_steps=collect, switching=switching,
+                                    on_dense=pasts.record if pasts is not None and fun is self.compiled.rhs else None)
         except (ValueError, TypeError) as err:
             raise RunError(f"solver settings rejected: {err}") from None
         finally:
