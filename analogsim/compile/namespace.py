@@ -72,11 +72,12 @@ _ATTRIBUTES = frozenset({"reshape", "shape", "tolist"})
 def run(code, ns: dict[str, object]) -> dict[str, object]:
     """``ns`` with the functions of ``code`` defined in it; code that names something its
     namespace does not define (a number written as ``inf``) is refused before it runs."""
-    names = set()  # (the module itself only defines the functions)
+    names, defined = set(), set()  # (the module itself only defines the functions, which may call each other)
     for const in code.co_consts:
         if hasattr(const, "co_names"):
             names.update(const.co_names)
-    undefined = sorted(names - ns.keys() - _ATTRIBUTES)
+            defined.add(const.co_name)
+    undefined = sorted(names - ns.keys() - defined - _ATTRIBUTES)
     if undefined:
         raise BoardError(f"the board's generated code would name {', '.join(undefined)}, which it does not define "
                          "(a number beyond floating point?)")

@@ -111,6 +111,46 @@ DEMOS: dict[str, Demo] = {
             "lingers near the top.",
         ),
         Demo(
+            "delay", "delay_demo.board",
+            "x'(t) = -x(t - 1) with x = 1 for t <= 0: an integrator and a transport delay, five seconds",
+            channels=("x", "xd"),
+            about="The delay equation solved exactly, as the method of steps does by hand: the run stops at every "
+            "whole second, where the start of the run comes out of the delay again, and x is a polynomial of "
+            "one degree more on each second: an oscillation of period 4.70 s that decays as exp(-0.318 t) "
+            "(the roots of lambda = -exp(-lambda)).",
+        ),
+        Demo(
+            "division", "division.board",
+            "z = x/y by a high-gain amplifier with a multiplier in its feedback, three periods",
+            channels=("z", "x", "y"),
+            about="Implicit function generation: the amplifier's output takes the value that makes "
+            "-x + y z zero, so z = 0.4 cos t / (0.6 + 0.3 sin t), solved at every step of the run.",
+        ),
+        Demo(
+            "square-root", "square_root.board",
+            "z = sqrt(x) by a high-gain amplifier squaring its own output, three periods",
+            channels=("z", "s"),
+            about="The amplifier rests where z^2 = 0.25 + 0.2 sin t on the positive root, the one its "
+            "negative feedback makes stable.",
+        ),
+        Demo(
+            "kepler-orbit", "kepler_orbit.board",
+            "the Kepler orbit of eccentricity 0.5 in polar form: 1/r by a high-gain amplifier, x and y by resolvers",
+            picture="xy", channels=("x", "y"),
+            about="The satellite problem of the analog computing textbooks: r'' = h^2/r^3 - mu/r^2 with "
+            "theta' = h/r^2, the reciprocal of r an implicit function (a high-gain amplifier with R U in its "
+            "feedback), and two resolvers excited by r turning r and theta into x and y: one orbit of "
+            "period 2 pi, from perihelion 0.5 out to aphelion 1.5 and back.",
+        ),
+        Demo(
+            "projectile-drag", "projectile_drag.board",
+            "a projectile with quadratic drag thrown at 20 m/s and 45 degrees: the speed by a high-gain amplifier",
+            picture="xy", channels=("x", "y"),
+            about="x'' = -k v x', y'' = -g - k v y' with v = sqrt(x'^2 + y'^2), the square root an implicit "
+            "function (a high-gain amplifier squaring its own output): the path is steeper coming down than "
+            "going up, and it lands 17.5 m away (40.8 m without drag).",
+        ),
+        Demo(
             "balloon", "balloon_coupled_ramp.board",
             "balloon-borne platform (a double pendulum) driven by a straight-line support acceleration",
             channels=("theta1", "theta2"),

@@ -9,7 +9,8 @@ middle of its left edge, y upward.  Conventions of the computer diagrams of
 the period:
 
 * amplifiers are triangles pointing the way the signal goes, the input gain
-  written inside beside each input; an integrator carries a box on its back,
+  written inside beside each input (a high-gain amplifier, whose feedback runs
+  through other elements, marked ∞); an integrator carries a box on its back,
   its IC input entering the top of the box; a limiter shows its clipped
   characteristic;
 * a coefficient potentiometer is a circle with its number inside and its
@@ -17,7 +18,7 @@ the period:
 * multipliers (×) and function generators (a broken line) are boxes, as are
   relay comparators (a change-over contact) and anything else;
 * references are small terminals marked +1 or -1 (±100 V);
-* a servo resolver is a box with its rotor;
+* a servo resolver is a box with its rotor, a transport delay one with e^(-sτ);
 * a track-and-hold is an amplifier with its holding capacitor on its back and
   the relay's contact in its input line.
 """
@@ -157,6 +158,17 @@ class Amplifier(Box):
     def decorate(self, ax, el, shape, x0, y0, text, small):
         _input_marks(ax, el, shape, x0, y0, small)
         self.settings(ax, shape, x0, y0, text, small)
+
+
+class HighGain(Amplifier):
+    """A high-gain amplifier: the triangle with no feedback of its own, marked ∞ (its gain)."""
+
+    def name_at(self, shape, x0, y0):
+        return (x0 + shape.width * 0.4, y0 + 0.1)
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        _text(ax, x0 + shape.width * 0.4, y0 - 0.16, ELEMENTS[el.kind].symbol.label, small * 1.5)
+        super().decorate(ax, el, shape, x0, y0, text, small)
 
 
 class Inverter(Amplifier):
@@ -339,6 +351,20 @@ class Resolver(Box):
         self.settings(ax, shape, x0, y0, text, small)
 
 
+class Delay(Box):
+    """A transport delay: a box with its transfer function e^(-sτ), its delay underneath."""
+
+    def shape(self, el) -> Shape:
+        return Shape(1.1, 0.7, _ports(len(el.inputs)), (1.1, 0.0))
+
+    def name_at(self, shape, x0, y0):
+        return (x0 + shape.width / 2, y0 + shape.height * 0.2)
+
+    def decorate(self, ax, el, shape, x0, y0, text, small):
+        _text(ax, x0 + shape.width / 2, y0 - shape.height * 0.18, ELEMENTS[el.kind].symbol.label, small * 1.1)
+        self.settings(ax, shape, x0, y0, text, small)
+
+
 #: shape name (``ElementRule.symbol.shape``) -> its drawer
 SHAPES: dict[str, Box] = {
     "box": Box(),
@@ -353,6 +379,8 @@ SHAPES: dict[str, Box] = {
     "relay": Relay(),
     "track-hold": TrackHold(),
     "resolver": Resolver(),
+    "high-gain": HighGain(),
+    "delay-line": Delay(),
 }
 
 

@@ -11,7 +11,9 @@ from __future__ import annotations
 from .base import ElementRule, ParamSpec, Symbol, TimeClass
 from .comparator import COMPARATOR
 from .deadzone import DEAD_ZONE
+from .delay import DELAY
 from .functions import FUNCTION_GENERATOR
+from .highgain import HIGH_GAIN
 from .integrator import INTEGRATOR
 from .inverter import INVERTER
 from .limiter import LIMITER
@@ -42,6 +44,8 @@ ELEMENTS: dict[str, ElementRule] = {
         DEAD_ZONE,
         TRACK_HOLD,
         RESOLVER,
+        HIGH_GAIN,
+        DELAY,
     )
 }
 

@@ -164,7 +164,7 @@ class Stepper:
         self.progress: tuple = ([], [], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
-                  switching=None, keep_samples: bool = True, slopes: bool = False) -> Integration:
+                  switching=None, keep_samples: bool = True, slopes: bool = False, on_dense=None) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
@@ -179,7 +179,8 @@ class Stepper:
         ``slopes``: ``on_steps`` takes a fifth argument, the state's rate at every
         step end (the solver's last derivative where it keeps one); where the
         switches change over, the step end comes twice, with the rate before
-        and after."""
+        and after; ``on_dense(t_old, t, dense)`` after every accepted step, with its
+        dense output (a transport delay's past)."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
@@ -225,6 +226,8 @@ class Stepper:
                 fired = pieces.step(solver.t_old, t, y, dense)
                 if fired is not None:
                     t, y = fired, dense(fired)  # the step ends at the switching instant
+            if on_dense is not None:
+                on_dense(solver.t_old, t, dense if dense is not None else solver.dense_output())
             step_t.append(t)
             step_y.append(y)
             if slopes:

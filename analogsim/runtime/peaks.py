@@ -277,8 +277,8 @@ class PeakSearch:
             values = row(k)[:, members]
             found = [(mid + half * s, v) for s, v in _maxima(_FIT @ values, self.clip)]
             if self.clip is not None:
-                found = [self._clipped(at, k, nodes, values[:, j], m, f) for j, (m, f) in enumerate(zip(members, found))]
-            return found
+                return [self._clipped(at, k, nodes, values[:, j], m, f) for j, (m, f) in enumerate(zip(members, found))]
+            return [_actual(at, k, m, tt) for m, (tt, _) in zip(members, found)]
         inputs = {ku: _FIT @ row(ku)[:, members] for ku in {ku for ku, _ in self.cuts[w]}}
         out = []
         for j, m in enumerate(members):
@@ -290,7 +290,7 @@ class PeakSearch:
             found = [(0.5 * (a + b) + 0.5 * (b - a) * s, v)
                      for (a, b), piece in zip(pieces, values)
                      for s, v in _maxima(_FIT @ piece[:, None], self.clip)]
-            out.append((mid + half * np.concatenate([s for s, _ in found]), np.concatenate([v for _, v in found])))
+            out.append(_actual(at, k, m, mid + half * np.concatenate([s for s, _ in found])))
         return out
 
 
@@ -356,6 +356,14 @@ def _first_at(g, t: np.ndarray, g_nodes: np.ndarray) -> float:
     if j == 0:
         return float(t[0])
     return float(brentq(g, t[j - 1], t[j], xtol=4 * _EPS, rtol=4 * _EPS)) if g(t[j]) >= 0 > g(t[j - 1]) else float(t[j])
+
+
+def _actual(at: Callable, k: int, m: int, tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The output itself at the extremes ``tt`` of its interpolant: near a corner (an output
+    that stops on a rail, a high-gain amplifier's quotient running into its limit) the
+    interpolant overshoots what the output ever reaches, and a lamp reports values the
+    machine showed."""
+    return tt, at(tt)(k)[:, m]
 
 
 def _reachable(start: int, feeds: dict[int, set[int]]) -> set[int]:

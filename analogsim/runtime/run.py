@@ -95,11 +95,14 @@ class Machine:
             self.watch.look(np.array([0.0]), self._watched(np.array([0.0]), self.x[:, None]))
 
     def _remember(self) -> None:
-        """The end of IC: the elements with memory take their states from the nets."""
+        """The end of IC: the elements with memory take their states from the nets, the
+        transport delays hold their inputs' values."""
         memories = self.switches.memories
         if memories:
             memories.lock.states = None  # (their code reads its inputs until they have states)
             memories.begin((self.compiled.nets_point or self.compiled.nets)(self.t, self.x))
+        if self.compiled.histories is not None:
+            self.compiled.histories.begin(self.t, self.x)
 
     def _keep(self, t: np.ndarray, x: np.ndarray, mode: str) -> None:
         """Samples join the record."""
@@ -297,9 +300,10 @@ class Machine:
         guard = self.guard
         try:
             guard.start(fun, ta, x0)
+            pasts = self.compiled.histories
             run = stepper.integrate(guard.watching(fun), ta, tb, x0, t_eval, corners, on_step=guard.step, on_steps=collect,
-                                    switching=switching,
-                                    slopes=switching is None)
+                                    switching=switching, slopes=switching is None,
+                                    on_dense=pasts.record if pasts is not None and fun is self.compiled.rhs else None)
         except (ValueError, TypeError) as err:
             raise guard.solver_error(err, ta, tb, mode) from None
         finally:
