@@ -10,7 +10,6 @@ back.
 
 from __future__ import annotations
 
-import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -24,40 +23,40 @@ from ..errors import AnalogsimError  # noqa: E402
 from ..netlist.ir import Board  # noqa: E402
 from .hints import Hint, placement_hints  # noqa: E402
 from .labels import element_settings  # noqa: E402
-from .layout import BIG_PT, EM, MARGIN, SMALL_PT, TITLE_PT, UNIT_INCHES, Layout, layout_board  # noqa: E402
+from .layout import BIG_PT, MARGIN, SMALL_PT, TITLE_PT, UNIT_INCHES, Layout, layout_board  # noqa: E402
+from .hops import crossings, hopped  # noqa: E402
+from .metrics import PEN_TEXT  # noqa: E402
 from .symbols import draw_symbol  # noqa: E402
 
-__all__ = ["draw_board", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "UNIT_INCHES"]
+__all__ = ["draw_board", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "DPI", "UNIT_INCHES", "WIRE_PT"]
 
-#: What ``analogsim draw -o`` writes, by suffix.
+#: What ``analogsim draw -o`` writes, by suffix; the resolution of a PNG (7-pt text legible).
 FORMATS = (".svg", ".png", ".pdf")
-_BIG, _SMALL, _TITLE, _EM = BIG_PT, SMALL_PT, TITLE_PT, EM
+DPI = 200
+#: The width of a wire (points).
+WIRE_PT = 0.7
+_BIG, _SMALL, _TITLE = BIG_PT, SMALL_PT, TITLE_PT
 # text stays text in an SVG; no random ids, so a diagram drawn twice is the same file
 _RC = {"svg.fonttype": "none", "svg.hashsalt": "analogsim", "font.family": "DejaVu Sans"}
-
-
-def _fit(text: str, room: float, size: float, smallest: float = 3.5) -> float:
-    """A font size at which ``text`` fits in ``room`` diagram units."""
-    need = len(text) * _EM * size / 72.0 / UNIT_INCHES
-    return size if need <= room else max(smallest, size * room / need)
 
 
 def render(board: Board, *, title: str | None = None):
     """The diagram of ``board`` on a new matplotlib figure: ``(figure, layout)``.
     The caller closes the figure (``matplotlib.pyplot.close``)."""
-    layout = layout_board(board)
+    layout = layout_board(board, title)
     with matplotlib.rc_context(_RC):
         fig = plt.figure(figsize=(layout.width * UNIT_INCHES, layout.height * UNIT_INCHES))
         ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
         ax.set_xlim(0.0, layout.width)
         ax.set_ylim(-layout.height, 0.0)
         ax.set_axis_off()
-        _draw(ax, layout, element_settings(board), title if title is not None else board.title)
+        _draw(ax, layout, element_settings(board))
     return fig, layout
 
 
-def draw_board(board: Board, path: str | Path | None = None, *, title: str | None = None):
-    """Draw ``board``'s computer diagram; save it to ``path`` (.svg, .png, .pdf) if given.
+def draw_board(board: Board, path: str | Path | None = None, *, title: str | None = None, dpi: float = DPI):
+    """Draw ``board``'s computer diagram; save it to ``path`` (.svg, .png at ``dpi``,
+    .pdf) if given.
 
     Returns the :class:`~analogsim.diagram.layout.Layout` (positions of every
     symbol and wire, in diagram units) and leaves no figure open."""
@@ -68,7 +67,7 @@ def draw_board(board: Board, path: str | Path | None = None, *, title: str | Non
         if path is not None:
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             with matplotlib.rc_context(_RC):
-                fig.savefig(path, metadata=_metadata(Path(path).suffix.lower()))
+                fig.savefig(path, dpi=dpi, metadata=_metadata(Path(path).suffix.lower()))
     finally:
         plt.close(fig)
     return layout
@@ -83,9 +82,13 @@ def _metadata(suffix: str) -> dict:
     return {}
 
 
-def _draw(ax, layout: Layout, settings: dict, title: str) -> None:
-    for seg in layout.segments:
-        ax.add_line(Line2D([seg.x0, seg.x1], [seg.y0, seg.y1], color="black", lw=0.7, solid_capstyle="projecting"))
+def _draw(ax, layout: Layout, settings: dict) -> None:
+    over = crossings(layout.wires)
+    for i, wire in enumerate(layout.wires):
+        xs, ys = hopped(wire.points, {j: x for (w, j), x in over.items() if w == i})
+        line = Line2D(xs, ys, color="black", lw=WIRE_PT, solid_capstyle="projecting", solid_joinstyle="miter")
+        line.set_gid(f"wire-{i}")
+        ax.add_line(line)
     for x, y in layout.dots:
         ax.add_patch(Circle((x, y), 0.045, facecolor="black", edgecolor="none"))
     for p in layout.placed.values():
@@ -93,19 +96,14 @@ def _draw(ax, layout: Layout, settings: dict, title: str) -> None:
         _net_label(ax, p, layout)
     for name, (x, y) in layout.pens.items():
         _pen(ax, name, x, y, layout.pen_box(name))
-    if title:
-        room = layout.width - 2 * MARGIN
-        per_line = max(20, int(room / (_EM * _TITLE / 72.0 / UNIT_INCHES)))
-        lines = textwrap.wrap(title, per_line)[:2]
-        size = _TITLE if len(lines) < 2 or len(textwrap.wrap(title, per_line)) <= 2 else _TITLE * 0.8
-        ax.text(MARGIN, -MARGIN * 0.6, "\n".join(lines), fontsize=size, ha="left", va="top")
+    if layout.title:
+        ax.text(MARGIN, -MARGIN * 0.6, "\n".join(layout.title), fontsize=_TITLE, ha="left", va="top", linespacing=1.2)
 
 
 def _net_label(ax, p, layout: Layout) -> None:
     net = p.element.output
     ox, oy = p.out()
-    size = _fit(net, p.right - ox - 0.1, _SMALL)
-    ax.text(ox + 0.06, oy + 0.05, net, fontsize=size, ha="left", va="bottom", style="italic")
+    ax.text(ox + 0.06, oy + 0.05, net, fontsize=_SMALL, ha="left", va="bottom", style="italic")
 
 
 def _pen(ax, name: str, x: float, y: float, where) -> None:
@@ -116,4 +114,4 @@ def _pen(ax, name: str, x: float, y: float, where) -> None:
     box.set_gid(f"channel-{name}")
     ax.add_patch(box)
     ax.add_line(Line2D([x - 0.04, x + 0.02, x + 0.08, x + 0.14], [y - 0.2, y - 0.1, y - 0.22, y - 0.12], color="black", lw=0.5))
-    ax.text(x + 0.2, y - h / 2, name, fontsize=_fit(name, w - 0.35, _SMALL * 0.9), ha="left", va="center")
+    ax.text(x + PEN_TEXT, y - h / 2, name, fontsize=_SMALL * 0.9, ha="left", va="center")

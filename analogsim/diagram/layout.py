@@ -24,8 +24,8 @@ from ..netlist.ir import Board, Element
 from .hints import placement_hints
 from .labels import element_settings
 from .layers import columns
-from .metrics import BIG_PT, EM, LANE, MARGIN, PAD, PEN_BOX, PEN_DROP, PEN_DX, PEN_INSET, PEN_W, SMALL_PT  # noqa: F401
-from .metrics import SYMBOL_X, TITLE, TITLE_PT, UNIT_INCHES, connections, label_width
+from .metrics import BIG_PT, LANE, MARGIN, PAD, PEN_BOX, PEN_DROP, PEN_DX, PEN_GAP, PEN_INSET, SMALL_PT  # noqa: F401
+from .metrics import SYMBOL_X, TITLE_LINE, TITLE_PT, TITLE_ROOM, UNIT_INCHES, connections, label_width, pen_width
 from .crossings import Wiring
 from .items import Column, Item, channel_sides
 from .order import columns_of, order
@@ -35,7 +35,7 @@ from .symbols import IC_HOOK, Shape, shape_of
 
 __all__ = [
     "Placed", "Segment", "Wire", "Layout", "layout_board", "connections",
-    "BIG_PT", "SMALL_PT", "TITLE_PT", "UNIT_INCHES", "EM", "MARGIN",
+    "BIG_PT", "SMALL_PT", "TITLE_PT", "UNIT_INCHES", "MARGIN",
 ]
 
 #: The narrowest column.
@@ -97,6 +97,7 @@ class Layout:
     columns: int
     rows: int
     pens: dict[str, tuple[float, float]] = field(default_factory=dict)  # channel -> the top of its pen
+    title: list[str] = field(default_factory=list)  # the title's lines
 
     @property
     def segments(self) -> list[Segment]:
@@ -106,14 +107,14 @@ class Layout:
     def pen_box(self, name: str) -> tuple[float, float, float, float]:
         """(x0, y0, x1, y1) of the chart box of the pen of channel ``name``."""
         x, y = self.pens[name]
-        w, h = PEN_BOX
+        w, h = pen_width(name), PEN_BOX[1]
         return (x - PEN_INSET, y - h, x - PEN_INSET + w, y)
 
 
 class _Sheet:
     """Where the columns, channels and lanes of a layout lie across the sheet."""
 
-    def __init__(self, layers: list[Column], lanes: dict[int, dict[str, int]], pens: dict[str, int]):
+    def __init__(self, layers: list[Column], lanes: dict[int, dict[str, int]], pens: dict[str, list[str]]):
         ncols = len(layers)
         self.lane = lanes
         width = {k: lane_width(lanes[k]) + 2 * PAD if lanes.get(k) else 0.0 for k in range(-1, ncols)}
@@ -133,16 +134,28 @@ class _Sheet:
         return self.chan_x[k] + PAD + self.lane[k][net] * LANE
 
 
-def _cell_width(item: Item, pens: dict[str, int]) -> float:
+def _cell_width(item: Item, pens: dict[str, list[str]]) -> float:
     shape = shape_of(item.element)
-    label = label_width(item.element.output) + 0.15
-    n = pens.get(item.name, 0)
-    room = PEN_DX + PEN_W * (n - 1) + PEN_BOX[0] - PEN_INSET + 0.1 if n else 0.0
+    label = label_width(item.element.output, italic=True) + 0.15
+    names = pens.get(item.name, [])
+    room = PEN_DX + sum(pen_width(n) + PEN_GAP for n in names) - PEN_INSET if names else 0.0
     return SYMBOL_X + shape.width + max(label, room) + 0.1
 
 
-def layout_board(board: Board) -> Layout:
-    """Place every element of ``board`` and route its wires (see the module's doc)."""
+def _title_lines(title: str, width: float) -> list[str]:
+    """The title in lines that fit the sheet."""
+    room, lines = width - 2 * MARGIN, []
+    for word in title.split():
+        if lines and label_width(f"{lines[-1]} {word}", TITLE_PT) <= room:
+            lines[-1] = f"{lines[-1]} {word}"
+        else:
+            lines.append(word)
+    return lines
+
+
+def layout_board(board: Board, title: str | None = None) -> Layout:
+    """Place every element of ``board`` and route its wires (see the module's doc);
+    ``title`` (default: the board's) is written over it, on as many lines as it needs."""
     hints = placement_hints(board)
     conns = connections(board)
     col = columns(board, conns, hints)
@@ -155,8 +168,9 @@ def layout_board(board: Board) -> Layout:
     for ch in board.channels:
         if ch.net in drivers:
             recorded.setdefault(drivers[ch.net].designator, []).append(ch.name)
-    sheet = _Sheet(layers, lanes, {d: len(v) for d, v in recorded.items()})
-    top = MARGIN + TITLE
+    sheet = _Sheet(layers, lanes, recorded)
+    lines = _title_lines(board.title if title is None else title, sheet.width)
+    top = MARGIN + (TITLE_ROOM + TITLE_LINE * len(lines) if lines else 0.0)
     pitch = row_pitch(layers)
     placed: dict[str, Placed] = {}
     for c, column in enumerate(layers):
@@ -171,7 +185,7 @@ def layout_board(board: Board) -> Layout:
     bottom = max((depth[it] + it.down for column in layers for it in column), default=0.0)
     rows = max((p.row for p in placed.values()), default=0) + 1
     return Layout(
-        board, placed, [Wire(n, tuple(pts)) for n, pts in wires], dots, sheet.width, top + bottom + MARGIN, len(layers), rows, pens
+        board, placed, [Wire(n, tuple(pts)) for n, pts in wires], dots, sheet.width, top + bottom + MARGIN, len(layers), rows, pens, lines
     )
 
 
@@ -205,11 +219,12 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
         net = p.element.output
         ox, oy = p.out()
         end = [sheet.lane_x(p.col, net)] if net in fed else []
-        for i, name in enumerate(recorded.get(p.designator, [])):
-            px = ox + PEN_DX + PEN_W * i
+        px = ox + PEN_DX
+        for name in recorded.get(p.designator, []):
             pens[name] = (px, oy - PEN_DROP)
             segs.append((net, (px, oy), (px, oy - PEN_DROP)))
             end.append(px)
+            px += pen_width(name) + PEN_GAP
         if end:
             segs.append((net, (ox, oy), (max(end), oy)))
     return segs, pens

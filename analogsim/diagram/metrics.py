@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import NamedTuple
 
 from ..elements import ELEMENTS
 from ..netlist.ir import Board
 
-__all__ = ["Conn", "connections", "label_width"]
+__all__ = ["Conn", "connections", "label_width", "pen_width"]
 
 #: Paper per diagram unit (inches).
 UNIT_INCHES = 0.5
-#: Text sizes (points), and the width of a character of DejaVu Sans in ems.
+#: Text sizes (points).
 BIG_PT, SMALL_PT, TITLE_PT = 7.0, 5.5, 9.0
-EM = 0.6
 #: Distance between two wires side by side (9 pt: apart enough to follow each).
 LANE = 0.25
 #: A channel's clearance from the symbols on either side.
@@ -25,14 +25,18 @@ SYMBOL_X = 0.35
 GAP = 0.2
 PASS = 0.22
 MARGIN = 0.5
-TITLE = 0.8
-#: A recorder pen hangs this far right of its net's output and this far down;
-#: pens of one net stand this far apart; its chart box, and how far left of its hanger it starts.
+#: A recorder pen hangs this far right of its net's output and this far down; its chart
+#: box (at the least, and as wide as its channel's name needs), how far left of its hanger
+#: the box starts, where the name starts, and the room between two pens of one net.
 PEN_DX = 0.3
 PEN_DROP = 0.3
-PEN_W = 1.0
 PEN_BOX = (0.85, 0.3)
 PEN_INSET = 0.1
+PEN_TEXT = 0.2
+PEN_GAP = 0.15
+#: The line height of the title, and the room around it.
+TITLE_LINE = 0.3
+TITLE_ROOM = 0.35
 
 
 class Conn(NamedTuple):
@@ -59,6 +63,17 @@ def connections(board: Board) -> list[Conn]:
     return out
 
 
-def label_width(text: str, size: float = SMALL_PT) -> float:
-    """The width of ``text`` at ``size`` points, in diagram units."""
-    return len(text) * EM * size / 72.0 / UNIT_INCHES
+@lru_cache(maxsize=4096)
+def label_width(text: str, size: float = SMALL_PT, italic: bool = False) -> float:
+    """The width of ``text`` set in DejaVu Sans at ``size`` points, in diagram units."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextPath
+
+    font = FontProperties(family="DejaVu Sans", style="italic" if italic else "normal")
+    width = TextPath((0, 0), text, size=size, prop=font).get_extents().x1 if text.strip() else 0.0
+    return width / 72.0 / UNIT_INCHES
+
+
+def pen_width(name: str) -> float:
+    """The width of the chart box of the pen of channel ``name``."""
+    return max(PEN_BOX[0], PEN_INSET + PEN_TEXT + label_width(name, SMALL_PT * 0.9) + 0.08)

@@ -173,26 +173,35 @@ def _refine(layers, down: bool, depth: dict, pull: float) -> None:
             y += it.down
 
 
-def _swap(layers, wiring: Wiring, depth: np.ndarray) -> bool:
-    """Swap neighbours in a column where that lessens the crossings on its two sides
-    (their heights swapped within the room the two take).  Whether any was."""
-    any_swap = False
+def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
+    """Move each item of a column to the place in it where the crossings on its two sides
+    are fewest (the item put midway between its new neighbours).  Whether any moved."""
+    moved = False
     for c, column in enumerate(layers):
-        for i in range(len(column) - 1):
-            a, b = column[i], column[i + 1]
-            if a.row is not None and b.row is not None:
+        for item in list(column):
+            if item.row is not None:
                 continue
-            ia, ib = wiring.index[a], wiring.index[b]
-            before = wiring.least(depth, (c - 1, c))
-            da, db = depth[ia], depth[ib]
-            depth[ib] = da - a.up + b.up
-            depth[ia] = db + b.down - a.down
-            if wiring.least(depth, (c - 1, c)) < before:
-                column[i], column[i + 1] = b, a
-                any_swap = True
+            i = wiring.index[item]
+            here, old = column.index(item), depth[i]
+            rest = [it for it in column if it is not item]
+            ys = [depth[wiring.index[it]] for it in rest]
+            slots = [ys[0] - item.down - 1.0] if ys else [old]
+            slots += [(a + b) / 2 for a, b in zip(ys, ys[1:])] + ([ys[-1] + item.up + 1.0] if ys else [])
+            best, where = wiring.least(depth, (c - 1, c)), here
+            for q, y in enumerate(slots):
+                if q == here:
+                    continue
+                depth[i] = y
+                count = wiring.least(depth, (c - 1, c))
+                if count < best:
+                    best, where = count, q
+            if where != here:
+                column[:] = rest[:where] + [item] + rest[where:]
+                depth[i] = slots[where]
+                moved = True
             else:
-                depth[ia], depth[ib] = da, db
-    return any_swap
+                depth[i] = old
+    return moved
 
 
 def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
@@ -227,7 +236,7 @@ def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
     for _ in range(_PATIENCE):
         if count == 0:
             break
-        if not _swap(layers, wiring, wiring.vector(depth)):
+        if not _sift(layers, wiring, wiring.vector(depth)):
             break
         new = depths(layers)
         new_count = wiring.least(wiring.vector(new))

@@ -26,29 +26,34 @@ __all__ = ["lane_orders", "polylines", "lane_width"]
 _CLOSE = 0.2
 #: Two nets share a lane only with this much room between their vertical runs.
 _APART = 2 * LANE
+#: The most lanes of a channel whose order is found exactly.
+_EXACT = 12
 _EPS = 1e-6
 
 
-def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
-    """The lanes of one channel, left to right (see the module's doc); ``cost`` as
-    :meth:`.crossings.Wiring.costs` gives it, for the nets in the order of ``nets``."""
+def _must(nets: dict[str, dict]) -> np.ndarray:
+    """``before[a, b]``: net ``a``'s lane must lie left of ``b``'s (``a`` leaves a column
+    where ``b`` enters the next, at about the same height: else the two would run together)."""
     names = list(nets)
     n = len(names)
-    mean = [sum(nets[m]["right"] + nets[m]["left"]) / len(nets[m]["right"] + nets[m]["left"]) for m in names]
     must = nx.DiGraph()
     must.add_nodes_from(range(n))
     for a in range(n):
         for b in range(n):
             if a != b and any(abs(ya - yb) < _CLOSE for ya in nets[names[a]]["left"] for yb in nets[names[b]]["right"]):
-                must.add_edge(a, b)  # a leaves a column where b enters the next: a keeps left
+                must.add_edge(a, b)
     while not nx.is_directed_acyclic_graph(must):  # two rows swapped: they cannot be drawn apart
         must.remove_edge(*nx.find_cycle(must)[0][:2])
     before = np.zeros((n, n), dtype=bool)
     for a, b in nx.transitive_closure_dag(must).edges:
         before[a, b] = True
-    seq = list(nx.lexicographical_topological_sort(must, key=lambda i: (mean[i], names[i])))
+    return before
+
+
+def _settle(seq: list[int], cost: np.ndarray, before: np.ndarray) -> list[int]:
+    """Move one lane at a time to its best place while that saves crossings."""
     improved = True
-    while improved:  # move one lane to its best place while that saves crossings
+    while improved:
         improved = False
         for x in list(seq):
             rest = [r for r in seq if r != x]
@@ -63,7 +68,62 @@ def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
             if here[q] < here[at] - 1e-9:
                 seq = rest[:q] + [x] + rest[q:]
                 improved = True
-    return [names[i] for i in seq]
+    return seq
+
+
+def _exact(cost: np.ndarray, before: np.ndarray) -> list[int]:
+    """The order of fewest crossings, by dynamic programming over the sets of lanes
+    placed first (for a channel of a few nets)."""
+    n = len(cost)
+    full = 1 << n
+    over = np.zeros((full, n))  # over[s, x]: crossings of x with the lanes of set s on its left
+    for b in range(n):
+        over[1 << b : 2 << b] = over[: 1 << b] + cost[b]
+    need = np.array([sum(1 << p for p in range(n) if before[p, x]) for x in range(n)])
+    sets = np.arange(full)
+    size = np.zeros(full, dtype=int)
+    for b in range(n):
+        size += (sets >> b) & 1
+    best, last = np.full(full, np.inf), np.full(full, -1)
+    best[0] = 0.0
+    xs = np.arange(n)
+    for k in range(n):
+        s = sets[(size == k) & np.isfinite(best)]
+        ok = (((s[:, None] >> xs) & 1) == 0) & ((s[:, None] & need) == need)
+        value = np.where(ok, best[s][:, None] + over[s], np.inf).ravel()
+        target = (s[:, None] | (1 << xs)).ravel()
+        placed = np.broadcast_to(xs, (len(s), n)).ravel()
+        keep = np.isfinite(value)
+        target, value, placed = target[keep], value[keep], placed[keep]
+        pick = np.lexsort((placed, value, target))
+        first = pick[np.unique(target[pick], return_index=True)[1]]
+        best[target[first]], last[target[first]] = value[first], placed[first]
+    seq, s = [], full - 1
+    while s:
+        seq.append(int(last[s]))
+        s ^= 1 << int(last[s])
+    return seq[::-1]
+
+
+def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
+    """The lanes of one channel, left to right (see the module's doc), the best of a few
+    starts; ``cost`` as :meth:`.crossings.Wiring.costs` gives it, for the nets in the
+    order of ``nets``."""
+    names = list(nets)
+    before = _must(nets)
+    graph = nx.DiGraph([(a, b) for a, b in zip(*np.nonzero(before))])
+    graph.add_nodes_from(range(len(names)))
+    best, best_cost = None, np.inf
+    for key in ("lo", "hi", "mid"):
+        start = {i: (nets[m]["lo"] + nets[m]["hi"] if key == "mid" else nets[m][key], m) for i, m in enumerate(names)}
+        seq = _settle(list(nx.lexicographical_topological_sort(graph, key=start.get)), cost, before)
+        total = sum(cost[seq[i], seq[j]] for i in range(len(seq)) for j in range(i + 1, len(seq)))
+        if total < best_cost:
+            best, best_cost = seq, total
+    floor = np.triu(np.minimum(cost, cost.T), 1).sum()
+    if best_cost > floor and len(names) <= _EXACT:
+        best = _exact(cost, before)
+    return [names[i] for i in best]
 
 
 def _tracks(nets: dict[str, dict], order: list[str]) -> dict[str, int]:

@@ -7,16 +7,22 @@ from ._common import load_any as _load_any
 
 
 def run(args) -> int:
-    from ...diagram import draw_board, layout_board
+    from ...diagram import DPI, draw_board, layout_board
     from ...diagram.figures import figures
     from ...diagram.geometry import geometry, write_geometry
 
     if not (args.output or args.geometry or args.stats):
         raise AnalogsimError("draw: nothing to do; give -o FILE, --geometry FILE.json or --stats")
+    dpi = DPI if args.dpi is None else args.dpi
+    if not 20 <= dpi <= 2400:
+        raise AnalogsimError(f"--dpi {args.dpi:g}: expected a resolution from 20 to 2400 dots per inch")
     if args.geometry and not str(args.geometry).lower().endswith(".json"):
         raise AnalogsimError(f"--geometry {args.geometry}: the geometry is written as .json")
     board = _load_any(args.board)
-    layout = draw_board(board, args.output, title=args.title) if args.output else layout_board(board)
+    if args.output:
+        layout = draw_board(board, args.output, title=args.title, dpi=dpi)
+    else:
+        layout = layout_board(board, args.title)
     if args.output:
         n, c, r = len(layout.placed), layout.columns, layout.rows
         print(f"wrote {args.output} ({n} element{'s' * (n != 1)} in {c} column{'s' * (c != 1)} and {r} row{'s' * (r != 1)})")
@@ -33,6 +39,7 @@ def add_parser(sub) -> None:
     p.add_argument("board")
     p.add_argument("-o", "--output", help="the diagram to write: FILE.svg, FILE.png or FILE.pdf")
     p.add_argument("--title", help="the title over the diagram (default: the board's title)")
+    p.add_argument("--dpi", type=float, default=None, help="the resolution of a PNG (default 200)")
     p.add_argument("--geometry", metavar="FILE.json", help="also write what is drawn (boxes, wires, junctions) in points of the sheet")
     p.add_argument("--stats", action="store_true", help="print the figures of the drawing: crossings, near-parallel runs, wires through boxes, bends, length")
     p.set_defaults(func=run)

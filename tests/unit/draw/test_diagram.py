@@ -6,12 +6,17 @@ from __future__ import annotations
 import itertools
 import re
 import xml.etree.ElementTree as ET
-from collections import defaultdict
+from collections import Counter, defaultdict
 
+import numpy as np
 import pytest
+from matplotlib.font_manager import FontProperties
+from matplotlib.textpath import TextPath
 
 from analogsim import loads
-from analogsim.diagram import draw_board, layout_board, placement_hints, render
+from analogsim.diagram import draw_board, element_settings, layout_board, placement_hints, render
+from analogsim.elements import ELEMENTS
+from analogsim.netlist.writer import format_number
 from analogsim.diagram.layout import connections
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
@@ -26,6 +31,12 @@ _NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 def _svg_symbols(path):
     """Designator -> bounding box (x0, y0, x1, y1) of its symbol's outline, read
     from the path data of the group ``symbol-DESIGNATOR``; and every text."""
+    boxes, placed = _svg_read(path)
+    return boxes, [t for t, _ in placed]
+
+
+def _svg_read(path):
+    """As :func:`_svg_symbols`, every text with where it stands: (text, x, y)."""
     tree = ET.parse(path)
     boxes = {}
     for g in tree.iter(f"{SVG}g"):
@@ -35,8 +46,40 @@ def _svg_symbols(path):
         nums = [float(v) for p in g.iter(f"{SVG}path") for v in _NUMBER.findall(p.get("d", ""))]
         xs, ys = nums[0::2], nums[1::2]
         boxes[gid[len("symbol-"):]] = (min(xs), min(ys), max(xs), max(ys))
-    texts = ["".join(t.itertext()).strip() for t in tree.iter(f"{SVG}text")]
+    texts = [_text_extent(t) for t in tree.iter(f"{SVG}text")]
     return boxes, texts
+
+
+def _text_extent(t):
+    """(text, (x0, y0, x1, y1)): where an SVG text lies, from its anchor, size and font."""
+    text = "".join(t.itertext()).strip()
+    style = dict(kv.strip().split(":", 1) for kv in t.get("style", "").split(";") if ":" in kv)
+    size = float(style.get("font-size", "0px").strip().rstrip("px"))
+    anchor = style.get("text-anchor", "start").strip()
+    if t.get("x") is None:  # a line of a text of several lines
+        x, y = (float(v) for v in re.fullmatch(r"translate\((\S+) (\S+)\)", t.get("transform")).groups())
+    else:
+        x, y = float(t.get("x")), float(t.get("y"))
+    font = FontProperties(family="DejaVu Sans", style=style.get("font-style", "normal").strip(), weight=style.get("font-weight", "400").strip())
+    w = TextPath((0, 0), text, size=size, prop=font).get_extents().x1 if text else 0.0
+    x0 = {"start": x, "middle": x - w / 2, "end": x - w}[anchor]
+    return text, (x0, y - size, x0 + w, y + 0.3 * size)
+
+
+def _sheet(path) -> tuple[float, float]:
+    _, _, w, h = (float(v) for v in ET.parse(path).getroot().get("viewBox").split())
+    return w, h
+
+
+def _written(board) -> Counter:
+    """What the diagram must write: every designator, every setting (pot settings, ICs,
+    references, limits, tables), every input gain."""
+    want = Counter(el.designator for el in board.elements)
+    want.update(text for text in element_settings(board).values() if text)
+    for el in board.elements:
+        if ELEMENTS[el.kind].gains:
+            want.update(format_number(inp.gain) for inp in el.inputs)
+    return want
 
 
 def _overlap(a, b) -> bool:
@@ -50,10 +93,16 @@ def test_draw_writes_every_designator_and_no_symbols_overlap(cli, tmp_path, path
     assert status == 0, stderr
     assert f"wrote {out}" in stdout
     board = load_board(path)
-    boxes, texts = _svg_symbols(out)
+    boxes, placed = _svg_read(out)
+    texts = [t for t, _ in placed]
     designators = [el.designator for el in board.elements]
     assert sorted(boxes) == sorted(designators)
     assert set(designators) <= set(texts)
+    missing = _written(board) - Counter(texts)
+    assert not missing, f"{path.name}: not written: {dict(missing)}"
+    width, height = _sheet(out)
+    for text, (x0, y0, x1, y1) in placed:
+        assert 0 <= x0 and x1 <= width and 0 <= y0 and y1 <= height, f"{path.name}: {text!r} is not all on the sheet"
     for (a, ba), (b, bb) in itertools.combinations(boxes.items(), 2):
         assert not _overlap(ba, bb), f"{path.name}: symbols {a} and {b} overlap: {ba} {bb}"
 
@@ -263,3 +312,66 @@ def test_elements_of_an_included_block_ignore_the_blocks_hints(tmp_path):
     placed = layout_board(board).placed
     assert (placed["A2"].col, placed["A2"].row) == (3, 1)
     assert (placed["X1.P1"].col, placed["X1.P1"].row) != (7, 7)
+
+
+# -- the geometry (`draw --geometry`) agrees with the picture -------------------------------------
+def _dark(fig) -> np.ndarray:
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].min(axis=2) < 160
+
+
+@pytest.mark.parametrize("name", ["fig25_system_function_w0p1", "lorenz", "bouncing_ball", "balloon_coupled_ramp"])
+def test_the_geometrys_wires_drawn_alone_are_the_diagrams_wires(name):
+    import matplotlib.pyplot as plt
+    from scipy.ndimage import binary_dilation
+
+    from analogsim.diagram import WIRE_PT
+    from analogsim.diagram.geometry import geometry
+
+    fig, layout = render(load_board(BOARDS / f"{name}.board"))
+    try:
+        ax = fig.axes[0]
+        for artist in [*ax.texts, *ax.patches, *ax.lines]:
+            artist.set_visible(str(artist.get_gid() or "").startswith("wire-"))
+        fig.set_dpi(144)
+        drawn = _dark(fig)
+    finally:
+        plt.close(fig)
+    g = geometry(layout)
+    width, height = g["sheet"]
+    fig = plt.figure(figsize=(width / 72, height / 72), dpi=144)
+    try:
+        ax = fig.add_axes((0, 0, 1, 1))
+        ax.set_xlim(0, width)
+        ax.set_ylim(height, 0)
+        ax.set_axis_off()
+        for wire in g["wires"]:
+            xs, ys = zip(*wire["points"])
+            ax.plot(xs, ys, color="black", lw=WIRE_PT, solid_capstyle="projecting")
+        alone = _dark(fig)
+    finally:
+        plt.close(fig)
+    assert drawn.shape == alone.shape and drawn.sum() > 1000
+    near = np.ones((13, 13), dtype=bool)  # 3 pt (the hops over the crossings rise 2.5 pt)
+    extra = int((drawn & ~binary_dilation(alone, near)).sum())
+    missing = int((alone & ~binary_dilation(drawn, near)).sum())
+    assert (extra, missing) == (0, 0), f"{extra} dots of wire drawn that the geometry does not have, {missing} of it not drawn"
+
+
+@pytest.mark.parametrize("name", ["fig25_system_function_w0p1", "lorenz", "launch_vehicle_forward"])
+def test_junction_dots_stand_where_three_wires_of_a_net_meet_and_nowhere_else(name):
+    layout = layout_board(load_board(BOARDS / f"{name}.board"))
+    ends: dict = defaultdict(Counter)
+    for w in layout.wires:
+        assert len(w.points) >= 2
+        for p, q in zip(w.points, w.points[1:]):
+            assert p[0] == q[0] or p[1] == q[1], f"{w.net}: a slanted wire"
+        ends[w.net][w.points[0]] += 1
+        ends[w.net][w.points[-1]] += 1
+    meets = {p for count in ends.values() for p, n in count.items() if n >= 3}
+    assert sorted(meets) == sorted(layout.dots)
+    # a wire ends at a junction, at a port, or at a corner of its own: never on another net's wire
+    from analogsim.diagram.figures import figures
+    from analogsim.diagram.geometry import geometry
+
+    assert figures(geometry(layout)).touches == 0

@@ -7,7 +7,12 @@ import math
 
 import pytest
 
+from analogsim.diagram import layout_board
 from analogsim.diagram.figures import figures
+from analogsim.diagram.geometry import geometry
+from analogsim.netlist import load_board
+
+from tests.support import BOARDS
 
 
 def _geometry(*wires, elements=(), pens=(), sheet=(300.0, 400.0)):
@@ -97,8 +102,6 @@ def test_a_slanted_wire_is_refused():
 
 
 def test_draw_writes_the_geometry_and_prints_its_figures(cli, tmp_path):
-    from tests.support import BOARDS
-
     out = tmp_path / "g.json"
     status, stdout, err = cli("draw", BOARDS / "damped_oscillator.board", "--geometry", out, "--stats")
     assert status == 0, err
@@ -114,9 +117,44 @@ def test_draw_writes_the_geometry_and_prints_its_figures(cli, tmp_path):
 
 
 def test_draw_refuses_a_geometry_not_json_and_nothing_to_do(cli, tmp_path):
-    from tests.support import BOARDS
-
     status, _, err = cli("draw", BOARDS / "damped_oscillator.board", "--geometry", tmp_path / "g.txt")
     assert status == 2 and "--geometry" in err and ".json" in err
     status, _, err = cli("draw", BOARDS / "damped_oscillator.board")
     assert status == 2 and "nothing to do" in err
+
+
+# -- the boards of patchboards/ -------------------------------------------------------------------
+#: Crossings and wire length / diagonal of the grid layout that came before the layered one
+#: (docs/diagrams.md).
+BEFORE = {
+    "balloon_coupled": (11, 3.97), "balloon_coupled_ramp": (15, 4.34), "balloon_coupled_seg2": (11, 3.97),
+    "balloon_modal": (12, 2.85), "balloon_modal_ramp": (10, 3.62), "balloon_modal_seg2": (12, 2.85),
+    "bouncing_ball": (5, 3.47), "damped_oscillator": (1, 2.42), "decay_chain": (1, 1.65),
+    "euler_system_function": (11, 4.65), "fig25_system_function_w0p1": (108, 11.05),
+    "fig26_system_function_w0p01": (126, 11.75), "harmonic_oscillator": (0, 1.60),
+    "launch_vehicle_adjoint": (183, 13.67), "launch_vehicle_forward": (208, 13.26), "lorenz": (28, 6.86),
+    "mass_spring_damper": (2, 2.15), "overload_demo": (0, 1.64), "sysfun_sweep": (159, 13.81),
+    "van_der_pol": (10, 4.24), "wind_filter_0_20km": (39, 6.28), "wind_filter_adjoint": (46, 5.77),
+    "wind_filter_forward": (39, 6.28),
+}
+#: The cross-coupled equations of these boards send their feedback wires across most of
+#: the sheet: their wire is longer than seven diagonals (docs/diagrams.md).
+LONG = {"fig25_system_function_w0p1": 9.3, "fig26_system_function_w0p01": 10.3, "sysfun_sweep": 10.0, "launch_vehicle_forward": 8.0}
+BOARD_FILES = sorted(BOARDS.glob("*.board"))
+
+
+def test_every_board_of_patchboards_is_measured():
+    assert sorted(BEFORE) == sorted(p.stem for p in BOARD_FILES)
+
+
+@pytest.mark.parametrize("path", BOARD_FILES, ids=[p.stem for p in BOARD_FILES])
+def test_the_drawing_of_every_board_reads(path):
+    board = load_board(path)
+    f = figures(geometry(layout_board(board)))
+    assert (f.near_parallel, f.through_boxes, f.touches) == (0, 0, 0)
+    crossings, _ = BEFORE[path.stem]
+    if len(board.elements) >= 20:
+        assert 3 * f.crossings <= crossings, f"{f.crossings} crossings, before {crossings}"
+    else:
+        assert f.crossings <= crossings, f"{f.crossings} crossings, before {crossings}"
+    assert f.length <= LONG.get(path.stem, 7.0)
