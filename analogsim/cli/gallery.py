@@ -30,8 +30,9 @@ from the recorder, or a sheet from the X-Y plotter. `analogsim demo list` lists 
 
 The diagrams are drawn from the boards by `analogsim draw` (amplifiers as triangles
 with their input gains, integrators with the IC on top, pots as circles with their
-settings, recorder pens hung from the nets they record). This page and its pictures
-are written by `python -m analogsim.cli.gallery`; do not edit them by hand.
+settings, recorder pens hung from the nets they record; [computer diagrams](diagrams.md)
+says how they are laid out). This page and its pictures are written by
+`python -m analogsim.cli.gallery`; do not edit them by hand.
 """
 
 

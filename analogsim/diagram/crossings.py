@@ -77,6 +77,20 @@ class Wiring:
             out[k] = nets
         return out
 
+    def parting(self, k: int, upper: tuple[str, float, int], lower: tuple[str, float, int], depth: dict):
+        """The ends (net, height, side: 0 left, 1 right) of channel ``k`` as (item, depth
+        below its axis): the upper one first."""
+        ch, vector = self.channels[k], self.vector(depth)
+        y = ch.ends(vector)
+        found = []
+        for net, height, side in (upper, lower):
+            i = next(
+                j for j in range(len(y))
+                if ch.names[ch.net[j]] == net and ch.side[j] == side and abs(y[j] - height) < _EPS
+            )
+            found.append((self.items[ch.item[i]], float(ch.dy[i])))
+        return tuple(found)
+
     def least(self, depth: np.ndarray, channels=None) -> int:
         """A floor of the crossings (each pair of nets in its better order) in ``channels`` (all)."""
         ks = self.channels if channels is None else [k for k in channels if k in self.channels]

@@ -8,10 +8,12 @@
    terms of a summing point; what loops are left are opened by the greedy
    method of Eades, Lin and Smyth.
 2. **Layers.** Every element gets a column so that the signal flows left to
-   right along every cord that is not feedback, and the columns the wires span
-   are as few as they can be (the layering of Gansner et al., solved as a linear
-   programme, whose answer is whole numbers), a pot's wire to what it feeds
-   weighing most: so it stands in the column just before.
+   right along every cord that is not feedback, and the columns the nets' wires
+   span are as few as they can be (the layering of Gansner et al., solved as a
+   linear programme, whose answer is whole numbers).  A pot's wires weigh most,
+   so a pot stands in the column just before what it feeds; a feedback wire may
+   run back or forth, whichever comes shorter; and each column has a small
+   price, so that equations that feed each other stand side by side, not in a row.
 """
 
 from __future__ import annotations
@@ -28,9 +30,9 @@ __all__ = ["columns", "feedback"]
 
 #: Weight of a net's span of columns: a pot's (or reference's); a state's (an
 #: integrator's output: where the period's feedback wires start); any other's.
-_NEAR, _BACK, _RETURN = 4.0, 1.0, 1.5
-#: The price of a column: chains of equations that feed each other side by side, not in a row.
-WIDE = 0.5
+_NEAR, _STATE, _OTHER = 4.0, 1.0, 1.5
+#: The price of a column.
+_WIDE = 1.0
 #: The price of a column a hint forces a wire to go against the flow.
 _FORCED = 100.0
 
@@ -142,13 +144,13 @@ def columns(board: Board, conns: list[Conn], hints: dict[str, Hint]) -> dict[str
     pots = _precedes(board)
     states = {el.designator for el in board.elements if ELEMENTS[el.kind].integrates}
     lp = _Programme([(pinned.get(n, 0), pinned.get(n)) for n in names])
-    wide = lp.variable(WIDE)
+    wide = lp.variable(_WIDE)
     for n in names:
         lp.at_least([(wide, 1.0), (index[n], -1.0)], 0.0)
     extent: dict[str, tuple[int, int]] = {}
     for net, u, v in sorted(set((c.net, c.source, c.reader) for c in conns)):
         if net not in extent:  # the first and last channel the net's wires run in
-            w = _NEAR if u in pots else (_BACK if u in states else _RETURN)
+            w = _NEAR if u in pots else (_STATE if u in states else _OTHER)
             lo, hi = lp.variable(-w), lp.variable(w)
             extent[net] = (lo, hi)
             lp.at_least([(index[u], 1.0), (lo, -1.0)], 0.0)

@@ -29,7 +29,7 @@ from .metrics import SYMBOL_X, TITLE_LINE, TITLE_PT, TITLE_ROOM, UNIT_INCHES, co
 from .crossings import Wiring
 from .items import Column, Item, channel_sides
 from .order import columns_of, order
-from .place import row_pitch
+from .place import depths, row_pitch
 from .route import lane_orders, lane_width, polylines
 from .symbols import IC_HOOK, Shape, shape_of
 
@@ -40,6 +40,8 @@ __all__ = [
 
 #: The narrowest column.
 CELL_W = 1.4
+#: How many times the placement may be asked to part wires the lanes cannot keep apart.
+_PARTINGS = 3
 
 
 @dataclass
@@ -162,7 +164,14 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     layers = columns_of(board, conns, col, element_settings(board), hints)
     wiring = Wiring(layers)
     depth = order(layers, wiring)
-    lanes = lane_orders(wiring, depth)
+    apart: list = []
+    for _ in range(_PARTINGS):
+        lanes, clash = lane_orders(wiring, depth)
+        if not clash:
+            break
+        for k, a, ya, b, yb in clash:
+            apart.append(wiring.parting(k, (a, ya, 0), (b, yb, 1), depth) if ya <= yb else wiring.parting(k, (b, yb, 1), (a, ya, 0), depth))
+        depth = depths(layers, apart)
     drivers = board.drivers()
     recorded: dict[str, list[str]] = {}
     for ch in board.channels:

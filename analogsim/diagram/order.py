@@ -4,10 +4,15 @@ A column holds its elements and, for every net whose wires run past it, one
 wire passing through (the dummy nodes of Sugiyama's method): a wire goes
 left to right from the output of its element to the column before each
 element that reads it, and a feedback wire goes back the same way, past the
-columns in between.  The order within the columns is found by barycentre
-sweeps (each item moves to the mean position of what it is wired to in the
-column before, then after) and swaps of neighbours, keeping the order with
-the fewest crossings.
+columns in between.  The order within the columns is found in three passes,
+each keeping the order with the fewest crossings it has seen:
+
+1. barycentre sweeps on the places in the columns (each item moves to the mean
+   place of what it is wired to in the column before, then after);
+2. sweeps on the heights :mod:`.place` gives: each item moves to the mean height
+   of the other ends of its wires, those across a channel pulling harder than
+   those on its own side (a feedback wire's turn), for a few such pulls;
+3. sifting: each item tried in every place of its column.
 """
 
 from __future__ import annotations
@@ -20,15 +25,20 @@ from ..netlist.ir import Board, Element
 from .hints import Hint
 from .items import Column, Item, channel_sides
 from .metrics import PEN_BOX, PEN_DROP, Conn
-from .place import depths
 from .crossings import Wiring
+from .place import depths
 from .symbols import IC_HOOK, margins_of, shape_of
 
 __all__ = ["columns_of", "order"]
 
+#: Sweeps on places; at most on heights, and how many in a row may bring nothing better.
 _SWEEPS = 8
 _REFINE = 10
 _PATIENCE = 3
+#: Room kept between two items when a sweep packs a column (the placement then sets it).
+_PACK = 0.2
+#: Where a pen's chart box ends below the output it hangs from.
+_PEN_BOTTOM = PEN_DROP + PEN_BOX[1] + 0.08
 
 
 def _element_item(el: Element, col: int, conns: list[Conn], text: str | None, pens: int, fed: bool) -> Item:
@@ -36,7 +46,7 @@ def _element_item(el: Element, col: int, conns: list[Conn], text: str | None, pe
     above, below = margins_of(el, text)
     item = Item(el.designator, col, up=shape.height / 2 + above, down=shape.height / 2 + below, element=el)
     if pens:
-        item.down = max(item.down, PEN_DROP + PEN_BOX[1] + 0.08 - shape.output[1])
+        item.down = max(item.down, _PEN_BOTTOM - shape.output[1])
     for c in conns:
         if c.reader != el.designator:
             continue
@@ -168,7 +178,7 @@ def _refine(layers, down: bool, depth: dict, pull: float) -> None:
         _pin_rows(layers[c])
         y = None
         for it in layers[c]:  # the column packed near where its items want to be
-            y = want[it] if y is None else max(want[it], y + it.up + 0.2)
+            y = want[it] if y is None else max(want[it], y + it.up + _PACK)
             depth[it] = y
             y += it.down
 
@@ -204,6 +214,25 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
     return moved
 
 
+def _by_heights(layers, wiring: Wiring, depth: dict) -> tuple[int, list, dict]:
+    """Pass 2 (see the module's doc) from the present order: (crossings, order, depths)."""
+    start = [list(c) for c in layers]
+    best = (wiring.least(wiring.vector(depth)), start, depth)
+    for pull in _PULLS:
+        _restore(layers, start)
+        now, stale = dict(depth), 0
+        for i in range(_REFINE):
+            if best[0] == 0 or stale >= _PATIENCE:
+                break
+            _refine(layers, i % 2 == 0, dict(now), pull)
+            now = depths(layers)
+            count = wiring.least(wiring.vector(now))
+            stale += 1
+            if count < best[0]:
+                best, stale = (count, [list(c) for c in layers], now), 0
+    return best
+
+
 def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
     """Order the items of every column (in place) for few crossings; their depths."""
     for column in layers:
@@ -215,35 +244,17 @@ def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
         if count < best:
             best, best_order = count, [list(c) for c in layers]
     _restore(layers, best_order)
-    depth = depths(layers)
-    start = [list(c) for c in layers]
-    best = (wiring.least(wiring.vector(depth)), [list(c) for c in layers], depth)
-    for pull in _PULLS:
-        _restore(layers, start)
-        depth = depths(layers)
-        stale = 0
-        for i in range(_REFINE):
-            if best[0] == 0 or stale >= _PATIENCE:
-                break
-            _refine(layers, i % 2 == 0, dict(depth), pull)
-            depth = depths(layers)
-            count = wiring.least(wiring.vector(depth))
-            stale += 1
-            if count < best[0]:
-                best, stale = (count, [list(c) for c in layers], depth), 0
-    _restore(layers, best[1])
-    count, depth = best[0], best[2]
+    count, saved, depth = _by_heights(layers, wiring, depths(layers))
+    _restore(layers, saved)
     for _ in range(_PATIENCE):
-        if count == 0:
-            break
-        if not _sift(layers, wiring, wiring.vector(depth)):
+        if count == 0 or not _sift(layers, wiring, wiring.vector(depth)):
             break
         new = depths(layers)
         new_count = wiring.least(wiring.vector(new))
         if new_count >= count:
-            _restore(layers, best[1])
             break
-        count, depth, best = new_count, new, (new_count, [list(c) for c in layers], new)
+        count, depth, saved = new_count, new, [list(c) for c in layers]
+    _restore(layers, saved)
     return depth
 
 

@@ -15,13 +15,15 @@ from .metrics import GAP, LANE, PASS
 from .items import Column, Item, channel_sides
 from .programme import Programme
 
-__all__ = ["depths", "row_pitch"]
+__all__ = ["depths", "row_pitch", "PART"]
 
 #: Weights: a channel's vertical wire of a net; one that carries a wire passing a column
 #: on a side; the drawing's height; a hint's row; a wire from an output to the input of
 #: the next column not straight, and to the only input (a chain).
 _WIRE, _THROUGH, _HEIGHT, _PIN = 1.0, 2.0, 0.02, 50.0
 _ALIGN, _CHAIN = 0.5, 4.0
+#: How far apart two ends are set that would else run together (more than 6 pt).
+PART = 0.22
 
 
 def row_pitch(layers: list[Column]) -> float:
@@ -47,8 +49,10 @@ def _chains(layers: list[Column]) -> dict[Item, int]:
     return chain
 
 
-def depths(layers: list[Column]) -> dict[Item, float]:
-    """Item -> the depth of its axis below the top of the drawing."""
+def depths(layers: list[Column], apart=()) -> dict[Item, float]:
+    """Item -> the depth of its axis below the top of the drawing.  ``apart``: pairs of
+    ends ((item, depth below its axis), (item, ...)) the first of which must stand at
+    least :data:`PART` above the second (wires the lanes cannot keep apart)."""
     items = [it for col in layers for it in col]
     index = {it: i for i, it in enumerate(items)}
     lp = Programme([(0.0, None)] * len(items))
@@ -84,5 +88,7 @@ def depths(layers: list[Column]) -> dict[Item, float]:
                     e = lp.variable(_CHAIN * (1 + chain[b]) if len(b.left) == 1 else _ALIGN, 0.0)
                     lp.at_least([(e, 1.0), (index[a], 1.0), (index[b], -1.0)], bdy - ady)
                     lp.at_least([(e, 1.0), (index[a], -1.0), (index[b], 1.0)], ady - bdy)
+    for (a, ady), (b, bdy) in apart:
+        lp.at_least([(index[b], 1.0), (index[a], -1.0)], PART + ady - bdy)
     x = lp.solve()
     return {it: round(float(x[index[it]]), 6) for it in items}

@@ -31,23 +31,44 @@ _EXACT = 12
 _EPS = 1e-6
 
 
-def _must(nets: dict[str, dict]) -> np.ndarray:
-    """``before[a, b]``: net ``a``'s lane must lie left of ``b``'s (``a`` leaves a column
-    where ``b`` enters the next, at about the same height: else the two would run together)."""
+def _close(nets: dict[str, dict]) -> nx.DiGraph:
+    """An edge ``a -> b`` where net ``a`` leaves a column and net ``b`` enters the next at
+    about the same height: ``a``'s lane must lie left of ``b``'s, or the two would run
+    together; each edge carries those heights (``ends``: (a's, b's))."""
     names = list(nets)
-    n = len(names)
-    must = nx.DiGraph()
-    must.add_nodes_from(range(n))
-    for a in range(n):
-        for b in range(n):
-            if a != b and any(abs(ya - yb) < _CLOSE for ya in nets[names[a]]["left"] for yb in nets[names[b]]["right"]):
-                must.add_edge(a, b)
-    while not nx.is_directed_acyclic_graph(must):  # two rows swapped: they cannot be drawn apart
+    close = nx.DiGraph()
+    close.add_nodes_from(range(len(names)))
+    for a, na in enumerate(names):
+        for b, nb in enumerate(names):
+            ends = [(ya, yb) for ya in nets[na]["left"] for yb in nets[nb]["right"] if a != b and abs(ya - yb) < _CLOSE]
+            if ends:
+                close.add_edge(a, b, ends=ends)
+    return close
+
+
+def _must(close: nx.DiGraph) -> np.ndarray:
+    """``before[a, b]``: net ``a``'s lane must lie left of ``b``'s (see :func:`_close`)."""
+    must = close.copy()
+    while not nx.is_directed_acyclic_graph(must):  # two rows swapped: the placement parts them
         must.remove_edge(*nx.find_cycle(must)[0][:2])
+    n = len(must)
     before = np.zeros((n, n), dtype=bool)
     for a, b in nx.transitive_closure_dag(must).edges:
         before[a, b] = True
     return before
+
+
+def clashes(nets: dict[str, dict]) -> list[tuple[str, float, str, float]]:
+    """Ends of two nets that no order of lanes keeps apart (they leave and enter the
+    columns in swapped order, at about the same heights): (net, height of its end on
+    the left, other net, height of its end on the right)."""
+    close = _close(nets)
+    names = list(nets)
+    out = []
+    for scc in nx.strongly_connected_components(close):
+        for a, b in close.subgraph(scc).edges:
+            out += [(names[a], ya, names[b], yb) for ya, yb in close.edges[a, b]["ends"]]
+    return sorted(out)
 
 
 def _settle(seq: list[int], cost: np.ndarray, before: np.ndarray) -> list[int]:
@@ -110,7 +131,7 @@ def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
     starts; ``cost`` as :meth:`.crossings.Wiring.costs` gives it, for the nets in the
     order of ``nets``."""
     names = list(nets)
-    before = _must(nets)
+    before = _must(_close(nets))
     graph = nx.DiGraph([(a, b) for a, b in zip(*np.nonzero(before))])
     graph.add_nodes_from(range(len(names)))
     best, best_cost = None, np.inf
@@ -137,14 +158,17 @@ def _tracks(nets: dict[str, dict], order: list[str]) -> dict[str, int]:
     return track
 
 
-def lane_orders(wiring: Wiring, depth: dict) -> dict[int, dict[str, int]]:
-    """Channel -> net -> its lane (0 at the left)."""
-    out = {}
+def lane_orders(wiring: Wiring, depth: dict) -> tuple[dict[int, dict[str, int]], list]:
+    """Channel -> net -> its lane (0 at the left); and the ends that no order keeps
+    apart, for the placement to part: [(channel, net, height on the left, other net,
+    height on the right)]."""
+    out, clash = {}, []
     vector = wiring.vector(depth)
     for k, nets in wiring.ends(vector).items():
         if nets:
             out[k] = _tracks(nets, _order(nets, wiring.channels[k].costs(vector)))
-    return out
+            clash += [(k, *c) for c in clashes(nets)]
+    return out, clash
 
 
 def lane_width(lanes: dict[str, int]) -> float:
