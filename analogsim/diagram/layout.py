@@ -2,15 +2,17 @@
 drawing in the manner of Sugiyama, Tagawa and Toda, with the period's conventions.
 
 1. **Columns** follow the signal (:mod:`.layers`): the loops are opened where
-   they close (at summing points, before the pots that feed them), and the
-   rest flows left to right, each pot in the column just before what it feeds.
+   they enter the terms of a summing point, and the rest flows left to right,
+   each pot in the column just before what it feeds.
 2. **Order** within the columns (:mod:`.order`): elements and the wires that
    pass a column, ordered for few crossings.
 3. **Heights** (:mod:`.place`): chains of elements on straight lines, wires
    passing columns straight through them, feedback returning above or below
    the chain it closes, every symbol with room for its writing.
 4. **Wires** (:mod:`.route`): orthogonal, each net with its own lane in every
-   channel between two columns, lanes 9 pt apart, no wire through a symbol.
+   channel between two columns, lanes 9 pt apart, no wire through a symbol;
+   where no order of the lanes keeps two nets' wires apart, the placement is
+   asked to part them.
 
 ``# @place col=N row=M`` on an element line pins it (:mod:`.hints`): column N,
 and row M of a grid of rows as high as the tallest symbol.
@@ -22,12 +24,12 @@ from dataclasses import dataclass, field
 
 from ..netlist.ir import Board, Element
 from .hints import placement_hints
+from .crossings import Wiring
+from .items import Column, Item, channel_sides
 from .labels import element_settings
 from .layers import columns
 from .metrics import BIG_PT, LANE, MARGIN, PAD, PEN_BOX, PEN_DROP, PEN_DX, PEN_GAP, PEN_INSET, SMALL_PT  # noqa: F401
 from .metrics import SYMBOL_X, TITLE_LINE, TITLE_PT, TITLE_ROOM, UNIT_INCHES, connections, label_width, pen_width
-from .crossings import Wiring
-from .items import Column, Item, channel_sides
 from .order import columns_of, order
 from .place import depths, row_pitch
 from .route import lane_orders, lane_width, polylines
@@ -165,9 +167,9 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     wiring = Wiring(layers)
     depth = order(layers, wiring)
     apart: list = []
-    for _ in range(_PARTINGS):
+    for attempt in range(_PARTINGS + 1):
         lanes, clash = lane_orders(wiring, depth)
-        if not clash:
+        if not clash or attempt == _PARTINGS:
             break
         for k, a, ya, b, yb in clash:
             apart.append(wiring.parting(k, (a, ya, 0), (b, yb, 1), depth) if ya <= yb else wiring.parting(k, (b, yb, 1), (a, ya, 0), depth))

@@ -67,10 +67,10 @@ def connections(board: Board) -> list[Conn]:
 def label_width(text: str, size: float = SMALL_PT, italic: bool = False) -> float:
     """The width of ``text`` set in DejaVu Sans at ``size`` points, in diagram units."""
     from matplotlib.font_manager import FontProperties
-    from matplotlib.textpath import TextPath
+    from matplotlib.textpath import text_to_path
 
-    font = FontProperties(family="DejaVu Sans", style="italic" if italic else "normal")
-    width = TextPath((0, 0), text, size=size, prop=font).get_extents().x1 if text.strip() else 0.0
+    font = FontProperties(family="DejaVu Sans", style="italic" if italic else "normal", size=size)
+    width = text_to_path.get_text_width_height_descent(text, font, ismath=False)[0] if text.strip() else 0.0
     return width / 72.0 / UNIT_INCHES
 
 

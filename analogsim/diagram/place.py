@@ -2,17 +2,19 @@
 
 One linear programme: every item keeps its order and its room (its symbol and
 writing, a clearance, a lane between two passing wires); the vertical wire of
-each net in each channel is as short as it can be, so that a chain of
-elements comes out on one straight line and a wire that passes columns runs
-straight through them; a hint's row pins its element; the drawing is as low
-as it can be.  The programme's matrix is that of a network, so its answer is
-exact: wires meant to be straight are.
+each net in each channel is as short as it can be, and a wire from an output to
+an input of the next column straight, the more so along a chain of elements
+(each the only input of the next), the longest chain most; so chains come out
+on one straight line, and a wire that passes columns runs straight through
+them.  A hint's row pins its element; the drawing is as low as it can be.  The
+programme's matrix is that of a network, so its answer is exact: wires meant to
+be straight are.
 """
 
 from __future__ import annotations
 
-from .metrics import GAP, LANE, PASS
 from .items import Column, Item, channel_sides
+from .metrics import GAP, LANE, PASS
 from .programme import Programme
 
 __all__ = ["depths", "row_pitch", "PART"]

@@ -1,13 +1,16 @@
 """The wires of a computer diagram, once its items stand where they stand.
 
 Every channel (the room between two columns) gives each net that runs in it a
-vertical lane of its own; the order of the lanes is the one with the fewest
-crossings that never lets two nets run side by side (the stub of one net
-leaving a column must not pass over the tap of another entering the next
-column at the same height).  A net's wires are then: the stub from its output
-to its lane, the lane's vertical run, the taps into the inputs it feeds and the
-runs through the columns it passes; they are joined into polylines, and a
-point where three or more meet is a junction.
+vertical lane; the order of the lanes is the one with the fewest crossings
+(found exactly in a channel of a few nets, else by moving one lane at a time
+from a few starts) that never lets two nets run side by side: the stub of one
+net leaving a column must not pass over the tap of another entering the next
+column at about the same height.  Where no order can keep them apart, the
+placement parts them (:func:`lane_orders` says where).  Nets whose vertical
+runs lie far apart share a lane.  A net's wires are then: the stub from its
+output to its lane, the lane's vertical run, the taps into the inputs it feeds
+and the runs through the columns it passes; they are joined into polylines,
+and a point where three or more meet is a junction.
 """
 
 from __future__ import annotations
@@ -17,8 +20,8 @@ from collections import defaultdict
 import networkx as nx
 import numpy as np
 
-from .metrics import LANE
 from .crossings import Wiring
+from .metrics import LANE
 
 __all__ = ["lane_orders", "polylines", "lane_width"]
 

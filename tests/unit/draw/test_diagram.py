@@ -3,6 +3,7 @@ SVG read back; the layout's wires checked as a circuit; placement hints."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 import re
 import xml.etree.ElementTree as ET
@@ -11,7 +12,7 @@ from collections import Counter, defaultdict
 import numpy as np
 import pytest
 from matplotlib.font_manager import FontProperties
-from matplotlib.textpath import TextPath
+from matplotlib.textpath import text_to_path
 
 from analogsim import loads
 from analogsim.diagram import draw_board, element_settings, layout_board, placement_hints, render
@@ -50,6 +51,12 @@ def _svg_read(path):
     return boxes, texts
 
 
+@functools.lru_cache(maxsize=None)
+def _width(text: str, size: float, style: str, weight: str) -> float:
+    font = FontProperties(family="DejaVu Sans", style=style, weight=weight, size=size)
+    return text_to_path.get_text_width_height_descent(text, font, ismath=False)[0] if text else 0.0
+
+
 def _text_extent(t):
     """(text, (x0, y0, x1, y1)): where an SVG text lies, from its anchor, size and font."""
     text = "".join(t.itertext()).strip()
@@ -60,8 +67,7 @@ def _text_extent(t):
         x, y = (float(v) for v in re.fullmatch(r"translate\((\S+) (\S+)\)", t.get("transform")).groups())
     else:
         x, y = float(t.get("x")), float(t.get("y"))
-    font = FontProperties(family="DejaVu Sans", style=style.get("font-style", "normal").strip(), weight=style.get("font-weight", "400").strip())
-    w = TextPath((0, 0), text, size=size, prop=font).get_extents().x1 if text else 0.0
+    w = _width(text, size, style.get("font-style", "normal").strip(), style.get("font-weight", "400").strip())
     x0 = {"start": x, "middle": x - w / 2, "end": x - w}[anchor]
     return text, (x0, y - size, x0 + w, y + 0.3 * size)
 
