@@ -1,11 +1,13 @@
 """Computer diagrams of boards, drawn with the period's symbols (``analogsim draw``).
 
 The layout comes from the board's graph (:mod:`.layout`), the symbols from
-:mod:`.symbols`; :func:`draw_board` puts them on a matplotlib figure and
-saves it as SVG, PNG or PDF.  In the SVG every symbol is a group
+:mod:`.symbols`; :func:`draw_board` puts them on a matplotlib figure, the
+wires hopping over one another where they cross (:mod:`.hops`), and saves it
+as SVG, PNG (at :data:`DPI`) or PDF.  In the SVG every symbol is a group
 ``symbol-DESIGNATOR`` and every text is text (not outlines), so the
 designators, settings and net names of a diagram can be searched and read
-back.
+back.  What was drawn, in points of the sheet, is :func:`.geometry.geometry`;
+its figures (crossings and the like) :func:`.figures.figures`.
 """
 
 from __future__ import annotations
