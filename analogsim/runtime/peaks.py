@@ -19,7 +19,8 @@ The search interpolates the output on the step's dense output at
 :data:`NODES` Chebyshev points (exact for a polynomial of degree
 ``NODES - 1``: an output linear in the state is one on a step, and so is a
 product of two) and takes the extremes of the interpolant, polished by
-Newton's method on its derivative.  On a clipping machine an output that
+Newton's method on its derivative; the peak is the output itself at those
+instants, so that a lamp reports a value the machine showed.  On a clipping machine an output that
 reaches the clip level stays there a while: the output itself is looked at
 where the interpolant reaches the level, and its peak is the first instant
 it gets there.
