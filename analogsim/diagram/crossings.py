@@ -35,16 +35,28 @@ class _Channel:
     def ends(self, depth: np.ndarray) -> np.ndarray:
         return depth[self.item] + self.dy
 
-    def costs(self, depth: np.ndarray) -> np.ndarray:
+    def _runs(self, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The heights of the ends; the top and bottom of each net's vertical run."""
         n = len(self.names)
         y = self.ends(depth)
         lo, hi = np.full(n, np.inf), np.full(n, -np.inf)
         np.minimum.at(lo, self.net, y)
         np.maximum.at(hi, self.net, y)
+        return y, lo, hi
+
+    def costs(self, depth: np.ndarray) -> np.ndarray:
+        y, lo, hi = self._runs(depth)
         inside = (lo[:, None] + _EPS < y[None, :]) & (y[None, :] < hi[:, None] - _EPS)
         left = (inside & (self.side == 0)[None, :]) @ self.onehot  # left[x, j]: j's stubs in x's run
         right = (inside & (self.side == 1)[None, :]) @ self.onehot
         return left + right.T
+
+    def run(self, depth: np.ndarray) -> float:
+        """The length of the nets' vertical runs in the channel."""
+        if not len(self.names):
+            return 0.0
+        _, lo, hi = self._runs(depth)
+        return float((hi - lo).sum())
 
     def least(self, depth: np.ndarray) -> int:
         if len(self.names) < 2:
@@ -95,3 +107,9 @@ class Wiring:
         """A floor of the crossings (each pair of nets in its better order) in ``channels`` (all)."""
         ks = self.channels if channels is None else [k for k in channels if k in self.channels]
         return sum(self.channels[k].least(depth) for k in ks)
+
+    def score(self, depth: np.ndarray, channels, price: float) -> float:
+        """The floor of the crossings in ``channels`` and the length of their nets' vertical
+        runs, at ``price`` a crossing for each unit of length."""
+        ks = [k for k in channels if k in self.channels]
+        return sum(self.channels[k].least(depth) + price * self.channels[k].run(depth) for k in ks)

@@ -14,6 +14,9 @@
    so a pot stands in the column just before what it feeds; a feedback wire may
    run back or forth, whichever comes shorter; and each column has a small
    price, so that equations that feed each other stand side by side, not in a row.
+   A sign changer of a state whose wires are all feedback, when the state's own wire
+   runs back anyway, leaves the end of the chain for its readers: its wire then no
+   longer crosses the sheet beside its state's.
 """
 
 from __future__ import annotations
@@ -135,11 +138,29 @@ def feedback(board: Board, conns: list[Conn]) -> set[tuple[str, str]]:
     return cut | {(u, v) for u, v in flow.edges if order[u] >= order[v]}
 
 
+def _loose(board: Board, conns: list[Conn], back: set[tuple[str, str]]) -> set[tuple[str, str]]:
+    """The cords into the sign changers that may stand by their readers: a changer of a
+    state whose every output wire is feedback, when the state's own wire runs back to
+    another reader anyway; the changer then costs no wire of its own across the sheet."""
+    graph = nx.DiGraph([(c.source, c.reader) for c in conns])
+    graph.add_nodes_from(el.designator for el in board.elements)
+    integrates = {el.designator for el in board.elements if ELEMENTS[el.kind].integrates}
+    loose = set()
+    for ch in _chained(board, graph) - integrates:
+        outs = {(ch, r) for r in graph.successors(ch)}
+        state = next(iter(graph.predecessors(ch)))  # a changer has the one input
+        others = {(state, r) for r in graph.successors(state) if r != ch}
+        if outs and outs <= back and others & back:
+            loose.add((state, ch))
+    return loose
+
+
 def columns(board: Board, conns: list[Conn], hints: dict[str, Hint]) -> dict[str, int]:
     """Element -> its column (see the module's doc); a hint's column wins."""
     names = [el.designator for el in board.elements]
     index = {n: i for i, n in enumerate(names)}
     back = feedback(board, conns)
+    back |= _loose(board, conns, back)
     pinned = {n: h.col for n, h in hints.items() if h.col is not None and n in index}
     pots = _precedes(board)
     states = {el.designator for el in board.elements if ELEMENTS[el.kind].integrates}

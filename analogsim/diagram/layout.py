@@ -32,6 +32,7 @@ from .metrics import BIG_PT, LANE, MARGIN, PAD, PEN_BOX, PEN_DROP, PEN_DX, PEN_G
 from .metrics import SYMBOL_X, TITLE_LINE, TITLE_PT, TITLE_ROOM, UNIT_INCHES, connections, label_width, pen_width
 from .order import columns_of, order
 from .place import depths, row_pitch
+from .programme import Infeasible
 from .route import lane_orders, lane_width, polylines
 from .symbols import IC_HOOK, Shape, shape_of
 
@@ -171,9 +172,15 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
         lanes, clash = lane_orders(wiring, depth)
         if not clash or attempt == _PARTINGS:
             break
-        for k, a, ya, b, yb in clash:
-            apart.append(wiring.parting(k, (a, ya, 0), (b, yb, 1), depth) if ya <= yb else wiring.parting(k, (b, yb, 1), (a, ya, 0), depth))
-        depth = depths(layers, apart)
+        more = [
+            wiring.parting(k, (a, ya, 0), (b, yb, 1), depth) if ya <= yb else wiring.parting(k, (b, yb, 1), (a, ya, 0), depth)
+            for k, a, ya, b, yb in clash
+        ]
+        try:
+            depth = depths(layers, apart + more)
+        except Infeasible:  # these ends cannot part as well as those parted before: keep the last lanes
+            break
+        apart += more
     drivers = board.drivers()
     recorded: dict[str, list[str]] = {}
     for ch in board.channels:

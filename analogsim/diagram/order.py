@@ -12,7 +12,9 @@ each keeping the order with the fewest crossings it has seen:
 2. sweeps on the heights :mod:`.place` gives: each item moves to the mean height
    of the other ends of its wires, those across a channel pulling harder than
    those on its own side (a feedback wire's turn), for a few such pulls;
-3. sifting: each item tried in every place of its column.
+3. sifting: each item tried in every place of its column; a passing wire's
+   place also pays for the length of its vertical runs (no long detour for one
+   crossing fewer).
 """
 
 from __future__ import annotations
@@ -35,6 +37,10 @@ __all__ = ["columns_of", "order"]
 _SWEEPS = 8
 _REFINE = 10
 _PATIENCE = 3
+#: What sifting pays, in crossings, for a unit (half an inch) of the vertical wire of a
+#: passing wire: a feedback wire is not sent round the far end of a column to save a
+#: crossing at the price of a long detour.
+_RUN = 0.5
 #: Room kept between two items when a sweep packs a column (the placement then sets it).
 _PACK = 0.2
 #: Where a pen's chart box ends below the output it hangs from.
@@ -197,12 +203,13 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
             ys = [depth[wiring.index[it]] for it in rest]
             slots = [ys[0] - item.down - 1.0] if ys else [old]
             slots += [(a + b) / 2 for a, b in zip(ys, ys[1:])] + ([ys[-1] + item.up + 1.0] if ys else [])
-            best, where = wiring.least(depth, (c - 1, c)), here
+            price = _RUN if item.element is None else 0.0
+            best, where = wiring.score(depth, (c - 1, c), price), here
             for q, y in enumerate(slots):
                 if q == here:
                     continue
                 depth[i] = y
-                count = wiring.least(depth, (c - 1, c))
+                count = wiring.score(depth, (c - 1, c), price)
                 if count < best:
                     best, where = count, q
             if where != here:

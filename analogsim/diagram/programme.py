@@ -6,7 +6,11 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.sparse import coo_matrix
 
-__all__ = ["Programme"]
+__all__ = ["Programme", "Infeasible"]
+
+
+class Infeasible(RuntimeError):
+    """A programme whose rows no point meets (wires asked to part that cannot)."""
 
 #: A small cost on every first variable: what a programme leaves free goes left, or up.
 _TIGHT = 1e-3
@@ -43,6 +47,6 @@ class Programme:
             return np.array([lo if lo is not None else 0.0 for lo, _ in self.bounds])
         a = coo_matrix((self.vals, (self.rows, self.cols)), shape=(len(self.rhs), n)).tocsr()
         res = linprog(np.array(self.cost), A_ub=a, b_ub=np.array(self.rhs), bounds=self.bounds, method="highs")
-        if not res.success:  # pragma: no cover - the programmes here are always feasible
-            raise RuntimeError(f"diagram layout: {res.message}")
+        if not res.success:
+            raise Infeasible(f"diagram layout: {res.message}")
         return res.x

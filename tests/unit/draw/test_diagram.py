@@ -217,12 +217,17 @@ def test_a_chain_of_integrators_is_drawn_left_to_right_on_one_row():
 
 
 def test_summing_points_start_rows_and_their_pots_stand_before_them():
-    # Figure 25: the two equations (36), (37) are each a row A2 -> P5 -> A3 -> P6 -> A4 -> A5
+    # Figure 25: the two equations (36), (37) are each a row A2 -> P5 -> A3 -> P6 -> A4
     placed = layout_board(load_board(BOARDS / "fig25_system_function_w0p1.board")).placed
-    for chain in (("A2", "P5", "A3", "P6", "A4", "A5"), ("A6", "P11", "A7", "P12", "A8", "A9")):
+    for chain in (("A2", "P5", "A3", "P6", "A4"), ("A6", "P11", "A7", "P12", "A8")):
         assert len({placed[d].row for d in chain}) == 1, chain
         cols = [placed[d].col for d in chain]
         assert cols == sorted(cols) and len(set(cols)) == len(cols)
+    # the sign changers of -Hr and -Hi, whose wires run back anyway, stand among their
+    # readers, the terms before the summing points, not at the end of the rows
+    for changer, readers in (("A5", ("P4", "P8")), ("A9", ("P9",))):
+        cols = [placed[r].col for r in readers]
+        assert min(cols) - 1 <= placed[changer].col < max(cols), changer
     for pot, amplifier in (("P4", "A2"), ("P9", "A6"), ("P10", "A6"), ("P5", "A3"), ("P11", "A7")):
         assert placed[pot].col == placed[amplifier].col - 1, pot  # a pot stands just before what it feeds
 
