@@ -5,7 +5,8 @@ vertical lane; the order of the lanes is the one with the fewest crossings
 (found exactly in a channel of a few nets, else by moving one lane at a time
 from a few starts) that never lets two nets run side by side: the stub of one
 net leaving a column must not pass over the tap of another entering the next
-column at about the same height.  Where no order can keep them apart, the
+column at about the same height; of orders with as many crossings, the one with
+the shorter stubs and taps.  Where no order can keep them apart, the
 placement parts them (:func:`lane_orders` says where).  Nets whose vertical
 runs lie far apart share a lane.  A net's wires are then: the stub from its
 output to its lane, the lane's vertical run, the taps into the inputs it feeds
@@ -32,6 +33,8 @@ _APART = 2 * LANE
 #: The most lanes of a channel whose order is found exactly.
 _EXACT = 12
 _EPS = 1e-6
+#: The most the ties between orders of as many crossings may weigh (less than one crossing).
+_TIE = 0.5
 
 
 def _close(nets: dict[str, dict]) -> nx.DiGraph:
@@ -129,11 +132,22 @@ def _exact(cost: np.ndarray, before: np.ndarray) -> list[int]:
     return seq[::-1]
 
 
+def _ties(nets: dict[str, dict]) -> np.ndarray:
+    """What breaks the ties between orders of as many crossings: ``[a, b]`` is the wire
+    net ``b`` gains when its lane stands right of ``a``'s (its stubs from the column on
+    the left one lane longer, its taps into the column on the right one lane shorter),
+    scaled so that all of it together is less than one crossing."""
+    side = np.array([len(v["left"]) - len(v["right"]) for v in nets.values()], dtype=float)
+    scale = _TIE / max(1.0, len(side) * float(np.abs(side).sum()))
+    return np.broadcast_to(scale * side, (len(side), len(side)))
+
+
 def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
     """The lanes of one channel, left to right (see the module's doc), the best of a few
     starts; ``cost`` as :meth:`.crossings.Wiring.costs` gives it, for the nets in the
     order of ``nets``."""
     names = list(nets)
+    cross, cost = cost, cost + _ties(nets)
     before = _must(_close(nets))
     graph = nx.DiGraph([(a, b) for a, b in zip(*np.nonzero(before))])
     graph.add_nodes_from(range(len(names)))
@@ -144,8 +158,8 @@ def _order(nets: dict[str, dict], cost: np.ndarray) -> list[str]:
         total = sum(cost[seq[i], seq[j]] for i in range(len(seq)) for j in range(i + 1, len(seq)))
         if total < best_cost:
             best, best_cost = seq, total
-    floor = np.triu(np.minimum(cost, cost.T), 1).sum()
-    if best_cost > floor and len(names) <= _EXACT:
+    crossings = sum(cross[best[i], best[j]] for i in range(len(best)) for j in range(i + 1, len(best)))
+    if crossings > np.triu(np.minimum(cross, cross.T), 1).sum() and len(names) <= _EXACT:
         best = _exact(cost, before)
     return [names[i] for i in best]
 

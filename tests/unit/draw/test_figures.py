@@ -139,7 +139,7 @@ BEFORE = {
 }
 #: The cross-coupled equations of these boards send their feedback wires across most of
 #: the sheet: their wire is longer than seven diagonals (docs/diagrams.md).
-LONG = {"fig25_system_function_w0p1": 9.0, "fig26_system_function_w0p01": 9.1, "sysfun_sweep": 8.6, "launch_vehicle_forward": 7.8}
+LONG = {"fig25_system_function_w0p1": 8.7, "fig26_system_function_w0p01": 8.9, "sysfun_sweep": 8.4, "launch_vehicle_forward": 7.7}
 BOARD_FILES = sorted(BOARDS.glob("*.board"))
 
 
