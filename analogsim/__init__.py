@@ -31,7 +31,7 @@ bind_pipeline(
     ensemble=run_ensemble,
 )
 
-__all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads"]
+__all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads", "panel"]
 
 __version__ = "0.1.0"
 
@@ -46,3 +46,13 @@ def load(path):
 def loads(text: str, path: str = "<board>") -> Board:
     """Parse the text of a patchboard."""
     return parse_board(text, path)
+
+
+def panel(board, profile=None, **options):
+    """The machine's front panel for ``board`` (a Board or a path): a scope over one
+    repetitive-operation cycle, a knob per pot and param, the mode switch and the
+    overload lamps (:class:`analogsim.runtime.panel.Panel`; ``options``: ``params``,
+    ``xy=(X, Y)``, ``period``, ``reset``, ``samples``, solver settings)."""
+    from .runtime.panel import Panel
+
+    return Panel(load(board) if isinstance(board, (str, bytes)) or hasattr(board, "__fspath__") else board, profile, **options)

@@ -11,7 +11,7 @@ from ..elements.modes import ModeLock
 from ..machine.profiles import Profile
 from ..netlist.ir import Board, Element
 
-__all__ = ["Batch", "CompiledBoard", "Functions", "MachineModes", "StateLayout", "Timing"]
+__all__ = ["Batch", "CompiledBoard", "Functions", "Knobs", "MachineModes", "StateLayout", "Timing"]
 
 
 @dataclass(frozen=True)
@@ -95,6 +95,17 @@ class MachineModes:
     reset: Callable | None = None  # f(t, x) in IC: integrators held at their ICs
 
 
+@dataclass(frozen=True)
+class Knobs:
+    """The settings of a sweep's compile that can be set anew without compiling again
+    (:func:`analogsim.compile.retune.retune`): each per-member constant of a pot's dial,
+    the array every batch namespace shares and the one-state namespace holding member 0's."""
+
+    settings: dict[str, tuple[Element, str]]  # constant name -> (element, setting)
+    arrays: dict[str, np.ndarray]  # constant name -> its values, one per member (shared, set in place)
+    one_state: dict  # the globals of the one-state code
+
+
 @dataclass
 class CompiledBoard:
     """A board ready to run: generated functions, state layout, watched outputs."""
@@ -114,6 +125,7 @@ class CompiledBoard:
     mode_rhs: MachineModes = field(default_factory=MachineModes)
     solver_hint: dict = field(default_factory=dict)  # solver settings the set-up needs (e.g. stiff lags)
     notes: list[str] = field(default_factory=list)  # said in every result of this board
+    knobs: Knobs | None = None  # a sweep's compile: its dials, to be set anew (analogsim.compile.retune)
 
     # -- the most used parts, by their own names
     @property

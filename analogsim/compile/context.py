@@ -21,7 +21,14 @@ from ..machine.profiles import Profile
 from ..netlist.ir import Board, Element
 from .members import Members
 
-__all__ = ["EmitContext"]
+__all__ = ["EmitContext", "round_to_dial"]
+
+
+def round_to_dial(k, resolution: float | None):
+    """A pot setting (or an array of them) as the dial sets it: to its steps (None: exact)."""
+    if resolution:
+        k = np.round(np.asarray(k) / resolution) * resolution
+    return float(k) if np.ndim(k) == 0 else k
 
 
 class EmitContext:
@@ -44,6 +51,9 @@ class EmitContext:
         self.lock: ModeLock | None = None  # made by the first switching element
         self.made: dict[str, set[str]] = {}  # designator -> the constants its code names
         self.per_member: set[str] = set()  # designators whose code names a per-member constant
+        # per-member constant -> (element, setting) it is the dial of (analogsim.compile.retune sets it anew)
+        self.settings: dict[str, tuple[Element, str]] = {}
+        self._setting: tuple[Element, str] | None = None  # the setting member_values last gave values of
         self._current: Element | None = None  # the element whose code is being written
 
     # -- what the hooks use
@@ -72,9 +82,7 @@ class EmitContext:
         return self.resolver.number(el, key)
 
     def dial(self, k):
-        if self.profile.pot_resolution:
-            k = np.round(np.asarray(k) / self.profile.pot_resolution) * self.profile.pot_resolution
-        return float(k) if np.ndim(k) == 0 else k
+        return round_to_dial(k, self.profile.pot_resolution)
 
     def member_values(self, el: Element, key: str):
         """The setting's value for every member of a sweep, or None if it does not depend on one."""
@@ -86,6 +94,7 @@ class EmitContext:
             return None
         # each member's params, those computed from the swept ones included, as a run of that member
         # gets them, evaluated once over all members (the evaluator takes arrays)
+        self._setting = (el, key)
         return np.array(np.broadcast_to(expr.evaluate(members.params), (members.count,)), dtype=float)
 
     def constant(self, prefix: str, value, scalar=None, members=None) -> str:
@@ -100,6 +109,8 @@ class EmitContext:
     def member_constant(self, prefix: str, values) -> str:
         name = f"{prefix}{len(self.batch_constants)}"
         self.batch_constants[name] = values
+        if self._setting is not None:  # the values of a setting (else a held net's)
+            self.settings[name], self._setting = self._setting, None
         self.constants.setdefault(name, float(values[0]))
         return name
 
@@ -124,7 +135,7 @@ class EmitContext:
         try:
             expr = ELEMENTS[el.kind].emit(el, self)
         finally:
-            self._current = None
+            self._current = self._setting = None
         self.made[el.designator] = set(self.constants) - before[0]
         if len(self.batch_constants) > before[1] or len(self.ensemble_constants) > before[2]:
             self.per_member.add(el.designator)

@@ -20,7 +20,7 @@ from ..errors import AnalogsimError, BoardError
 from ..expr import parse_expr
 from ..netlist.ir import Board, Element
 
-__all__ = ["Members", "member_varying", "members_of", "swept_and_derived", "swept_settings"]
+__all__ = ["Members", "fixed_settings", "member_varying", "members_of", "swept_and_derived", "swept_settings"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,19 @@ def swept_settings(el: Element, resolver: SettingResolver, depends: set[str]) ->
     return out
 
 
+def fixed_settings(board: Board, resolver: SettingResolver, depends: set[str]) -> list[tuple[Element, str]]:
+    """(element, setting) of every setting that names a param of ``depends`` but cannot
+    differ between members (not ``ParamSpec.per_member``): compiled in, not varied."""
+    out = []
+    for el in board.elements:
+        rule = ELEMENTS[el.kind]
+        for key in swept_settings(el, resolver, depends):
+            spec = rule.param_spec(key)
+            if spec is None or not spec.per_member:
+                out.append((el, key))
+    return out
+
+
 def members_of(board: Board, params: dict, sweep: dict, held: dict, ensemble: int | None, resolver: SettingResolver) -> Members:
     """The members of a compile: a sweep's (``sweep``: params, ``held``: nets, one value
     per member each) or an ensemble's; a setting a sweep cannot vary is a BoardError."""
@@ -72,17 +85,13 @@ def members_of(board: Board, params: dict, sweep: dict, held: dict, ensemble: in
     count = len(next(iter(swept.values())))
     depends = swept_and_derived(board, swept)
     each = [resolve_params(board, {**params, **{k: float(v[j]) for k, v in swept.items()}}) for j in range(count)]
-    for el in board.elements:  # a setting the batch cannot give each member its own value of: said, not ignored
-        rule = ELEMENTS[el.kind]
-        for key in swept_settings(el, resolver, depends):
-            spec = rule.param_spec(key)
-            if spec is None or not spec.per_member:
-                raise BoardError(
-                    f"{el.designator}: its setting {key}={el.param(key)} depends on the swept param "
-                    f"({', '.join(sorted(swept))}); a sweep gives each member its own pot settings and "
-                    "integrator ICs only: run these values one at a time (--set)",
-                    el.location,
-                )
+    for el, key in fixed_settings(board, resolver, depends):  # what the batch cannot vary: said, not ignored
+        raise BoardError(
+            f"{el.designator}: its setting {key}={el.param(key)} depends on the swept param "
+            f"({', '.join(sorted(swept))}); a sweep gives each member its own pot settings and "
+            "integrator ICs only: run these values one at a time (--set)",
+            el.location,
+        )
     return Members(
         count=count,
         swept=swept,

@@ -6,7 +6,7 @@ from ..check import algebraic_graph
 from ..elements import ELEMENTS
 from ..machine.profiles import Profile, get_profile
 from ..netlist.ir import Board, Element
-from .board import Batch, CompiledBoard, Functions, StateLayout
+from .board import Batch, CompiledBoard, Functions, Knobs, StateLayout
 from .codegen import Emitted, batch_source, members_source, one_state_source
 from .context import EmitContext
 from .fold import element_ops, fold_rhs
@@ -54,7 +54,11 @@ def compile_board(
     watched = [(drivers[n].designator, k) for k, n in enumerate(net_names) if ELEMENTS[drivers[n].kind].watched]
     x0 = layout.initial_state(functions.nets_point)
     timing = timing_of(board, layout, drivers, setup.freeze, functions.rhs, x0, ctx.segment_sources)
-    return CompiledBoard(board, prof, setup.values, setup.freeze, layout, functions, timing, watched, batch, ctx.lock)
+    knobs = None
+    if setup.sweep:  # the dials of the swept settings, set anew in place (analogsim.compile.retune)
+        knobs = Knobs(dict(ctx.settings), {n: ctx.batch_constants[n] for n in ctx.settings}, functions.rhs.__globals__)
+    return CompiledBoard(board, prof, setup.values, setup.freeze, layout, functions, timing, watched, batch, ctx.lock,
+                         knobs=knobs)
 
 
 def _fold(board: Board, ctx: EmitContext, emitted: Emitted, setup: Setup, states: list[Element], freeze, read):

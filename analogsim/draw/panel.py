@@ -1,0 +1,234 @@
+"""The control panel drawn: the oscilloscope, the knobs, the mode switch, the lamps.
+
+Only matplotlib's own widgets (Slider, Button, RadioButtons), so the panel works
+on any interactive backend (TkAgg, QtAgg; in Jupyter ``%matplotlib widget``) and
+headless on Agg, where tests move its sliders with synthetic events.  The model
+(:class:`analogsim.runtime.panel.Panel`) knows nothing of this figure; the view
+listens to it and redraws only the artists that change.
+
+This module does not import :mod:`analogsim.draw.plot`, which puts matplotlib
+on the headless backend for the pictures written to files.
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Circle
+from matplotlib.widgets import Button, RadioButtons, Slider
+
+from ..errors import AnalogsimError
+from ..machine.profiles import PROFILES
+from ..runtime.panel import MODES
+
+__all__ = ["PanelView"]
+
+_LIT, _DARK = "#e8261c", "#3a3a3a"
+_SCREEN, _TRACE = "#0b1a10", ("#6cff8c", "#ffd75e", "#7fd4ff", "#ff9ee0", "#c6ff6c", "#ffffff")
+_ROW = 0.42  # inches per knob
+
+
+class PanelView:
+    """The figure of one panel; ``sliders`` and ``buttons`` by name, for tests and scripts."""
+
+    def __init__(self, panel):
+        self.panel = panel
+        knobs = panel.knobs
+        height = max(6.5, 1.4 + _ROW * len(knobs))
+        self.figure = plt.figure(figsize=(13, height))
+        self.figure.canvas.manager and self.figure.canvas.manager.set_window_title(
+            f"analogsim panel: {panel.board.title or panel.board.path or 'board'}")
+        self._inch = 1.0 / height  # one inch of the figure's height, in figure fractions
+        self._syncing = False
+        self._scope()
+        self._lamps()
+        self._switches()
+        self.sliders: dict[str, Slider] = {}
+        for row, knob in enumerate(knobs):
+            self._slider(row, knob)
+        self.message = ""
+        self.status = self.figure.text(0.02, 0.012, "", family="monospace", fontsize=8.5, animated=True)
+        # what a knob changes is drawn over the saved screen (blitting), the rest only when all is drawn
+        self._background = None
+        self._dirty: set[str] = set()  # sliders moved since the screen was saved
+        self._limits = None
+        self.figure.canvas.mpl_connect("draw_event", self._saved)
+        panel.on_change(self.update)
+        self.update(full=True)
+
+    # -- the parts ---------------------------------------------------------------------------
+    def _scope(self) -> None:
+        top = 1.0 - 0.55 * self._inch
+        self.scope = ax = self.figure.add_axes((0.05, 0.36, 0.50, top - 0.36))
+        ax.set_facecolor(_SCREEN)
+        ax.grid(True, color="#1f4a2a", lw=0.6)
+        for level in (-1.0, 1.0):
+            ax.axhline(level, color="#8a3a3a", lw=0.7, ls="--")
+            if self.panel.xy:
+                ax.axvline(level, color="#8a3a3a", lw=0.7, ls="--")
+        ax.set_ylim(-1.25, 1.25)
+        board = self.panel.board
+        ax.set_title(board.title or board.path or "board", fontsize=10, loc="left")
+        if self.panel.xy:
+            x, y = self.panel.xy
+            ax.set_xlim(-1.25, 1.25)
+            ax.set_xlabel(f"{x} (machine units)")
+            ax.set_ylabel(f"{y} (machine units)")
+            (line,) = ax.plot([], [], color=_TRACE[0], lw=1.1, animated=True)
+            self.lines = {(x, y): line}
+        else:
+            names = list(self.panel.result.traces)
+            self.lines = {n: ax.plot([], [], color=_TRACE[i % len(_TRACE)], lw=1.1, label=n, animated=True)[0]
+                          for i, n in enumerate(names)}
+            ax.set_xlabel("time in the cycle (machine s)")
+            ax.set_ylabel("machine units")
+            ax.legend(loc="upper right", fontsize=8, facecolor=_SCREEN, labelcolor="#dddddd", edgecolor="#1f4a2a")
+
+    def _lamps(self) -> None:
+        names = self.panel.amplifiers
+        ax = self.lamp_axes = self.figure.add_axes((0.05, 0.17, 0.50, 0.11))
+        ax.set_axis_off()
+        ax.set_title("overload lamps", fontsize=9, loc="left")
+        per_row = max(1, min(len(names), 16))
+        rows = max(1, -(-len(names) // per_row))
+        ax.set_xlim(0, per_row)
+        ax.set_ylim(0, rows)
+        self.lamp_patches: dict[str, Circle] = {}
+        for i, name in enumerate(names):
+            cx, cy = i % per_row + 0.5, rows - (i // per_row) - 0.55
+            lamp = Circle((cx, cy), 0.22, color=_DARK, transform=ax.transData, animated=True)
+            ax.add_patch(lamp)
+            ax.text(cx, cy - 0.34, name, ha="center", va="top", fontsize=7)
+            self.lamp_patches[name] = lamp
+        ax.set_aspect("equal", adjustable="box", anchor="W")
+
+    def _switches(self) -> None:
+        self.buttons: dict[str, Button] = {}
+        for i, mode in enumerate(MODES):
+            ax = self.figure.add_axes((0.05 + 0.07 * i, 0.06, 0.06, 0.06))
+            button = Button(ax, mode)
+            button.on_clicked(lambda _event, m=mode: self._press(m))
+            self.buttons[mode] = button
+        names = list(dict.fromkeys([self.panel.profile.name, "ideal", "reac"]))
+        names = [n for n in names if n in PROFILES]
+        ax = self.figure.add_axes((0.34, 0.045, 0.10, 0.09))
+        ax.set_title("profile", fontsize=8, loc="left")
+        self.profiles = RadioButtons(ax, names, active=names.index(self.panel.profile.name))
+        self.profiles.on_clicked(self._profile)
+
+    def _slider(self, row: int, knob) -> None:
+        top = 1.0 - (0.7 + _ROW * row) * self._inch
+        ax = self.figure.add_axes((0.64, top - 0.16 * self._inch, 0.24, 0.16 * self._inch))
+        comment = textwrap.shorten(knob.comment, 58, placeholder="…") if knob.comment else ""
+        ax.text(0.0, 1.35, f"{knob.name}  {comment}", transform=ax.transAxes, fontsize=7.5, va="bottom")
+        slider = Slider(ax, knob.name, knob.low, knob.high, valinit=self._clamped(knob, self.panel.value(knob.name)),
+                        valstep=knob.step if knob.kind == "pot" else None, valfmt=knob.format)
+        slider.label.set_fontsize(8)
+        slider.drawon = False  # (the view draws it: see redraw)
+        slider.on_changed(lambda value, k=knob: self._turn(k, value))
+        self.sliders[knob.name] = slider
+
+    @staticmethod
+    def _clamped(knob, value: float) -> float:
+        return float(min(knob.high, max(knob.low, value)))
+
+    # -- what the widgets do -------------------------------------------------------------------
+    def _turn(self, knob, value: float) -> None:
+        if self._syncing:
+            return
+        try:
+            self.panel.set(knob.name, value)
+            self.message = ""
+        except AnalogsimError as err:  # a setting the machine cannot take: said, the knob put back
+            self.message = str(err).splitlines()[0]
+            self._sync()
+            self._draw()
+
+    def _press(self, mode: str) -> None:
+        self.panel.press(mode)
+        self._background = None  # the buttons' colours: drawn anew whole
+        self.figure.canvas.draw_idle()
+
+    def _profile(self, name: str) -> None:
+        try:
+            self.panel.set_profile(name)
+            self.message = ""
+        except AnalogsimError as err:
+            self.message = str(err).splitlines()[0]
+            self._draw()
+
+    # -- redraw ------------------------------------------------------------------------------
+    def update(self, full: bool = False) -> None:
+        """Show the panel's last cycle, lamps, mode and knobs."""
+        result = self.panel.result
+        if self.panel.xy:
+            (x, y), line = next(iter(self.lines.items()))
+            line.set_data(result.traces[x], result.traces[y])
+        else:
+            for name, line in self.lines.items():
+                line.set_data(result.t, result.traces[name])
+            end = float(result.t[-1]) if result.t.size and result.t[-1] > 0 else 1.0
+            if end != self._limits:
+                self.scope.set_xlim(0.0, end)
+                self._limits, full = end, True
+        for name, lit in self.panel.lamps.items():
+            if name in self.lamp_patches:
+                self.lamp_patches[name].set_color(_LIT if lit else _DARK)
+        for mode, button in self.buttons.items():
+            color = "#f2c14e" if mode == self.panel.mode else "0.85"
+            if button.color != color:
+                button.color = button.hovercolor = color
+                button.ax.set_facecolor(color)
+                full = True
+        self._sync()
+        self._draw(full)
+
+    def _sync(self) -> None:
+        """Every slider at its knob's setting (a pot set from a param follows it)."""
+        self._syncing = True
+        try:
+            for knob in self.panel.knobs:
+                slider = self.sliders[knob.name]
+                value = self._clamped(knob, self.panel.value(knob.name))
+                if not np.isclose(slider.val, value, rtol=0, atol=1e-15):
+                    slider.set_val(value)
+                if slider.val != getattr(slider, "_drawn", slider.valinit):
+                    self._dirty.add(knob.name)
+        finally:
+            self._syncing = False
+
+    def _animated(self):
+        return [*self.lines.values(), *self.lamp_patches.values(), self.status]
+
+    def _saved(self, _event) -> None:
+        """After a full draw: the screen without what moves, saved; then what moves drawn over it."""
+        canvas = self.figure.canvas
+        if not getattr(canvas, "supports_blit", False):
+            return
+        self._background = canvas.copy_from_bbox(self.figure.bbox)
+        for slider in self.sliders.values():
+            slider._drawn = slider.val
+        self._dirty.clear()
+        for artist in self._animated():
+            self.figure.draw_artist(artist)
+
+    def _draw(self, full: bool = False) -> None:
+        notes = "  |  ".join(self.panel.notes)
+        self.status.set_text("  ".join(s for s in (self.panel.status(), self.message, notes) if s))
+        self.redraw(full)
+
+    def redraw(self, full: bool = False) -> None:
+        """The knobs moved, the traces and lamps drawn over the saved screen (all of it
+        drawn anew where the canvas cannot blit, or when the screen itself changed)."""
+        canvas = self.figure.canvas
+        if full or self._background is None:
+            canvas.draw_idle()
+            return
+        canvas.restore_region(self._background)
+        for name in self._dirty:
+            self.figure.draw_artist(self.sliders[name].ax)
+        for artist in self._animated():
+            self.figure.draw_artist(artist)
+        canvas.blit(self.figure.bbox)
