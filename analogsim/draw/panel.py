@@ -21,7 +21,6 @@ from matplotlib.widgets import Button, RadioButtons, Slider
 
 from ..errors import AnalogsimError
 from ..machine.profiles import PROFILES
-from ..runtime.panel import MODES
 
 __all__ = ["PanelView"]
 
@@ -106,7 +105,7 @@ class PanelView:
 
     def _switches(self) -> None:
         self.buttons: dict[str, Button] = {}
-        for i, mode in enumerate(MODES):
+        for i, mode in enumerate(self.panel.modes):
             ax = self.figure.add_axes((0.05 + 0.07 * i, 0.06, 0.06, 0.06))
             button = Button(ax, mode)
             button.on_clicked(lambda _event, m=mode: self._press(m))
@@ -124,7 +123,7 @@ class PanelView:
         comment = textwrap.shorten(knob.comment, 58, placeholder="…") if knob.comment else ""
         ax.text(0.0, 1.35, f"{knob.name}  {comment}", transform=ax.transAxes, fontsize=7.5, va="bottom")
         slider = Slider(ax, knob.name, knob.low, knob.high, valinit=self._clamped(knob, self.panel.value(knob.name)),
-                        valstep=knob.step if knob.kind == "pot" else None, valfmt=knob.format)
+                        valstep=knob.step if knob.dial else None, valfmt=knob.format)
         slider.label.set_fontsize(8)
         slider.drawon = False  # (the view draws it: see redraw)
         slider.on_changed(lambda value, k=knob: self._turn(k, value))

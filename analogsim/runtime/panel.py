@@ -23,7 +23,7 @@ from ..compile.members import fixed_settings, swept_and_derived
 from ..compile.retune import retune
 from ..elements import ELEMENTS
 from ..errors import AnalogsimError, DiagnosticsError
-from ..expr import parse_expr
+from ..expr import CONSTANTS, parse_expr
 from ..machine.profiles import Profile
 from ..netlist.ir import Board, Param
 from .options import operate_time
@@ -37,8 +37,10 @@ __all__ = ["Knob", "Panel", "MODES", "DIAL_STEP", "SCOPE_SOLVER"]
 MODES = ("IC", "OP", "HOLD", "REP")
 #: The step a knob's dial is read to where the profile has none: the REAC's ten-turn dial, 4 digits.
 DIAL_STEP = 1e-4
-#: The solver of the scope's cycle: an oscilloscope shows a per mille at best, and the cycle must redraw at once.
-SCOPE_SOLVER = {"rtol": 1e-6, "atol": 1e-9}
+#: The solver of the scope's cycle: an oscilloscope shows a per mille at best, and the cycle must redraw at
+#: once; 1e-8 keeps the trace that of a fresh run to 1e-12 although a fresh compile folds the linear
+#: network (another order of the same sums: at 1e-6 the step control magnifies that to some 1e-12).
+SCOPE_SOLVER = {"rtol": 1e-8, "atol": 1e-10}
 
 
 @dataclass(frozen=True)
@@ -47,7 +49,7 @@ class Knob:
 
     name: str  # what the operator calls it: a pot's designator, a param's name
     param: str  # the board param behind it (a pot's own: ``k_P1``)
-    kind: str  # "pot" or "param"
+    dial: bool  # a pot's dial (0 to 1, in the dial's steps), else a board param
     comment: str  # what it stands for: the pot's comment, the param's
     low: float
     high: float
@@ -56,7 +58,7 @@ class Knob:
     @property
     def format(self) -> str:
         """The dial's reading as a %-format: a pot to the digits of its steps, a param to 4 figures."""
-        if self.kind != "pot":
+        if not self.dial:
             return "%.4g"
         return f"%.{max(0, -math.floor(math.log10(self.step) + 1e-9))}f"
 
@@ -82,6 +84,11 @@ def knob_board(board: Board) -> tuple[Board, list[tuple[str, str]]]:
             pots.append((el.designator, name))
         elements.append(el)
     return replace(board, params=tuple(params), elements=tuple(elements)), pots
+
+
+def _given(param: Param) -> bool:
+    """A param given as a number (``pi`` and ``e`` count as numbers), not computed from others."""
+    return not (param.expr.names - CONSTANTS.keys())
 
 
 def _param_range(value: float) -> tuple[float, float]:
@@ -112,10 +119,15 @@ class Panel:
         resolve_params(board, params)  # (an unknown param is said here)
         self.overrides.update({k: float(v) for k, v in (params or {}).items()})
         self.mode = "REP"
+        self.modes = MODES
         self.notes: list[str] = []
         self._view = None
         self._listeners: list = []
         self._set_profile(profile)
+        channels = list(self._result.traces)
+        for name in self.xy or ():
+            if name not in channels:
+                raise AnalogsimError(f"xy {' '.join(self.xy)}: the board has no channel {name!r} (channels: {', '.join(channels)})")
 
     # -- set-up ----------------------------------------------------------------------------
     def _set_profile(self, profile) -> None:
@@ -125,8 +137,7 @@ class Panel:
         values = resolve_params(kb, self.overrides)
         resolver = SettingResolver(kb, values, set(kb.drivers()))
         self.knobs = self._knobs(kb, values, resolver)
-        self.fixed = [p.name for p in kb.params if not p.expr.names and p.name not in self._pot_params.values()
-                      and p.name not in {k.param for k in self.knobs}]
+        self.fixed = [p.name for p in self.board.params if _given(p) and p.name not in {k.param for k in self.knobs}]
         self._retunable = self.profile.nonideal is None
         self.notes = [n for n in self.notes if not n.startswith("profile ")]
         if self._retunable:
@@ -147,12 +158,12 @@ class Panel:
         knobs = []
         for designator, param in self._pot_params.items():
             el = kb.element(designator)
-            knobs.append(Knob(designator, param, "pot", el.comment, 0.0, 1.0, step))
+            knobs.append(Knob(designator, param, True, el.comment, 0.0, 1.0, step))
         for p in self.board.params:
-            if p.expr.names or fixed_settings(kb, resolver, swept_and_derived(kb, {p.name})):
+            if not _given(p) or fixed_settings(kb, resolver, swept_and_derived(kb, {p.name})):
                 continue
             low, high = _param_range(values[p.name])
-            knobs.append(Knob(p.name, p.name, "param", p.comment, low, high, DIAL_STEP * (high - low)))
+            knobs.append(Knob(p.name, p.name, False, p.comment, low, high, DIAL_STEP * (high - low)))
         return knobs
 
     # -- the controls ----------------------------------------------------------------------

@@ -16,6 +16,7 @@ COMMANDS += ["import_", "export"]  # netlists of other machines (analogsim/inter
 COMMANDS += ["adjoint"]  # adjoint boards of linear problems driven by white noise (analysis/adjoint.py)
 COMMANDS += ["potset"]  # POT-SET mode of the real machine (analogsim/machine/potset.py)
 COMMANDS += ["draw", "demo"]  # computer diagrams (analogsim/diagram), the demo gallery (analogsim/demos)
+COMMANDS += ["panel"]  # the front panel: knobs in repetitive operation (analogsim/runtime/panel.py, draw/panel.py)
 
 
 def add_all(sub) -> None:
