@@ -20,6 +20,7 @@ from .runtime.ensemble import run_ensemble
 from .runtime.result import Overload, Result
 from .runtime.run import Machine, run_board
 from .runtime.sweep import sweep_board
+from .draw.inline import board_svg
 
 # the board's convenience methods (Board.run, ...) call the pipeline through these
 bind_pipeline(
@@ -29,6 +30,7 @@ bind_pipeline(
     run=run_board,
     sweep=sweep_board,
     ensemble=run_ensemble,
+    svg=board_svg,  # what a notebook shows of a board (its computer diagram)
 )
 
 __all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads", "panel"]

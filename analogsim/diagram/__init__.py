@@ -15,7 +15,9 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
+from ..io.output import headless_backend
+
+headless_backend()  # (before pyplot is imported)
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
@@ -28,7 +30,7 @@ from .labels import element_settings  # noqa: E402
 from .layout import BIG_PT, EM, MARGIN, SMALL_PT, TITLE_PT, UNIT_INCHES, Layout, layout_board  # noqa: E402
 from .symbols import draw_symbol  # noqa: E402
 
-__all__ = ["draw_board", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "UNIT_INCHES"]
+__all__ = ["draw_board", "diagram_svg", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "UNIT_INCHES"]
 
 #: What ``analogsim draw -o`` writes, by suffix.
 FORMATS = (".svg", ".png", ".pdf")
@@ -73,6 +75,20 @@ def draw_board(board: Board, path: str | Path | None = None, *, title: str | Non
     finally:
         plt.close(fig)
     return layout
+
+
+def diagram_svg(board: Board, *, title: str | None = None) -> str:
+    """The diagram of ``board`` as the text of an SVG file (what a notebook shows of a board)."""
+    import io
+
+    fig, _ = render(board, title=title)
+    try:
+        buf = io.StringIO()
+        with matplotlib.rc_context(_RC):
+            fig.savefig(buf, format="svg", metadata=_metadata(".svg"))
+        return buf.getvalue()
+    finally:
+        plt.close(fig)
 
 
 def _metadata(suffix: str) -> dict:

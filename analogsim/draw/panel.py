@@ -45,6 +45,8 @@ class PanelView:
         self._lamps()
         self._switches()
         self.sliders: dict[str, Slider] = {}
+        self.figure.text(0.60, 1.0 - 0.3 * self._inch, "knobs: the pots' dials and the board's params" if knobs else
+                         "no pots or params to turn", fontsize=9)
         for row, knob in enumerate(knobs):
             self._slider(row, knob)
         self.message = ""
@@ -99,7 +101,8 @@ class PanelView:
             cx, cy = i % per_row + 0.5, rows - (i // per_row) - 0.55
             lamp = Circle((cx, cy), 0.22, color=_DARK, transform=ax.transData, animated=True)
             ax.add_patch(lamp)
-            ax.text(cx, cy - 0.34, name, ha="center", va="top", fontsize=7)
+            net = self.panel.board.element(name).output
+            ax.text(cx, cy - 0.34, f"{name}\n{net}", ha="center", va="top", fontsize=7)
             self.lamp_patches[name] = lamp
         ax.set_aspect("equal", adjustable="box", anchor="W")
 

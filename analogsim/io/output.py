@@ -29,6 +29,7 @@ from typing import Iterable, Iterator
 from ..errors import AnalogsimError, Location
 
 __all__ = [
+    "headless_backend",
     "tracking_inputs",
     "note_input",
     "inputs",
@@ -149,6 +150,18 @@ def write_text(path, text: str, encoding: str = "utf-8", what: str = "output") -
     """Replace ``path`` with ``text``, whole or not at all."""
     with open_replacing(path, "w", what, encoding=encoding, newline="") as fh:
         fh.write(text)
+
+
+def headless_backend() -> None:
+    """Pictures for files are drawn on matplotlib's Agg, which needs no display, unless
+    pyplot is already in use: a notebook's or a window's backend is kept (switching
+    would close its figures, the control panel's among them)."""
+    import sys
+
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
 
 
 def save_figure(fig, path, what: str = "plot", **kwargs) -> None:

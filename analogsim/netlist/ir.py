@@ -218,6 +218,18 @@ class Board:
 
         return write_board(self)
 
+    # -- what a notebook shows: the computer diagram, else the board's text (never an error)
+    def _repr_svg_(self) -> str | None:
+        draw = _PIPELINE.get("svg")
+        return draw(self) if draw is not None else None
+
+    def _repr_pretty_(self, p, cycle: bool) -> None:
+        try:
+            text = self.write()
+        except Exception:  # noqa: BLE001  (display never raises)
+            text = f"Board({self.path or self.title or 'unnamed'})"
+        p.text(text.rstrip("\n"))
+
 
 #: name -> callable: the pipeline's steps, bound by :func:`bind_pipeline`.
 _PIPELINE: dict = {}

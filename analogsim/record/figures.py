@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from ..io.output import headless_backend
 
-matplotlib.use("Agg")
+headless_backend()  # (before pyplot is imported)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 

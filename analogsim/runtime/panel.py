@@ -258,7 +258,8 @@ class Panel:
 
     def _run(self) -> None:
         compiled = self._compiled_now()
-        self.amplifiers = [d for d, _ in compiled.watched]
+        order = {el.designator: i for i, el in enumerate(self.board.elements)}
+        self.amplifiers = sorted((d for d, _ in compiled.watched), key=lambda d: order.get(d, len(order)))
         machine = Machine(compiled, samples=self.samples, **self.solver)
         if self.mode != "IC":
             until = (self.period - self.reset) if self.period else operate_time(self.knob_board, compiled)

@@ -212,6 +212,12 @@ class Result:
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)
 
+    def _repr_html_(self) -> str:
+        """What a notebook shows: final values in problem units, the lit lamps, a small strip chart."""
+        from ..draw.inline import result_html
+
+        return result_html(self)
+
     def to_csv(self, path: str | Path) -> None:
         """Time then every channel (machine units), one row per sample; with
         members, one column per channel and member (``x[0]``, ``x[1]``, ...)."""

@@ -60,6 +60,26 @@ class ScalingTable:
         return "\n".join(out) + "\n"
 
 
+    def _repr_html_(self) -> str:
+        """What a notebook shows: the time scale, the variables' and the pots' tables (never an error)."""
+        from ..io.html import escape, html_table, html_text
+
+        try:
+            time = "".join(f"<p>{escape(r['quantity'])}: {escape(str(r['setting']))} {escape(r['unit'])} {escape(r['note'])}</p>"
+                           for r in self.rows if r["section"] == "time")
+            variables = html_table(
+                ["channel", "variable", "unit", "maximum (1 machine unit)", "scale factor (machine units per unit)", "element"],
+                [[r[k] for k in ("name", "quantity", "unit", "maximum", "scale_factor", "element")]
+                 for r in self.rows if r["section"] == "variable"], caption="variables")
+            pots = html_table(
+                ["pot", "setting", "feeds", "input gain", "coefficient k·g", "stands for"],
+                [[r[k] for k in ("name", "setting", "element", "gain", "coefficient", "note")]
+                 for r in self.rows if r["section"] == _POT_SECTION], caption="potentiometers")
+        except Exception:  # noqa: BLE001  (display never raises: the table's text instead)
+            return html_text(self.to_csv())
+        return f"<div><b>Scaling table: {escape(self.title)}</b>{time}{variables}{pots}</div>"
+
+
 def _num(x: float) -> str:
     return format_number(round(float(x), 12))
 
