@@ -29,6 +29,12 @@ _SCREEN, _TRACE = "#0b1a10", ("#6cff8c", "#ffd75e", "#7fd4ff", "#ff9ee0", "#c6ff
 _ROW = 0.42  # inches per knob
 
 
+def _blits(canvas) -> bool:
+    """Whether ``canvas`` can save a region and draw over it (Agg and the interactive backends)."""
+    return bool(getattr(canvas, "supports_blit", False)) and all(
+        hasattr(canvas, name) for name in ("copy_from_bbox", "restore_region", "blit"))
+
+
 class PanelView:
     """The figure of one panel; ``sliders`` and ``buttons`` by name, for tests and scripts."""
 
@@ -204,17 +210,17 @@ class PanelView:
     def _animated(self):
         return [*self.lines.values(), *self.lamp_patches.values(), self.status]
 
-    def _saved(self, _event) -> None:
-        """After a full draw: the screen without what moves, saved; then what moves drawn over it."""
-        canvas = self.figure.canvas
-        if not getattr(canvas, "supports_blit", False):
-            return
-        self._background = canvas.copy_from_bbox(self.figure.bbox)
-        for slider in self.sliders.values():
-            slider._drawn = slider.val
-        self._dirty.clear()
+    def _saved(self, event) -> None:
+        """After a full draw: the screen without what moves, saved (where the canvas can blit);
+        then what moves drawn over it, on whatever drew the rest (a window, a file)."""
+        canvas = event.canvas
+        if canvas is self.figure.canvas and _blits(canvas):
+            self._background = canvas.copy_from_bbox(self.figure.bbox)
+            for slider in self.sliders.values():
+                slider._drawn = slider.val
+            self._dirty.clear()
         for artist in self._animated():
-            self.figure.draw_artist(artist)
+            artist.draw(event.renderer)
 
     def _draw(self, full: bool = False) -> None:
         notes = "  |  ".join(self.panel.notes)
@@ -225,7 +231,7 @@ class PanelView:
         """The knobs moved, the traces and lamps drawn over the saved screen (all of it
         drawn anew where the canvas cannot blit, or when the screen itself changed)."""
         canvas = self.figure.canvas
-        if full or self._background is None:
+        if full or self._background is None or not _blits(canvas):
             canvas.draw_idle()
             return
         canvas.restore_region(self._background)
