@@ -10,7 +10,9 @@
     hand-written runs;
 (d) a 2,000-member Monte Carlo ensemble of the wind filter over 0-20 km;
 (e) compile time of a generated 60-amplifier board;
-(f) peak memory of (c) and (d).
+(f) peak memory of (c) and (d);
+(g) the control panel: a knob turned, the cycle run again and the scope redrawn
+    (`knob_redraw_ms`, per gallery board; headless, on Agg, drawn by blitting).
 
 Each figure is the median of repeated runs after a warm-up.  `--quick` runs
 everything at a tiny size (the smoke test uses it).
@@ -207,6 +209,50 @@ def bench_b(repeats: int) -> dict:
     return out
 
 
+def _knob_redraw(name: str, repeats: int) -> dict:
+    """One gallery board's panel: the median time of a knob turned on its slider, to the
+    scope redrawn; and the last trace against a fresh run with that setting."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from analogsim.demos import demo_board
+    from analogsim.runtime.panel import Panel
+    from analogsim.runtime.run import run_board
+
+    panel = Panel(demo_board(name))
+    figure = panel.figure
+    figure.canvas.draw()  # the window's first full draw: the screen saved for blitting
+    knob = panel.knobs[0] if panel.knobs else None
+    if knob is None:  # no pot and no param: the cycle run again, as REP does
+        turn = panel.rerun
+        what = "no knob: the cycle run again (REP)"
+    else:
+        slider = panel.view.sliders[knob.name]
+        start = float(slider.val)
+        other = start * 0.99 if start else knob.step * 10  # (a small turn, two settings in turn)
+        flip = {"at": start}
+
+        def turn():
+            flip["at"] = other if flip["at"] == start else start
+            slider.set_val(flip["at"])
+
+        what = f"knob {knob.name}"
+    seconds = median_time(turn, repeats)
+    fresh = run_board(panel.knob_board, params=panel.overrides, samples=panel.samples, **panel.solver)
+    diff = max(float(np.max(np.abs(panel.result.traces[c] - fresh.traces[c]))) for c in fresh.traces)
+    plt.close(figure)
+    return {"ms": 1e3 * seconds, "turned": what, "max_diff_vs_fresh_run": diff}
+
+
+def bench_g(repeats: int, quick: bool) -> dict:
+    from analogsim.demos import DEMOS
+
+    names = list(DEMOS)[:2] if quick else list(DEMOS)
+    return {name: _knob_redraw(name, repeats) for name in names}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -220,6 +266,7 @@ def main(argv=None) -> int:
         "c": bench_c(repeats, 3 if args.quick else 50),
         "d": bench_d(repeats if not args.quick else 1, 20 if args.quick else 2000),
         "e": bench_e(repeats),
+        "g": bench_g(repeats if not args.quick else 1, args.quick),
     }
     if not args.quick:
         results["b"] = bench_b(min(repeats, 5))
@@ -232,6 +279,8 @@ def main(argv=None) -> int:
     for key, name in (("speedup_vs_bdsim", "bdsim_fig25"), ("speedup_vs_pathsim", "pathsim_fig25"), ("speedup_vs_lucipy", "lucipy_lorenz")):
         summary[key] = results.get("b", {}).get(name, {}).get(key)
     results.update(summary)
+    results["knob_redraw_ms"] = {name: g["ms"] for name, g in results["g"].items()}
+    results["knob_redraw_ms_max"] = max(results["knob_redraw_ms"].values())
     if args.json:
         print(json.dumps(results, indent=2))
     else:
@@ -260,6 +309,7 @@ def _table(r: dict) -> str:
         ("(f) peak memory of (c)", f"{f(r['c']['peak_memory_mb'])} MB", ""),
         ("(f) peak memory of (d)", f"{f((r['d'] or {}).get('peak_memory_mb'))} MB", ""),
     ]
+    rows += [(f"(g) panel knob redraw, {name}", f"{f(ms)} ms", "target ≤ 30 ms") for name, ms in r["knob_redraw_ms"].items()]
     width = max(len(a) for a, _, _ in rows)
     return "\n".join(f"{a:<{width}}  {b:<24} {c}" for a, b, c in rows)
 

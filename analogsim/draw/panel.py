@@ -16,7 +16,8 @@ import textwrap
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.patches import Circle
+from matplotlib.patches import Circle, Rectangle
+from matplotlib.transforms import IdentityTransform
 from matplotlib.widgets import Button, RadioButtons, Slider
 
 from ..errors import AnalogsimError
@@ -60,6 +61,7 @@ class PanelView:
         # what a knob changes is drawn over the saved screen (blitting), the rest only when all is drawn
         self._background = None
         self._dirty: set[str] = set()  # sliders moved since the screen was saved
+        self._drawn: dict[str, float] = {}  # each slider's setting on the saved screen
         self._limits = None
         self.figure.canvas.mpl_connect("draw_event", self._saved)
         panel.on_change(self.update)
@@ -130,10 +132,14 @@ class PanelView:
         top = 1.0 - (0.7 + _ROW * row) * self._inch
         ax = self.figure.add_axes((0.64, top - 0.16 * self._inch, 0.24, 0.16 * self._inch))
         comment = textwrap.shorten(knob.comment, 58, placeholder="…") if knob.comment else ""
-        ax.text(0.0, 1.35, f"{knob.name}  {comment}", transform=ax.transAxes, fontsize=7.5, va="bottom")
+        # (on the figure, not the slider's axes: a slider moved redraws its axes, not this)
+        self.figure.text(0.64, top + 0.06 * self._inch, f"{knob.name}  {comment}", fontsize=7.5, va="bottom")
         slider = Slider(ax, knob.name, knob.low, knob.high, valinit=self._clamped(knob, self.panel.value(knob.name)),
                         valstep=knob.step if knob.dial else None, valfmt=knob.format)
         slider.label.set_fontsize(8)
+        # the reading in a box of its own width, so that a new one covers the old on the saved screen
+        slider.valtext.set_fontfamily("monospace")
+        slider.valtext.set_bbox({"facecolor": "white", "edgecolor": "none", "pad": 1.5})
         slider.drawon = False  # (the view draws it: see redraw)
         slider.on_changed(lambda value, k=knob: self._turn(k, value))
         self.sliders[knob.name] = slider
@@ -197,12 +203,13 @@ class PanelView:
         """Every slider at its knob's setting (a pot set from a param follows it)."""
         self._syncing = True
         try:
+            values = self.panel.values()
             for knob in self.panel.knobs:
                 slider = self.sliders[knob.name]
-                value = self._clamped(knob, self.panel.value(knob.name))
+                value = self._clamped(knob, values[knob.name])
                 if not np.isclose(slider.val, value, rtol=0, atol=1e-15):
                     slider.set_val(value)
-                if slider.val != getattr(slider, "_drawn", slider.valinit):
+                if slider.val != self._drawn.get(knob.name, slider.valinit):
                     self._dirty.add(knob.name)
         finally:
             self._syncing = False
@@ -216,8 +223,7 @@ class PanelView:
         canvas = event.canvas
         if canvas is self.figure.canvas and _blits(canvas):
             self._background = canvas.copy_from_bbox(self.figure.bbox)
-            for slider in self.sliders.values():
-                slider._drawn = slider.val
+            self._drawn = {name: slider.val for name, slider in self.sliders.items()}
             self._dirty.clear()
         for artist in self._animated():
             artist.draw(event.renderer)
@@ -227,6 +233,18 @@ class PanelView:
         self.status.set_text("  ".join(s for s in (self.panel.status(), self.message, notes) if s))
         self.redraw(full)
 
+    def _slider_anew(self, slider) -> None:
+        """A moved slider drawn over its old self: its place painted over first (a slider's axes
+        has no background of its own; the handle reaches past the track's ends)."""
+        box = slider.ax.get_window_extent()
+        pad = 6.0 * self.figure.dpi / 72.0
+        left = min(box.x0 - pad, slider.label.get_window_extent(self.figure.canvas.get_renderer()).x0 - 1.0)  # (the label too)
+        eraser = Rectangle((left, box.y0), box.x1 + pad - left, box.height, transform=IdentityTransform(),
+                           facecolor=self.figure.get_facecolor(), edgecolor="none")
+        eraser.set_figure(self.figure)
+        self.figure.draw_artist(eraser)
+        self.figure.draw_artist(slider.ax)
+
     def redraw(self, full: bool = False) -> None:
         """The knobs moved, the traces and lamps drawn over the saved screen (all of it
         drawn anew where the canvas cannot blit, or when the screen itself changed)."""
@@ -235,8 +253,12 @@ class PanelView:
             canvas.draw_idle()
             return
         canvas.restore_region(self._background)
-        for name in self._dirty:
-            self.figure.draw_artist(self.sliders[name].ax)
+        if self._dirty:  # the moved sliders drawn into the saved screen, which is saved again
+            for name in self._dirty:
+                self._slider_anew(self.sliders[name])
+                self._drawn[name] = self.sliders[name].val
+            self._dirty.clear()
+            self._background = canvas.copy_from_bbox(self.figure.bbox)
         for artist in self._animated():
             self.figure.draw_artist(artist)
         canvas.blit(self.figure.bbox)

@@ -59,7 +59,7 @@ class Knob:
     def format(self) -> str:
         """The dial's reading as a %-format: a pot to the digits of its steps, a param to 4 figures."""
         if not self.dial:
-            return "%.4g"
+            return "%10.4g"  # (a fixed width: the reading is redrawn over the last)
         return f"%.{max(0, -math.floor(math.log10(self.step) + 1e-9))}f"
 
 
@@ -178,6 +178,11 @@ class Panel:
         """A knob's setting now (a pot whose setting is a formula: what the formula gives)."""
         return float(resolve_params(self.knob_board, self.overrides)[self.knob(name).param])
 
+    def values(self) -> dict[str, float]:
+        """Every knob's setting now, by name."""
+        params = resolve_params(self.knob_board, self.overrides)
+        return {k.name: float(params[k.param]) for k in self.knobs}
+
     def set(self, name: str, value: float) -> None:
         """Turn a knob: a pot by designator (its setting 0 to 1) or a board param; the cycle
         runs again from IC (in HOLD the trace stays as it was until the mode changes)."""
@@ -206,6 +211,12 @@ class Panel:
         else:
             self._changed()
 
+    def rerun(self) -> None:
+        """One more cycle from IC with the settings as they are (what REP does over and over;
+        on a profile without memory it repeats the last)."""
+        if self.mode != "HOLD":
+            self._run()
+
     def set_profile(self, profile) -> None:
         """Change the machine the board runs on (``ideal``, ``reac``, ...), keeping the settings."""
         self._set_profile(profile)
@@ -233,12 +244,18 @@ class Panel:
         return f"{self.mode}  {self.profile.name}  " + (f"OVERLOAD {lit}" if lit else "no overload")
 
     @property
-    def figure(self):
+    def view(self):
+        """The panel drawn (:class:`analogsim.draw.panel.PanelView`: its sliders and buttons by name)."""
         if self._view is None:
             from ..draw.panel import PanelView
 
             self._view = PanelView(self)
-        return self._view.figure
+        return self._view
+
+    @property
+    def figure(self):
+        """The matplotlib figure of the panel (drawn on first use)."""
+        return self.view.figure
 
     def show(self) -> None:
         import matplotlib.pyplot as plt

@@ -20,3 +20,6 @@ def test_benchmark_smoke(capsys):
     assert data["a"]["max_diff_machine_units"] < 1e-5
     assert data["c"]["max_diff_machine_units"] < 1e-5
     assert data["e"]["amplifiers"] == 60
+    assert data["knob_redraw_ms"] and all(ms > 0 for ms in data["knob_redraw_ms"].values())
+    # the timed knob left the trace of a fresh run with that setting
+    assert all(g["max_diff_vs_fresh_run"] < 1e-12 for g in data["g"].values())

@@ -54,7 +54,7 @@ def _fresh(k1: float):
 
 
 def test_moving_a_slider_is_a_fresh_run_with_that_setting(panel):
-    view = panel._view
+    view = panel.view
     slider = view.sliders["P1"]
     _drag(slider, 0.2345)
     assert slider.val == pytest.approx(0.2345, abs=1e-4 / 2)  # snapped to the dial's steps
@@ -66,7 +66,7 @@ def test_moving_a_slider_is_a_fresh_run_with_that_setting(panel):
 
 
 def test_an_overloading_slider_lights_its_lamp_only(panel):
-    view = panel._view
+    view = panel.view
     _drag(view.sliders["P2"], 1.0)
     colors = {name: to_hex(lamp.get_facecolor()) for name, lamp in view.lamp_patches.items()}
     assert colors["A1"] == "#e8261c" and colors["A2"] == colors["A3"] == "#3a3a3a"
@@ -76,7 +76,7 @@ def test_an_overloading_slider_lights_its_lamp_only(panel):
 
 
 def test_hold_freezes_the_trace_on_the_screen(panel):
-    view = panel._view
+    view = panel.view
     _click(view.buttons["HOLD"].ax)
     assert panel.mode == "HOLD"
     shown = view.lines["x"].get_ydata().copy()
@@ -87,7 +87,7 @@ def test_hold_freezes_the_trace_on_the_screen(panel):
 
 
 def test_the_profile_is_chosen_on_the_panel(panel):
-    view = panel._view
+    view = panel.view
     label = next(t for t in view.profiles.labels if t.get_text() == "reac")
     box = label.get_window_extent(view.figure.canvas.get_renderer())
     x, y = (box.x0 + box.x1) / 2, (box.y0 + box.y1) / 2
@@ -99,7 +99,7 @@ def test_the_profile_is_chosen_on_the_panel(panel):
 
 def test_xy_mode_draws_one_channel_against_the_other():
     panel = analogsim.panel(DAMPED, xy=("x", "xdot"))
-    (line,) = panel._view.lines.values() if panel.figure else ()
+    (line,) = panel.view.lines.values()
     np.testing.assert_array_equal(line.get_xdata(), panel.result.traces["x"])
     np.testing.assert_array_equal(line.get_ydata(), panel.result.traces["xdot"])
     plt.close(panel.figure)
@@ -112,11 +112,25 @@ def test_a_pot_follows_its_param_and_a_refused_setting_is_said(tmp_path):
         "P1 pot ka  -ref  k=a*3   # three times a", "R1 ref -ref value=-1", "A1 int y ka ic=0",
     ))
     panel = analogsim.panel(path)
-    view = panel._view if panel.figure else None
+    view = panel.view
     assert view.sliders["P1"].val == pytest.approx(0.75)
     _drag(view.sliders["a"], 0.3)
     assert view.sliders["P1"].val == pytest.approx(panel.value("a") * 3)
     _drag(view.sliders["a"], 0.45)  # P1 would be set to 1.35: no pot goes beyond 1
     assert "above 1" in view.status.get_text()
     assert panel.value("a") == pytest.approx(view.sliders["a"].val) and view.sliders["a"].val < 0.34
+    plt.close(panel.figure)
+
+
+def test_what_the_knobs_redraw_is_what_a_full_draw_shows():
+    """The screen drawn by blitting (only what moved) matches the whole figure drawn anew."""
+    panel = analogsim.panel(BOARDS / "pendulum_large.board")
+    canvas = panel.figure.canvas
+    canvas.draw()
+    for name, value in (("theta0", 1.0), ("P1", 0.2), ("theta0", 2.0), ("P2", 0.05)):
+        _drag(panel.view.sliders[name], value)
+    blitted = np.asarray(canvas.buffer_rgba()).astype(int)
+    canvas.draw()
+    drawn = np.asarray(canvas.buffer_rgba()).astype(int)
+    assert np.abs(blitted - drawn).max() <= 16  # (antialiasing of the traces; a stale handle or reading is 100s)
     plt.close(panel.figure)
