@@ -33,6 +33,11 @@ The diagrams are drawn from the boards by `analogsim draw` (amplifiers as triang
 with their input gains, integrators with the IC on top, pots as circles with their
 settings, recorder pens hung from the nets they record). This page and its pictures
 are written by `python -m analogsim.cli.gallery`; do not edit them by hand.
+
+Every demo can also be turned by hand: `analogsim panel patchboards/BOARD` opens its
+front panel, the pots as knobs over the oscilloscope in repetitive operation, with the
+overload lamps ([the front panel](panel.md)); [the short course](notebooks/) works
+through several of these boards in notebooks.
 """
 
 
