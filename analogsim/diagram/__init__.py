@@ -79,14 +79,12 @@ def draw_board(board: Board, path: str | Path | None = None, *, title: str | Non
 
 def diagram_svg(board: Board, *, title: str | None = None) -> str:
     """The diagram of ``board`` as the text of an SVG file (what a notebook shows of a board)."""
-    import io
+    from ..io.output import figure_bytes
 
     fig, _ = render(board, title=title)
     try:
-        buf = io.StringIO()
         with matplotlib.rc_context(_RC):
-            fig.savefig(buf, format="svg", metadata=_metadata(".svg"))
-        return buf.getvalue()
+            return figure_bytes(fig, "svg", metadata=_metadata(".svg")).decode("utf-8")
     finally:
         plt.close(fig)
 

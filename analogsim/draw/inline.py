@@ -10,11 +10,11 @@ of its own (no pyplot), so the notebook's backend is left as it is.
 from __future__ import annotations
 
 import base64
-import io
 
 import numpy as np
 
 from ..io.html import escape, html_table, html_text
+from ..io.output import figure_bytes
 
 __all__ = ["board_svg", "result_html", "MAX_CHART_CHANNELS"]
 
@@ -75,9 +75,8 @@ def _chart(result) -> str:
         ax.tick_params(labelsize=7)
     axes[-1].set_xlabel("machine seconds", fontsize=8)
     fig.subplots_adjust(left=0.14, right=0.98, top=0.97, bottom=0.45 / (0.75 * len(names) + 0.45) + 0.05, hspace=0.15)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    return f'<img src="data:image/png;base64,{base64.b64encode(buf.getvalue()).decode("ascii")}"/>'
+    png = figure_bytes(fig, "png")
+    return f'<img src="data:image/png;base64,{base64.b64encode(png).decode("ascii")}"/>'
 
 
 def result_html(result) -> str:

@@ -30,6 +30,7 @@ from ..errors import AnalogsimError, Location
 
 __all__ = [
     "headless_backend",
+    "figure_bytes",
     "tracking_inputs",
     "note_input",
     "inputs",
@@ -162,6 +163,15 @@ def headless_backend() -> None:
 
     if "matplotlib.pyplot" not in sys.modules:
         matplotlib.use("Agg")
+
+
+def figure_bytes(fig, fmt: str, **kwargs) -> bytes:
+    """``fig`` drawn in memory as ``fmt`` (png, svg): a picture for a notebook, no file."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, **kwargs)
+    return buf.getvalue()
 
 
 def save_figure(fig, path, what: str = "plot", **kwargs) -> None:

@@ -108,6 +108,9 @@ class Panel:
     def __init__(self, board: Board, profile: str | Profile | None = None, params: dict | None = None,
                  xy: tuple[str, str] | None = None, period: float | None = None, reset: float = 0.0,
                  samples: int = 401, **solver):
+        if period is not None and not (math.isfinite(period) and period > 0 and 0 <= reset < period):
+            raise AnalogsimError(f"repetitive period {period!r} with IC time {reset!r}: expected a positive period "
+                                 "and 0 <= IC time < period (machine seconds)")
         self.board = board
         self.xy = tuple(xy) if xy else None
         self.period, self.reset = period, float(reset)
@@ -194,11 +197,15 @@ class Panel:
         errors = errors_of(check_board(self.knob_board, profile=self.profile, params=trial))
         if errors:  # a setting the machine cannot take (a pot above 1): refused, said
             raise DiagnosticsError(errors)
-        self.overrides = trial
-        if self.mode in ("REP", "IC"):
-            self._run()
-        else:
+        before, self.overrides = self.overrides, trial
+        if self.mode not in ("REP", "IC"):
             self._changed()
+            return
+        try:
+            self._run()
+        except AnalogsimError:  # (a run that fails leaves the knob where it was; the dials are set from it anew)
+            self.overrides = before
+            raise
 
     def press(self, mode: str) -> None:
         """Throw the mode switch: IC resets, OP runs one cycle, HOLD freezes the trace, REP re-runs at every change."""

@@ -137,3 +137,27 @@ def test_refused_settings_are_said_and_change_nothing():
     with pytest.raises(AnalogsimError, match="no channel 'q'"):
         analogsim.panel(DAMPED, xy=("x", "q"))
     assert panel.result is before and panel.value("P1") == 0.4
+
+
+def test_a_setting_whose_run_fails_leaves_the_knob_where_it_was(monkeypatch):
+    from analogsim.errors import RunError
+    from analogsim.runtime import panel as panel_module
+
+    panel = analogsim.panel(DAMPED)
+    before = panel.result
+
+    def failing(*args, **kwargs):
+        raise RunError("the solver gave up")
+
+    monkeypatch.setattr(panel_module, "Machine", failing)
+    with pytest.raises(RunError):
+        panel.set("P1", 0.2)
+    assert panel.value("P1") == 0.4 and panel.result is before
+    monkeypatch.undo()
+    panel.set("P1", 0.4)  # the dials set from the knobs again: the trace of the start
+    _same(panel.result, _fresh(analogsim.load(DAMPED)))
+
+
+def test_a_bad_period_is_said():
+    with pytest.raises(AnalogsimError, match="repetitive period"):
+        Panel(analogsim.load(DAMPED), period=2.0, reset=2.0)
