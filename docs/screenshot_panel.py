@@ -2,7 +2,7 @@
 
 Opens ``analogsim panel patchboards/damped_oscillator.board`` in a real window
 (matplotlib's TkAgg) on a virtual display (Xvfb), waits until the window is
-drawn, and takes a screenshot of the display with ImageMagick's ``import``.
+drawn, and takes a screenshot of the window with ImageMagick's ``import``.
 Needs Debian's ``xvfb`` and ``imagemagick`` (``apt-get install xvfb imagemagick``)
 and Python's tkinter.  Extra arguments go to ``analogsim panel`` (``--knob P2=1``).
 """
@@ -21,14 +21,15 @@ OUT = ROOT / "docs" / "figures" / "panel-damped-oscillator.png"
 DISPLAY = ":87"
 
 
-def _wait_for_window(env, seconds: float = 30.0) -> None:
-    """Until the display has a window named for the panel (xwininfo lists it)."""
+def _wait_for_window(env, seconds: float = 30.0) -> str:
+    """The id of the panel's window, once the display has it (xwininfo lists it)."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         tree = subprocess.run(["xwininfo", "-root", "-tree"], env=env, capture_output=True, text=True).stdout
-        if "analogsim panel" in tree:
-            time.sleep(2.0)  # (the first full draw of the figure)
-            return
+        for line in tree.splitlines():
+            if '"analogsim panel' in line:
+                time.sleep(2.0)  # (the first full draw of the figure)
+                return line.split()[0]
         time.sleep(0.3)
     raise SystemExit("the panel's window did not appear on the virtual display")
 
@@ -46,8 +47,8 @@ def main(argv: list[str]) -> int:
         time.sleep(1.0)
         panel = subprocess.Popen([sys.executable, "-m", "analogsim", "panel", "patchboards/damped_oscillator.board", *extra],
                                  cwd=ROOT, env=env)
-        _wait_for_window(env)
-        subprocess.run(["import", "-window", "root", str(out)], env=env, check=True)
+        window = _wait_for_window(env)
+        subprocess.run(["import", "-window", window, str(out)], env=env, check=True)
         print(f"wrote {out}")
     finally:
         for proc in (panel, xvfb):

@@ -264,6 +264,14 @@ class Panel:
         """The matplotlib figure of the panel (drawn on first use)."""
         return self.view.figure
 
+    def close(self) -> None:
+        """Close the panel's figure (if it was drawn)."""
+        if self._view is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._view.figure)
+            self._view = None
+
     def show(self) -> None:
         import matplotlib.pyplot as plt
 

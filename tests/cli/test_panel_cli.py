@@ -10,9 +10,13 @@ DAMPED = BOARDS / "damped_oscillator.board"
 
 
 def test_the_panel_is_drawn_into_a_file_with_its_knobs_turned(cli, tmp_path):
+    import matplotlib.pyplot as plt
+
     out = tmp_path / "panel.png"
+    open_before = plt.get_fignums()
     status, stdout, err = cli("panel", DAMPED, "--knob", "P2=1", "--xy", "x", "xdot", "--save", out)
     assert status == 0, err
+    assert plt.get_fignums() == open_before  # (the figure closed once written)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "OVERLOAD A1 peak -1.437" in stdout
 

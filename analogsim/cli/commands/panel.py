@@ -8,19 +8,15 @@ from ._common import count_option, load_any as _load_any
 from ._machine import add_nonideal, parse_rep, profile_of
 
 
+#: matplotlib's backends that draw only into files (no window).
+_FILE_BACKENDS = frozenset({"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"})
+
+
 def _interactive() -> bool:
-    """Whether matplotlib's backend opens windows (Agg, with no display, does not)."""
+    """Whether matplotlib's backend opens windows (Agg, chosen where there is no display, does not)."""
     import matplotlib
-    from matplotlib.backends import backend_registry
 
-    name = matplotlib.get_backend().lower()
-    return name not in {b.lower() for b in backend_registry.list_builtin(_non_interactive())}
-
-
-def _non_interactive():
-    from matplotlib.backends import BackendFilter
-
-    return BackendFilter.NON_INTERACTIVE
+    return matplotlib.get_backend().lower() not in _FILE_BACKENDS
 
 
 def run(args) -> int:
@@ -49,8 +45,11 @@ def run(args) -> int:
             raise AnalogsimError(f"--knob {item!r}: expected NAME=VALUE (a pot's designator or a param, a number)")
         panel.set(name.strip(), number)
     if args.save:
-        write_output(args.save, "panel picture", lambda: save_figure(panel.figure, args.save, "panel picture"),
-                     reading=[args.board], option="--save")
+        try:
+            write_output(args.save, "panel picture", lambda: save_figure(panel.figure, args.save, "panel picture"),
+                         reading=[args.board], option="--save")
+        finally:
+            panel.close()
         print(f"wrote {args.save}: {panel.status()}")
         return 0
     panel.show()
