@@ -240,10 +240,23 @@ def _knob_redraw(name: str, repeats: int) -> dict:
 
         what = f"knob {knob.name}"
     seconds = median_time(turn, repeats)
+    # the cycle alone, as a plain run of the board already compiled: what the knob's redraw adds is the rest
+    from analogsim.runtime.options import operate_time
+    from analogsim.runtime.run import Machine
+
+    compiled = compile_board(panel.knob_board, params=panel.overrides)
+    until = operate_time(panel.knob_board, compiled)
+
+    def cycle():
+        machine = Machine(compiled, samples=panel.samples, **panel.solver)
+        machine.op(until, samples=panel.samples)
+        machine.result()
+
+    run_seconds = median_time(cycle, repeats)
     fresh = run_board(panel.knob_board, params=panel.overrides, samples=panel.samples, **panel.solver)
     diff = max(float(np.max(np.abs(panel.result.traces[c] - fresh.traces[c]))) for c in fresh.traces)
     plt.close(figure)
-    return {"ms": 1e3 * seconds, "turned": what, "max_diff_vs_fresh_run": diff}
+    return {"ms": 1e3 * seconds, "cycle_run_ms": 1e3 * run_seconds, "turned": what, "max_diff_vs_fresh_run": diff}
 
 
 def bench_g(repeats: int, quick: bool) -> dict:
@@ -309,7 +322,8 @@ def _table(r: dict) -> str:
         ("(f) peak memory of (c)", f"{f(r['c']['peak_memory_mb'])} MB", ""),
         ("(f) peak memory of (d)", f"{f((r['d'] or {}).get('peak_memory_mb'))} MB", ""),
     ]
-    rows += [(f"(g) panel knob redraw, {name}", f"{f(ms)} ms", "target ≤ 30 ms") for name, ms in r["knob_redraw_ms"].items()]
+    rows += [(f"(g) panel knob redraw, {name}", f"{f(ms)} ms (the run alone {f(r['g'][name]['cycle_run_ms'])} ms)", "target ≤ 30 ms")
+             for name, ms in r["knob_redraw_ms"].items()]
     width = max(len(a) for a, _, _ in rows)
     return "\n".join(f"{a:<{width}}  {b:<24} {c}" for a, b, c in rows)
 

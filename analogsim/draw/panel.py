@@ -16,6 +16,7 @@ import textwrap
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import to_hex
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.transforms import IdentityTransform
 from matplotlib.widgets import Button, RadioButtons, Slider
@@ -57,11 +58,12 @@ class PanelView:
         for row, knob in enumerate(knobs):
             self._slider(row, knob)
         self.message = ""
-        self.status = self.figure.text(0.02, 0.012, "", family="monospace", fontsize=8.5, animated=True)
+        self.status = self.figure.text(0.02, 0.012, "", family="monospace", fontsize=8.5)
         # what a knob changes is drawn over the saved screen (blitting), the rest only when all is drawn
         self._background = None
         self._dirty: set[str] = set()  # sliders moved since the screen was saved
         self._drawn: dict[str, float] = {}  # each slider's setting on the saved screen
+        self._shown: dict[str, str] = {}  # each lamp's colour and the status line on the saved screen
         self._limits = None
         self.figure.canvas.mpl_connect("draw_event", self._saved)
         panel.on_change(self.update)
@@ -107,7 +109,7 @@ class PanelView:
         self.lamp_patches: dict[str, Circle] = {}
         for i, name in enumerate(names):
             cx, cy = i % per_row + 0.5, rows - (i // per_row) - 0.55
-            lamp = Circle((cx, cy), 0.22, color=_DARK, transform=ax.transData, animated=True)
+            lamp = Circle((cx, cy), 0.22, color=_DARK, transform=ax.transData)
             ax.add_patch(lamp)
             net = self.panel.board.element(name).output
             ax.text(cx, cy - 0.34, f"{name}\n{net}", ha="center", va="top", fontsize=7)
@@ -215,7 +217,12 @@ class PanelView:
             self._syncing = False
 
     def _animated(self):
-        return [*self.lines.values(), *self.lamp_patches.values(), self.status]
+        """What every redraw draws anew: the traces (the rest is painted into the saved screen when it changes)."""
+        return list(self.lines.values())
+
+    def _on_screen(self) -> dict[str, str]:
+        return {**{name: to_hex(lamp.get_facecolor()) for name, lamp in self.lamp_patches.items()},
+                "": self.status.get_text()}
 
     def _saved(self, event) -> None:
         """After a full draw: the screen without what moves, saved (where the canvas can blit);
@@ -224,6 +231,7 @@ class PanelView:
         if canvas is self.figure.canvas and _blits(canvas):
             self._background = canvas.copy_from_bbox(self.figure.bbox)
             self._drawn = {name: slider.val for name, slider in self.sliders.items()}
+            self._shown = self._on_screen()
             self._dirty.clear()
         for artist in self._animated():
             artist.draw(event.renderer)
@@ -233,17 +241,40 @@ class PanelView:
         self.status.set_text("  ".join(s for s in (self.panel.status(), self.message, notes) if s))
         self.redraw(full)
 
-    def _slider_anew(self, slider) -> None:
-        """A moved slider drawn over its old self: its place painted over first (a slider's axes
-        has no background of its own; the handle reaches past the track's ends)."""
-        box = slider.ax.get_window_extent()
-        pad = 6.0 * self.figure.dpi / 72.0
-        left = min(box.x0 - pad, slider.label.get_window_extent(self.figure.canvas.get_renderer()).x0 - 1.0)  # (the label too)
-        eraser = Rectangle((left, box.y0), box.x1 + pad - left, box.height, transform=IdentityTransform(),
+    def _anew(self, artist, x0: float, y0: float, x1: float, y1: float) -> None:
+        """``artist`` drawn over its old self: its place (display pixels) painted over first."""
+        eraser = Rectangle((x0, y0), x1 - x0, y1 - y0, transform=IdentityTransform(),
                            facecolor=self.figure.get_facecolor(), edgecolor="none")
         eraser.set_figure(self.figure)
         self.figure.draw_artist(eraser)
-        self.figure.draw_artist(slider.ax)
+        self.figure.draw_artist(artist)
+
+    def _slider_anew(self, slider) -> None:
+        """A moved slider (its axes has no background of its own; the handle reaches past the track's ends)."""
+        box = slider.ax.get_window_extent()
+        pad = 6.0 * self.figure.dpi / 72.0
+        left = min(box.x0 - pad, slider.label.get_window_extent(self.figure.canvas.get_renderer()).x0 - 1.0)  # (the label too)
+        self._anew(slider.ax, left, box.y0, box.x1 + pad, box.y1)
+
+    def _paint_changes(self) -> bool:
+        """The moved sliders, the lamps that changed and a new status line painted into the
+        saved screen; whether anything was."""
+        shown = self._on_screen()
+        changed = [key for key, value in shown.items() if self._shown.get(key) != value]
+        for name in self._dirty:
+            self._slider_anew(self.sliders[name])
+            self._drawn[name] = self.sliders[name].val
+        for key in changed:
+            if key:  # a lamp: a circle and a pixel round it
+                box = self.lamp_patches[key].get_window_extent()
+                self._anew(self.lamp_patches[key], box.x0 - 1.5, box.y0 - 1.5, box.x1 + 1.5, box.y1 + 1.5)
+            else:  # the status line: the strip along the bottom, up to a line and a half above its foot
+                top = self.status.get_position()[1] * self.figure.bbox.height + 1.5 * self.status.get_fontsize() * self.figure.dpi / 72
+                self._anew(self.status, 0.0, 0.0, self.figure.bbox.width, top)
+        painted = bool(self._dirty or changed)
+        self._dirty.clear()
+        self._shown = shown
+        return painted
 
     def redraw(self, full: bool = False) -> None:
         """The knobs moved, the traces and lamps drawn over the saved screen (all of it
@@ -253,11 +284,7 @@ class PanelView:
             canvas.draw_idle()
             return
         canvas.restore_region(self._background)
-        if self._dirty:  # the moved sliders drawn into the saved screen, which is saved again
-            for name in self._dirty:
-                self._slider_anew(self.sliders[name])
-                self._drawn[name] = self.sliders[name].val
-            self._dirty.clear()
+        if self._paint_changes():  # what changed, painted into the saved screen, which is saved again
             self._background = canvas.copy_from_bbox(self.figure.bbox)
         for artist in self._animated():
             self.figure.draw_artist(artist)
