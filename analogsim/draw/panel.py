@@ -123,11 +123,12 @@ class PanelView:
             button = Button(ax, mode)
             button.on_clicked(lambda _event, m=mode: self._press(m))
             self.buttons[mode] = button
-        names = list(dict.fromkeys([self.panel.profile.name, "ideal", "reac"]))
-        names = [n for n in names if n in PROFILES]
+        # the machine the panel opened on (perhaps changed by --nonideal), and the shipped profiles
+        self._profiles = {self.panel.profile.name: self.panel.profile}
+        self._profiles.update((name, name) for name in PROFILES if name not in self._profiles)
         ax = self.figure.add_axes((0.34, 0.045, 0.10, 0.09))
         ax.set_title("profile", fontsize=8, loc="left")
-        self.profiles = RadioButtons(ax, names, active=names.index(self.panel.profile.name))
+        self.profiles = RadioButtons(ax, list(self._profiles), active=0)
         self.profiles.on_clicked(self._profile)
 
     def _slider(self, row: int, knob) -> None:
@@ -169,7 +170,7 @@ class PanelView:
 
     def _profile(self, name: str) -> None:
         try:
-            self.panel.set_profile(name)
+            self.panel.set_profile(self._profiles[name])
             self.message = ""
         except AnalogsimError as err:
             self.message = str(err).splitlines()[0]

@@ -7,9 +7,10 @@ turning a knob re-runs the cycle without compiling the board again.  Each pot
 becomes a param of its own (``k_P1``) whose formula is the pot's setting, so a
 pot set from a problem param follows that param until its own knob is turned.
 
-On a profile with the real machine's imperfections the pots are set under
-load, one value at a time (:mod:`analogsim.compile.real`): there every change
-compiles the board anew, and the panel says so in its notes.
+On a profile with the real machine's imperfections the board is realized for
+each setting, its pots set under load one value at a time
+(:mod:`analogsim.compile.real`): there every change compiles the board anew,
+and the panel says so in its notes.
 """
 
 from __future__ import annotations
@@ -148,8 +149,8 @@ class Panel:
             self._compiled = compile_board(kb, profile=self.profile, params=self.overrides, sweep=sweep or None)
         else:
             self._compiled = None
-            self.notes.append(f"profile {self.profile.name}: its pots are set under load one value at a time, "
-                              "so each change of a setting compiles the board anew")
+            self.notes.append(f"profile {self.profile.name}: the real machine's board is realized for each setting "
+                              "(its pots set under load, its imperfections built in), so each change compiles the board anew")
         if self.fixed:
             self.notes.append(f"params {', '.join(self.fixed)} are compiled into settings a knob cannot move "
                               "(a table, a gain): set them with params= or --set")
