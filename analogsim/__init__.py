@@ -20,6 +20,7 @@ from .runtime.ensemble import run_ensemble
 from .runtime.result import Overload, Result
 from .runtime.run import Machine, run_board
 from .runtime.sweep import sweep_board
+from .draw.inline import board_svg
 
 # the board's convenience methods (Board.run, ...) call the pipeline through these
 bind_pipeline(
@@ -29,9 +30,10 @@ bind_pipeline(
     run=run_board,
     sweep=sweep_board,
     ensemble=run_ensemble,
+    svg=board_svg,  # what a notebook shows of a board (its computer diagram)
 )
 
-__all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads"]
+__all__ = ["AnalogsimError", "Board", "Overload", "Result", "load", "loads", "panel"]
 
 __version__ = "0.1.0"
 
@@ -46,3 +48,13 @@ def load(path):
 def loads(text: str, path: str = "<board>") -> Board:
     """Parse the text of a patchboard."""
     return parse_board(text, path)
+
+
+def panel(board, profile=None, **options):
+    """The machine's front panel for ``board`` (a Board or a path): a scope over one
+    repetitive-operation cycle, a knob per pot and param, the mode switch and the
+    overload lamps (:class:`analogsim.runtime.panel.Panel`; ``options``: ``params``,
+    ``xy=(X, Y)``, ``period``, ``reset``, ``samples``, solver settings)."""
+    from .runtime.panel import Panel
+
+    return Panel(load(board) if isinstance(board, (str, bytes)) or hasattr(board, "__fspath__") else board, profile, **options)

@@ -16,7 +16,9 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
+from ..io.output import headless_backend
+
+headless_backend()  # (before pyplot is imported)
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
@@ -31,7 +33,7 @@ from .hops import crossings, hopped  # noqa: E402
 from .metrics import PEN_TEXT  # noqa: E402
 from .symbols import draw_symbol  # noqa: E402
 
-__all__ = ["draw_board", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "DPI", "UNIT_INCHES", "WIRE_PT"]
+__all__ = ["draw_board", "diagram_svg", "render", "element_settings", "layout_board", "placement_hints", "Hint", "Layout", "FORMATS", "DPI", "UNIT_INCHES", "WIRE_PT"]
 
 #: What ``analogsim draw -o`` writes, by suffix; the resolution of a PNG (7-pt text legible).
 FORMATS = (".svg", ".png", ".pdf")
@@ -74,6 +76,18 @@ def draw_board(board: Board, path: str | Path | None = None, *, title: str | Non
     finally:
         plt.close(fig)
     return layout
+
+
+def diagram_svg(board: Board, *, title: str | None = None) -> str:
+    """The diagram of ``board`` as the text of an SVG file (what a notebook shows of a board)."""
+    from ..io.output import figure_bytes
+
+    fig, _ = render(board, title=title)
+    try:
+        with matplotlib.rc_context(_RC):
+            return figure_bytes(fig, "svg", metadata=_metadata(".svg")).decode("utf-8")
+    finally:
+        plt.close(fig)
 
 
 def _metadata(suffix: str) -> dict:
