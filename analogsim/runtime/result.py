@@ -19,7 +19,7 @@ from scipy.stats import chi2
 from ..errors import RunError
 from ..io.output import open_replacing
 
-__all__ = ["Overload", "MemberOverload", "Record", "Result", "SweepResult", "EnsembleResult", "channels_of", "record_fields", "lit_overloads"]
+__all__ = ["Overload", "MemberOverload", "Record", "Result", "SweepResult", "EnsembleResult", "channels_of", "record_fields", "lit_overloads", "json_default"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,7 @@ def record_fields(board, channels) -> dict:
         "time_per_second": board.time.per_second,
         "time_start": board.time.start,
         "board_path": board.path,
+        "title": board.title,
     }
 
 
@@ -114,6 +115,7 @@ class Result:
     time_per_second: float = 1.0
     time_start: float = 0.0
     board_path: str | None = None
+    title: str = ""
     profile: str = "ideal"
     solver: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
@@ -153,9 +155,37 @@ class Result:
         """Channels in problem units (machine units times each channel's scale)."""
         return _ProblemTraces((name, v * self.scales[name]) for name, v in self.traces.items())
 
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A channel's trace in problem units (``result["x"]``)."""
+        if name not in self.traces:
+            raise RunError(f"the {self.what} has no channel {name!r} (channels: {', '.join(self.traces)})")
+        return self.traces[name] * self.scales.get(name, 1.0)
+
     @property
     def t_end(self) -> float:
         return float(self.t[-1])
+
+    @property
+    def problem_t_end(self) -> float:
+        """The problem's independent variable at the last sample."""
+        return float(self.problem_t[-1])
+
+    @property
+    def final_problem(self) -> dict:
+        """Each channel's last value, problem units (one per member where there are members)."""
+        if self.members is None:
+            return {name: float(v[-1]) for name, v in self.problem_traces.items()}
+        return {name: v[:, -1] for name, v in self.problem_traces.items()}
+
+    def time_column(self) -> str:
+        """The problem time's column name in tables (CSV): ``problem_t [UNIT]``."""
+        return f"problem_t [{self.time_unit or '1'}]"
+
+    def column(self, name: str, member: int | None = None) -> str:
+        """A channel's column name in problem units: ``name [unit]`` (``[1]``: no unit;
+        a member's: ``name[member] [unit]``)."""
+        base = name if member is None else f"{name}[{member}]"
+        return f"{base} [{self.units.get(name) or '1'}]"
 
     @property
     def final(self) -> dict:
@@ -198,32 +228,68 @@ class Result:
         return s2, dof * s2 / chi2.ppf(1.0 - alpha / 2, dof), dof * s2 / chi2.ppf(alpha / 2, dof)
 
     # -- output --------------------------------------------------------------------------
-    def to_dict(self) -> dict:
+    def units_dict(self) -> dict:
+        """How the record maps to problem units: each channel's unit, scale and variable, and the time base."""
         return {
+            "title": self.title,
+            "units": dict(self.units),
+            "scales": dict(self.scales),
+            "variables": dict(self.variables),
+            "time": {"unit": self.time_unit, "per_second": self.time_per_second, "start": self.time_start},
+        }
+
+    def traces_dict(self) -> dict:
+        """Every sample: machine time ``t`` (s), ``problem_t``, the channels in problem
+        units (``traces``) and in machine units (``machine_traces``)."""
+        return {
+            "t": self.t.tolist(),
+            "problem_t": self.problem_t.tolist(),
+            "traces": {name: v.tolist() for name, v in self.problem_traces.items()},
+            "machine_traces": {name: v.tolist() for name, v in self.traces.items()},
+        }
+
+    def to_dict(self, traces: bool = False) -> dict:
+        """The record as data: final values (machine units, and problem units), the
+        units, scales and time base, the overloads; with ``traces``, every sample."""
+        d = {
             "board": self.board_path,
             "profile": self.profile,
             "t_end": self.t_end,
+            "problem_t_end": self.problem_t_end,
             "final": self.final,
-            "final_problem_units": {n: float(v[-1]) for n, v in self.problem_traces.items()},
+            "final_problem_units": self.final_problem,
+            **self.units_dict(),
             "overloads": [o.to_dict() for o in self.overloads],
             "notes": list(self.notes),
         }
+        return {**d, **self.traces_dict()} if traces else d
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
+    def to_json(self, traces: bool = False) -> str:
+        return json.dumps(self.to_dict(traces=traces), indent=2, default=json_default)
 
-    def to_csv(self, path: str | Path) -> None:
-        """Time then every channel (machine units), one row per sample; with
-        members, one column per channel and member (``x[0]``, ``x[1]``, ...)."""
+    def to_csv(self, path: str | Path, machine_units: bool = False) -> None:
+        """One row per sample: machine time ``t [s]``, the problem's time
+        (``problem_t [UNIT]``), every channel in problem units (``x [m]``); with
+        ``machine_units``, time then every channel in machine units (``t,x,...``).
+        With members, one column per channel and member (``x[0] [m]``, ...)."""
+        values = self.traces if machine_units else self.problem_traces
+
+        def name(channel, member=None):
+            if not machine_units:
+                return self.column(channel, member)
+            return channel if member is None else f"{channel}[{member}]"
+
         if self.members is None:
-            columns = [(name, v) for name, v in self.traces.items()]
+            columns = [(name(c), v) for c, v in values.items()]
         else:
-            columns = [(f"{name}[{m}]", v[m]) for name, v in self.traces.items() for m in range(self.members)]
+            columns = [(name(c, m), v[m]) for c, v in values.items() for m in range(self.members)]
+        times = [("t", self.t)] if machine_units else [("t [s]", self.t), (self.time_column(), self.problem_t)]
+        columns = times + columns
         with open_replacing(path, "w", "CSV file", newline="") as fh:  # whole or not at all
             writer = csv.writer(fh)
-            writer.writerow(["t", *(name for name, _ in columns)])
-            for i, t in enumerate(self.t):
-                writer.writerow([repr(float(t)), *(repr(float(v[i])) for _, v in columns)])
+            writer.writerow([label for label, _ in columns])
+            for i in range(len(self.t)):
+                writer.writerow([repr(float(v[i])) for _, v in columns])
 
     def plot(self, path: str | Path, **kwargs):
         """A strip chart of the channels, every member's trace on its channel's strip
@@ -246,15 +312,18 @@ class SweepResult(Result):
 
     what = "sweep"
 
-    def to_dict(self) -> dict:
-        return {
+    def to_dict(self, traces: bool = False) -> dict:
+        d = {
             "board": self.board_path,
             "param": self.param,
             "values": self.values.tolist(),
             "t_end": self.t_end,
             "final": {k: v.tolist() for k, v in self.final.items()},
+            "final_problem_units": {k: v.tolist() for k, v in self.final_problem.items()},
+            **self.units_dict(),
             "overloads": [[_without_member(o) for o in self.overloads_of(j)] for j in range(self.members)],
         }
+        return {**d, **self.traces_dict()} if traces else d
 
 
 @dataclass(kw_only=True)
@@ -263,15 +332,17 @@ class EnsembleResult(Result):
 
     what = "ensemble"
 
-    def to_dict(self) -> dict:
-        return {
+    def to_dict(self, traces: bool = False) -> dict:
+        d = {
             "board": self.board_path,
             "profile": self.profile,
             "members": self.members,
             "t_end": self.t_end,
+            **self.units_dict(),
             "overloads": [o.to_dict() for o in self.overloads],
             "notes": list(self.notes),
         }
+        return {**d, **self.traces_dict()} if traces else d
 
 
 def lit_overloads(compiled, lamps, members: bool = False) -> list[Overload]:
@@ -286,6 +357,15 @@ def lit_overloads(compiled, lamps, members: bool = False) -> list[Overload]:
             clipped=clip is not None and abs(lamp.peak) >= clip - 1e-12, member=lamp.member if members else None,
         ))
     return out
+
+
+def json_default(value):
+    """numpy's numbers and arrays as JSON (a batch's final values are arrays)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
 
 
 def _without_member(o: Overload) -> dict:

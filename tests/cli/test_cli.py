@@ -32,7 +32,7 @@ def test_run_text_csv_and_plot(cli, tmp_path):
     status, out, err = cli("run", BOARDS / "damped_oscillator.board", "--csv", csv_path, "--plot", png)
     assert status == 0, err
     assert "no overloads" in out
-    assert csv_path.read_text().startswith("t,x,xdot")
+    assert csv_path.read_text().startswith("t [s],problem_t [s],x [m],xdot [m/s]\n")
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 

@@ -40,7 +40,9 @@ def test_the_tutorials_overload_is_where_the_closed_form_puts_it():
     text = TUTORIAL.read_text()
     assert f"at t={brentq(lambda t: x(t) - 0.1, 0, top, xtol=1e-14):.9f} s" in text
     assert f"|x| = {x(top):.4f}" in text
-    assert f"{x(6.0) / 0.25:+.9f}" in text  # the fixed board's x at 6 s, in machine units
+    # x at 6 s: problem units, and machine units of the first board (0.1 m) and the fixed one (0.25 m)
+    assert f"x = {x(6.0):+.6g} m       ({x(6.0) / 0.1:+.6g} MU)" in text
+    assert f"x = {x(6.0):+.6g} m       ({x(6.0) / 0.25:+.6g} MU)" in text
 
 
 def test_a_tutorial_that_says_the_wrong_thing_fails_at_its_line(tmp_path):

@@ -62,8 +62,8 @@ def parse_rep(text: str) -> tuple[float, int, float]:
     return period, cycles, reset
 
 
-def run_repetitive(args, board, profile, params, freeze) -> int:
-    """``run --rep``: repetitive operation, one sweep per cycle."""
+def run_repetitive(args, board, profile, params, freeze):
+    """``run --rep``: repetitive operation, one sweep per cycle; returns the machine's record."""
     from ...io.files import write_output
 
     if args.until is not None or args.hold:
@@ -94,7 +94,7 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
             "overloads": [o.to_dict() for o in record.overloads],
             "notes": record.notes,
         }, indent=2))
-        return 0
+        return record
     print(f"repetitive operation: {cycles} cycles of {period:g} s (IC {reset:g} s, OP {period - reset:g} s)")
     for c, s in enumerate(sweeps, 1):
         finals = "  ".join(f"{name}={value:+.9f}" for name, value in s.final.items())
@@ -102,7 +102,7 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
         print(f"  cycle {c:>3}: {finals}  {lamps}")
     for note in record.notes:
         print(f"note: {note}")
-    return 0
+    return record
 
 
 def _sweeps_csv(sweeps, path) -> None:

@@ -9,6 +9,7 @@ def run(args) -> int:
     import json
 
     from ... import record
+    from ...runtime.result import json_default
 
     if args.name == "list":
         for name, (_, description) in record.REGISTRY.items():
@@ -23,18 +24,8 @@ def run(args) -> int:
     if args.no_tolerances:
         options["tolerances"] = False
     rep = record.reproduce(args.name, plot_dir=args.plot, profile=args.profile or "ideal", **options)
-    print(json.dumps(rep.to_dict(), indent=2, default=_json_default) if args.json else rep.to_text())
+    print(json.dumps(rep.to_dict(), indent=2, default=json_default) if args.json else rep.to_text())
     return 0
-
-
-def _json_default(value):
-    import numpy as np
-
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"cannot write {type(value).__name__} as JSON")
 
 
 def add_parser(sub) -> None:

@@ -67,12 +67,46 @@ def run(args) -> int:
             f"{batch[0]} and {', '.join(single)} do not go together: {', '.join(single)} "
             f"{'are' if len(single) > 1 else 'is'} for a single run (a batch prints its table, or gives --json)"
         )
+    if args.traces and not args.json:
+        raise AnalogsimError("--traces is a part of --json: give --json --traces (or --csv FILE for a table of every sample)")
+    if args.machine_units and not args.csv:
+        raise AnalogsimError("--machine-units says what --csv writes: give it with --csv FILE")
     if args.rep:  # repetitive operation
-        return run_repetitive(args, board, args.profile, parse_assignments(args.set, "set"), parse_assignments(args.freeze, "freeze"))
-    if args.sweep:
-        return _sweep(args, board, parse_assignments(args.set, "set"))
-    if args.ensemble is not None:
-        return _ensemble(args, board, parse_assignments(args.set, "set"))
+        record = run_repetitive(args, board, args.profile, parse_assignments(args.set, "set"), parse_assignments(args.freeze, "freeze"))
+    elif args.sweep:
+        record = _sweep(args, board, parse_assignments(args.set, "set"))
+    elif args.ensemble is not None:
+        record = _ensemble(args, board, parse_assignments(args.set, "set"))
+    else:
+        record = _single(args, board)
+    # for scripts and CI: a lit lamp is a failure when asked (exit 3, docs/reliability.md)
+    return OVERLOAD_STATUS if args.fail_on_overload and record.overloads else 0
+
+
+#: The exit status of ``run --fail-on-overload`` when a lamp lit.
+OVERLOAD_STATUS = 3
+
+
+def final_lines(result) -> list[str]:
+    """A single run's last values: problem units first, machine units beside them."""
+    when = f"t = {result.t_end:g} s"
+    if (result.time_unit, result.time_per_second, result.time_start) != ("s", 1.0, 0.0):
+        when += f" (problem time {result.problem_t_end:g}{_unit(result.time_unit)})"
+    lines = [f"final values at {when}:"]
+    problem = result.final_problem
+    for name, value in result.final.items():
+        shown = f"{problem[name]:+.6g}{_unit(result.units.get(name, ''))}"
+        lines.append(f"{name:>12} = {shown:<18} ({value:+.6g} MU)")
+    return lines
+
+
+def _unit(unit: str) -> str:
+    return f" {unit}" if unit else ""
+
+
+def _single(args, board):
+    from ...compile import parse_assignments
+
     result = board.run(
         until=args.until,
         profile=args.profile,
@@ -87,14 +121,14 @@ def run(args) -> int:
         diverge=args.diverge,
     )
     if args.csv:  # outputs only where the user said, failures as one line (analogsim.io.files)
-        write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv), reading=[args.board], option="--csv")
+        write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv, machine_units=args.machine_units),
+                     reading=[args.board], option="--csv")
     if args.plot:
         write_output(args.plot, "plot", lambda: result.plot(args.plot), reading=[args.board], option="--plot")
     if args.json:
-        print(result.to_json())
+        print(result.to_json(traces=args.traces))
     else:
-        for name, value in result.final.items():
-            print(f"{name:>12} = {value:+.9f}  (machine units, t = {result.t_end:g} s)")
+        print("\n".join(final_lines(result)))
         for over in result.overloads:
             print(over)
         if not result.overloads:
@@ -103,12 +137,10 @@ def run(args) -> int:
             print(f"note: {note}")
     for over in result.overloads if args.json else ():
         print(over, file=sys.stderr)
-    return 0
+    return result
 
 
-def _sweep(args, board, params) -> int:
-    import json
-
+def _sweep(args, board, params):
     from ...runtime.sweep import parse_sweep, sweep_board
 
     name, values = parse_sweep(args.sweep)
@@ -119,16 +151,16 @@ def _sweep(args, board, params) -> int:
         max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
     )
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
+        print(result.to_json(traces=args.traces))
     else:
         for j, v in enumerate(result.values):
             finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.traces)
             lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads_of(j)) or "no overloads"
             print(f"{name}={v:<12g} {finals}  {lamps}")
-    return 0
+    return result
 
 
-def _ensemble(args, board, params) -> int:
+def _ensemble(args, board, params):
     import json
 
     from ...runtime.ensemble import run_ensemble
@@ -144,8 +176,8 @@ def _ensemble(args, board, params) -> int:
         for name in result.traces
     }
     if args.json:
-        print(json.dumps({**result.to_dict(), "final": final}, indent=2))
-        return 0
+        print(json.dumps({**result.to_dict(traces=args.traces), "final": final}, indent=2))
+        return result
     print(f"ensemble of {result.members} members, at t = {result.t[-1]:g} s (problem units):")
     for name, f in final.items():
         unit = f" {f['unit']}" if f["unit"] else ""
@@ -158,7 +190,7 @@ def _ensemble(args, board, params) -> int:
     print(f"{len(lit)} of {result.members} members overloaded" if lit else "no overloads")
     for note in result.notes:
         print(f"note: {note}")
-    return 0
+    return result
 
 
 def add_parser(sub) -> None:
@@ -178,7 +210,12 @@ def add_parser(sub) -> None:
     p.add_argument("--atol", type=float, help="absolute tolerance, machine units (default 1e-12)")
     p.add_argument("--csv", help="write the channels to a CSV file")
     p.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--machine-units", action="store_true",
+                   help="--csv in machine units (columns t, then each channel) instead of problem units")
+    p.add_argument("--json", action="store_true", help="print one JSON object (final values, units, scales, overloads)")
+    p.add_argument("--traces", action="store_true", help="with --json: every sample, in problem and machine units")
+    p.add_argument("--fail-on-overload", action="store_true",
+                   help=f"exit with status {OVERLOAD_STATUS} when an overload lamp lit (for scripts and CI)")
     p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
     p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, all in one batched solve")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")

@@ -61,13 +61,18 @@ def test_overloads_name_their_member_where_there_are_members():
 def test_csv_json_and_plot_of_every_record(tmp_path):
     for record in _records():
         path = tmp_path / f"{record.what}.csv"
-        record.to_csv(path)
+        record.to_csv(path, machine_units=True)
         rows = list(csv.reader(open(path)))
         members = record.members or 1
         assert len(rows) == 52 and len(rows[0]) == 1 + members
         if record.members:
             assert rows[0][1:] == [f"x[{m}]" for m in range(members)]
             assert float(rows[-1][2]) == record.traces["x"][1, -1]
+        record.to_csv(path)  # problem units: x is 2 m a machine unit
+        rows = list(csv.reader(open(path)))
+        assert rows[0][:2] == ["t [s]", f"problem_t [{record.time_unit}]"] and len(rows[0]) == 2 + members
+        assert rows[0][2] == ("x [m]" if record.members is None else "x[0] [m]")
+        assert float(rows[-1][2]) == 2.0 * (record.traces["x"][-1] if record.members is None else record.traces["x"][0, -1])
         json.loads(record.to_json())
         record.plot(tmp_path / f"{record.what}.png")
         assert (tmp_path / f"{record.what}.png").stat().st_size > 0
