@@ -41,24 +41,10 @@ class Reproduction:
         return {"name": self.name, "title": self.title, "rows": self.rows, "notes": self.notes, "plots": self.plots, **self.extra}
 
     def to_text(self) -> str:
-        out = [self.title, "=" * len(self.title)]
-        if self.rows:
-            keys = list(self.rows[0])
-            cells = [[_fmt(r.get(k)) for k in keys] for r in self.rows]
-            widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(keys)]
-            out.append("  ".join(k.rjust(w) for k, w in zip(keys, widths)))
-            out += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
-        out += [f"note: {n}" for n in self.notes]
-        out += [f"plot: {p}" for p in self.plots]
-        return "\n".join(out)
+        """The human text, within 100 columns (:mod:`analogsim.record.text`)."""
+        from .text import to_text
 
-
-def _fmt(value) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if value is None:
-        return "-"
-    return str(value)
+        return to_text(self.title, self.rows, self.notes, self.plots)
 
 
 def names() -> list[str]:

@@ -308,3 +308,21 @@ def test_reproduce_fig30_json(cli):
     data = json.loads(out)
     assert data["name"] == "fig30" and len(data["rows"]) == 4
     assert all(math.isfinite(r["max_error_pct_fs"]) for r in data["rows"])
+
+
+def test_table1_text_fits_100_columns_and_the_json_keeps_every_key(table1):
+    text = table1.to_text()
+    assert max(len(line) for line in text.splitlines()) <= 100
+    # every short value of every row is in a value table, under its own column name
+    for key in ("emulator_re", "computer_error_pct_hm", "machine_time_s", "overload"):
+        assert any(key in line.split() for line in text.splitlines() if line.startswith("altitude_km"))
+    # the lamps of the 0 and 2 km rows at omega = 0.1, as in their rows' overloads
+    lit = [o for o in table1.rows[1]["overloads"]]
+    assert lit and f"altitude_km 2, omega 0.1: overloads: {lit[0]['element']} {lit[0]['peak']:+.4g} at {lit[0]['time_s']:.4g} s" in text
+    d = table1.to_dict()
+    assert set(d) >= {"name", "title", "rows", "notes", "plots", "summary"}
+    assert list(d["rows"][0]) == [
+        "altitude_km", "omega", "usable", "emulator_re", "emulator_im", "formula_re", "formula_im", "calculated_re",
+        "calculated_im", "computer_re", "computer_im", "error_pct_hm", "error_vs_calculated_pct_hm",
+        "computer_error_pct_hm", "steady", "machine_time_s", "overload", "overloads", "note",
+    ]

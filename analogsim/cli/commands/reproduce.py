@@ -12,8 +12,12 @@ def run(args) -> int:
     from ...runtime.result import json_default
 
     if args.name == "list":
-        for name, (_, description) in record.REGISTRY.items():
-            print(f"{name:<20} {description}")
+        import textwrap
+
+        from ...record.text import WIDTH
+
+        for name, (_, description) in record.REGISTRY.items():  # within the text's width, as the results are
+            print(textwrap.fill(description, WIDTH, initial_indent=f"{name:<20} ", subsequent_indent=" " * 21))
         return 0
     if args.plot:
         from pathlib import Path
