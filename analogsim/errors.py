@@ -21,6 +21,8 @@ __all__ = [
     "RunError",
     "Diagnostic",
     "DiagnosticsError",
+    "did_you_mean",
+    "counted",
 ]
 
 
@@ -69,6 +71,27 @@ class AnalogsimError(Exception):
         if self.location.path is None and self.location.line is None:
             return f"error: {self.message}"
         return f"{self.location}: error: {self.message}"
+
+
+def did_you_mean(word: str, choices, quote: str = "'", suffix: str = "") -> str:
+    """`` (did you mean 'int'?)`` for the choice closest to ``word`` (difflib's ratio), or ``""``.
+
+    Of equally close choices, one with the same letters wins (``itn``: ``int``, not ``inv``),
+    then the first given."""
+    import difflib
+
+    word = str(word)
+    scored = []
+    for k, choice in enumerate(dict.fromkeys(str(c) for c in choices)):
+        ratio = difflib.SequenceMatcher(None, word, choice).ratio()
+        if ratio >= 0.6:
+            scored.append((-ratio, sorted(choice) != sorted(word), k, choice))
+    return f" (did you mean {quote}{min(scored)[3]}{suffix}{quote}?)" if scored else ""
+
+
+def counted(n: int, word: str) -> str:
+    """``1 input``, ``2 inputs``: a count and its noun, for messages."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
 class ParseError(AnalogsimError):

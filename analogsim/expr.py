@@ -23,7 +23,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .errors import ExpressionError, Location
+from .errors import ExpressionError, Location, did_you_mean
 
 __all__ = ["Expr", "parse_expr", "parse_source", "FUNCTIONS", "CONSTANTS", "MAX_LENGTH", "MAX_DEPTH"]
 
@@ -104,7 +104,8 @@ class Expr:
         missing = sorted(n for n in self.names if n not in env and n not in CONSTANTS)
         if missing:
             raise ExpressionError(
-                f"unknown name {missing[0]!r} in expression {self.text!r}", self.location
+                f"unknown name {missing[0]!r} in expression {self.text!r}{did_you_mean(missing[0], [*env, *CONSTANTS])}",
+                self.location
             )
         with np.errstate(all="ignore"):
             return _evaluate(self.tree, env)

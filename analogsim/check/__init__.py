@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import networkx as nx
 
 from ..elements import ELEMENTS
-from ..errors import AnalogsimError, Diagnostic, Location
+from ..errors import AnalogsimError, Diagnostic, Location, did_you_mean
 from ..expr import parse_expr
 from ..machine.profiles import Profile, get_profile
 from ..netlist.ir import Board, Element
@@ -35,7 +35,7 @@ def resolve_params(board: Board, overrides: dict[str, float] | None = None) -> d
     for name in overrides:
         if name not in known:
             raise AnalogsimError(
-                f"--set {name}: the board has no param {name!r} (params: {', '.join(sorted(known)) or 'none'})",
+                f"--set {name}: the board has no param {name!r}{did_you_mean(name, known)} (params: {', '.join(sorted(known)) or 'none'})",
                 Location(board.path),
             )
     values: dict[str, float] = {}
@@ -169,7 +169,7 @@ class _Checker:
             for i, inp in enumerate(el.inputs):
                 if inp.net not in drivers:
                     self.error(
-                        f"{el.designator}.{rule.port(i)} reads net {inp.net!r}, which no element drives",
+                        f"{el.designator}.{rule.port(i)} reads net {inp.net!r}, which no element drives{did_you_mean(inp.net, drivers)}",
                         inp.location,
                     )
             for name in _tables_of(el):
@@ -192,7 +192,8 @@ class _Checker:
     def channels(self, drivers: dict[str, Element]) -> None:
         for ch in self.board.channels:
             if ch.net not in drivers:
-                self.error(f"channel {ch.name!r} records net {ch.net!r}, which no element drives", ch.location)
+                self.error(f"channel {ch.name!r} records net {ch.net!r}, which no element drives{did_you_mean(ch.net, drivers)}",
+                           ch.location)
 
     def loops(self) -> None:
         graph = algebraic_graph(self.board)

@@ -37,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
         # may replace (analogsim.io.output); the command's wall-clock budget (analogsim.deadline);
         # numpy's overflow warnings silenced: every non-finite value that matters is reported by
         # the checks and run guards
+        _check_profile(getattr(args, "profile", None))
         seconds = getattr(args, "timeout", None)
         with allow_outside(getattr(args, "allow_outside", False)), tracking_inputs(), \
                 deadline(DEFAULT_SECONDS if seconds is None else seconds), np.errstate(all="ignore"):
@@ -59,6 +60,16 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+
+
+def _check_profile(name) -> None:
+    """``--profile NAME``, blamed on the option (not on the board's profile line) when unknown."""
+    from ..errors import did_you_mean
+    from ..machine.profiles import PROFILES
+
+    if isinstance(name, str) and name not in PROFILES:
+        raise AnalogsimError(f"--profile {name}: unknown machine profile{did_you_mean(name, PROFILES)}, "
+                             f"expected one of: {', '.join(PROFILES)}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..check import SettingResolver, check_board, errors_of, resolve_params
-from ..errors import BoardError, DiagnosticsError, Location
+from ..errors import BoardError, DiagnosticsError, Location, did_you_mean
 from ..machine.profiles import Profile
 from ..netlist.ir import Board, Element
 
@@ -51,7 +51,8 @@ def check_freeze(freeze, drivers, board: Board) -> None:
     """A frozen net the board does not have is a BoardError."""
     for name in freeze:
         if name not in drivers:
-            raise BoardError(f"--freeze {name}: no such net (nets: {', '.join(sorted(drivers))})", Location(board.path))
+            raise BoardError(f"--freeze {name}: no such net{did_you_mean(name, drivers)} (nets: {', '.join(sorted(drivers))})",
+                             Location(board.path))
 
 
 def set_up(board: Board, prof: Profile, params=None, freeze=None, sweep=None) -> Setup:

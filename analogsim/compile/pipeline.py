@@ -34,7 +34,7 @@ def compile_board(
     ``rhs``, ``nets_point`` and the single-state ``nets`` stay those of
     member 0.  Raises :class:`DiagnosticsError` if a check fails.
     """
-    prof = profile if isinstance(profile, Profile) else get_profile(profile or board.profile, board.header_location("profile"))
+    prof = profile if isinstance(profile, Profile) else get_profile(profile or board.profile, None if profile else board.header_location("profile"))
     if prof.nonideal is not None:  # the real machine: its imperfections built into the board first
         from .real import compile_real
 

@@ -59,7 +59,7 @@ from . import CompiledBoard, MachineModes, compile_board
 from ..elements import ELEMENTS
 from ..elements.pots import dial_under_load, loaded_pot
 from ..elements.sources import REFERENCE
-from ..errors import BoardError, DiagnosticsError, Location
+from ..errors import BoardError, DiagnosticsError, Location, did_you_mean
 from ..netlist.grammar import DESIGNATOR_RE
 from ..netlist.ir import Board, Channel, Element, Input
 from ..machine.effects import NonIdeal
@@ -556,7 +556,8 @@ def compile_real(board: Board, profile: Profile, params=None, freeze=None, sweep
     drivers = board.drivers()
     for name in freeze:
         if name not in drivers:
-            raise BoardError(f"--freeze {name}: no such net (nets: {', '.join(sorted(drivers))})", Location(board.path))
+            raise BoardError(f"--freeze {name}: no such net{did_you_mean(name, drivers)} (nets: {', '.join(sorted(drivers))})",
+                             Location(board.path))
     if sweep and ni.pot_loading and _swept_pots(board, sweep):
         raise BoardError(
             f"pots {', '.join(_swept_pots(board, sweep))} depend on the swept param: a loaded pot's setting is "

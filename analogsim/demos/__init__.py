@@ -11,11 +11,10 @@ machine: a strip chart from the recorder, or a sheet from the X-Y plotter.
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import AnalogsimError, Location
+from ..errors import AnalogsimError, Location, did_you_mean
 
 __all__ = ["Demo", "DemoOutcome", "DEMOS", "run_demo", "demo_board"]
 
@@ -131,9 +130,7 @@ def demo_board(name: str):
 def _demo(name: str) -> Demo:
     if name in DEMOS:
         return DEMOS[name]
-    near = difflib.get_close_matches(name, DEMOS, n=1)
-    hint = f" (did you mean {near[0]!r}?)" if near else ""
-    raise AnalogsimError(f"no demo {name!r}{hint}; the demos: {', '.join(DEMOS)}", Location("analogsim demo"))
+    raise AnalogsimError(f"no demo {name!r}{did_you_mean(name, DEMOS)}; the demos: {', '.join(DEMOS)}", Location("analogsim demo"))
 
 
 @dataclass

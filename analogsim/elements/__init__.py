@@ -23,7 +23,7 @@ from .sources import REFERENCE
 from .summer import SUMMER
 from .track_hold import TRACK_HOLD
 
-__all__ = ["ALIASES", "ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule"]
+__all__ = ["ALIASES", "ELEMENTS", "ElementRule", "ParamSpec", "Symbol", "TimeClass", "element_rule", "kinds_listed"]
 
 #: kind -> rule: the registry, in the order the format doc lists the kinds.
 ELEMENTS: dict[str, ElementRule] = {
@@ -52,3 +52,8 @@ ALIASES = {alias: rule for rule in ELEMENTS.values() for alias in (rule.kind, *r
 def element_rule(kind: str) -> ElementRule | None:
     """The rule for a kind or one of its aliases (``integrator`` -> ``int``)."""
     return ALIASES.get(kind)
+
+
+def kinds_listed() -> str:
+    """The kinds with their aliases, for messages: ``int (integrator), sum (summer), ...``."""
+    return ", ".join(f"{rule.kind} ({', '.join(rule.aliases)})" if rule.aliases else rule.kind for rule in ELEMENTS.values())

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from ..errors import Location, ProfileError
+from ..errors import Location, ProfileError, did_you_mean
 from .effects import REAC_NONIDEAL, NonIdeal
 
 __all__ = ["Profile", "PROFILES", "get_profile", "OVERLOAD_LEVEL"]
@@ -76,5 +76,5 @@ def get_profile(name: str, location: Location | None = None) -> Profile:
         return PROFILES[name]
     except KeyError:
         raise ProfileError(
-            f"unknown machine profile {name!r}, expected one of: {', '.join(PROFILES)}", location
+            f"unknown machine profile {name!r}{did_you_mean(name, PROFILES)}, expected one of: {', '.join(PROFILES)}", location
         ) from None

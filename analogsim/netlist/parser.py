@@ -17,8 +17,8 @@ import tokenize
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..elements import ELEMENTS, element_rule
-from ..errors import AnalogsimError, Location, ParseError
+from ..elements import ALIASES, ELEMENTS, element_rule, kinds_listed
+from ..errors import AnalogsimError, Location, ParseError, counted, did_you_mean
 from ..expr import parse_expr
 from ..io.files import FolderRules, read_text, resolve_inside
 from ..io.output import note_input
@@ -413,7 +413,8 @@ class _BoardParser:
         rule = element_rule(kind_word.text)
         if rule is None:
             raise ParseError(
-                f"element {des.text}: unknown kind {kind_word.text!r}, expected one of {', '.join(ELEMENTS)}",
+                f"element {des.text}: unknown kind {kind_word.text!r}{did_you_mean(kind_word.text, ALIASES)}, expected one of "
+                f"{kinds_listed()}",
                 self.loc(lineno, kind_word.col),
             )
         first = self.named["element"].get(des.text)
@@ -449,7 +450,7 @@ class _BoardParser:
                 raise ParseError(f"element {des.text} ({rule.kind}) needs {spec.name}=: {spec.doc}", self.loc(lineno, des.col))
         if len(inputs) < rule.min_inputs or (rule.max_inputs is not None and len(inputs) > rule.max_inputs):
             raise ParseError(
-                f"element {des.text} ({rule.kind}) has {len(inputs)} inputs, expected {rule.inputs_text}",
+                f"element {des.text} ({rule.kind}) has {counted(len(inputs), 'input')}, expected {rule.inputs_text}",
                 self.loc(lineno, (words[3].col if len(words) > 3 else out_word.col)),
             )
         el = Element(des.text, rule.kind, output, tuple(inputs), tuple(params), comment, self.loc(lineno, des.col))

@@ -18,13 +18,12 @@ finds with the location of the offending field:
 
 from __future__ import annotations
 
-import difflib
 import math
 from typing import Mapping
 
 import numpy as np
 
-from ..errors import ExpressionError, Location, ProblemError
+from ..errors import ExpressionError, Location, ProblemError, did_you_mean
 from ..expr import CONSTANTS
 from .compiled import compile_expr
 from .formula import Formula
@@ -191,8 +190,7 @@ class _Builder:
         if declared_as is not None:
             raise ExpressionError(f"{shown} ({declared_as}) cannot be used in {context}: expected {expected}", where)
         what = f"unknown variable {base!r} (in {shown})" if kind == "derivative" else f"unknown name {shown!r}"
-        close = difflib.get_close_matches(base, [*self.declared, *CONSTANTS], n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = did_you_mean(base, [*self.declared, *CONSTANTS])
         raise ExpressionError(f"{what} in {context}{hint}: expected {expected}", where)
 
     def shown(self, name: str) -> str:

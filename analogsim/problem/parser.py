@@ -8,11 +8,10 @@ variable ...) are the builder's.
 
 from __future__ import annotations
 
-import difflib
 import re
 from pathlib import Path
 
-from ..errors import Location, ParseError, ProblemError
+from ..errors import Location, ParseError, ProblemError, did_you_mean
 from ..io.files import ABSENT, TextRules, decode_text, read_text
 from ..io.tables import read_csv_table
 from .formula import parse_formula
@@ -128,8 +127,7 @@ def _strip_comment(line: str, path: str, number: int) -> str:
 def _unknown_keyword(word: str, loc: Location) -> ParseError:
     if word == "end":
         return ParseError("'end' without an inline table to close", loc)
-    close = difflib.get_close_matches(word, STATEMENTS, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    hint = did_you_mean(word, STATEMENTS)
     shown = word if len(word) <= 30 else word[:30] + "..."
     return ParseError(
         f"unknown statement {shown!r}{hint}: expected one of {', '.join(STATEMENTS)}", loc
@@ -244,8 +242,7 @@ def _read_options(rule: ProblemRule, line: str, pos: int, loc: Location, values:
         key = m.group(1)
         where = Location(loc.path, loc.line, m.start() + 1)
         if key not in known:
-            close = difflib.get_close_matches(key, known, n=1)
-            hint = f" (did you mean {close[0]}=?)" if close else ""
+            hint = did_you_mean(key, known, quote="", suffix="=")
             raise ParseError(
                 f"unknown option {key}={hint} for {rule.keyword}: expected {', '.join(k2 + '=' for k2 in known)}", where
             )

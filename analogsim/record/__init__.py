@@ -13,7 +13,7 @@ import importlib
 import inspect
 from dataclasses import dataclass, field
 
-from ..errors import AnalogsimError
+from ..errors import AnalogsimError, did_you_mean
 
 __all__ = ["Reproduction", "REGISTRY", "reproduce", "names"]
 
@@ -54,7 +54,7 @@ def names() -> list[str]:
 def reproduce(name: str, plot_dir=None, profile: str = "ideal", **options) -> Reproduction:
     """Reproduce the named historical result."""
     if name not in REGISTRY:
-        raise AnalogsimError(f"no reproducible result {name!r}; known: {', '.join(REGISTRY) or 'none'}")
+        raise AnalogsimError(f"no reproducible result {name!r}{did_you_mean(name, [*REGISTRY, 'list'])}; known: {', '.join(REGISTRY) or 'none'}")
     module = importlib.import_module(REGISTRY[name][0])
     known = inspect.signature(module.reproduce).parameters
     unknown = sorted(key for key in options if key not in known)

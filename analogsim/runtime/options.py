@@ -32,6 +32,7 @@ _NUMERIC = {
 def operate_time(board, compiled, until=None, swept: str | None = None) -> float:
     """Machine seconds of OP: ``until``, else the board's ``operate`` (which may
     not depend on the ``swept`` param of a sweep)."""
+    given = until is not None
     if until is None:
         if board.operate is None:
             raise RunError("the board has no `operate` time; give --until", board.header_location("operate"))
@@ -40,6 +41,8 @@ def operate_time(board, compiled, until=None, swept: str | None = None) -> float
         until = board.operate.value(compiled.params)
     until = float(until)
     if not (until > 0 and math.isfinite(until)):
+        if given:  # the caller's value, not the board's line
+            raise RunError(f"until={until!r}: expected a positive number of machine seconds (the operate time)")
         raise RunError(f"operate time {until!r}: expected a positive number of machine seconds", board.header_location("operate"))
     return until
 

@@ -20,7 +20,7 @@ from .batch import Progress, run_members
 from .footprint import check_study
 from .guard import sample_count
 from ..compile import CompiledBoard, compile_board, swept_and_derived
-from ..errors import RunError
+from ..errors import RunError, did_you_mean
 from ..expr import parse_expr
 from ..netlist.ir import Board
 from .options import operate_time, solver_settings
@@ -92,7 +92,8 @@ def sweep_board(
     base = dict(params or {})
     if param not in {p.name for p in board.params} and param not in board.drivers():
         raise RunError(
-            f"--sweep {param}: the board has no param or net {param!r} "
+            f"--sweep {param}: the board has no param or net {param!r}"
+            f"{did_you_mean(param, [*(p.name for p in board.params), *board.drivers()])} "
             f"(params: {', '.join(p.name for p in board.params) or 'none'}; a net is held at each value)"
         )
     compiled = compile_board(board, profile=profile, params=base, sweep={param: values})

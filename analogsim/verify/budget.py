@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .compare import DEFAULT_TOLERANCE_PCT, CheckReport, check_board
-from ..errors import Location
 from ..netlist.ir import Board
 from ..machine.effects import EFFECTS, NonIdeal
 from ..machine.profiles import Profile, get_profile
@@ -26,7 +25,7 @@ def resolve_profile(board: Board, profile: str | Profile | None) -> Profile:
     """The profile object meant by a name, an object, or the board's own."""
     if isinstance(profile, Profile):
         return profile
-    return get_profile(profile or board.profile, board.header_location("profile") if profile is None else Location(board.path))
+    return get_profile(profile or board.profile, board.header_location("profile") if profile is None else None)
 
 
 @dataclass

@@ -92,8 +92,8 @@ def test_a_bad_csv_table_is_one_line_and_exit_2(cli, tmp_path, text, message):
         (["run", str(BOARDS / "harmonic_oscillator.board"), "--set", "x"], "--set 'x': expected NAME=VALUE"),
         (["run", str(BOARDS / "harmonic_oscillator.board"), "--freeze", "x=abc"], "--freeze x=abc: 'abc' is not a number"),
         (["run", str(BOARDS / "harmonic_oscillator.board"), "--hold", "5"], "--hold '5': expected AT:DURATION"),
-        (["run", str(BOARDS / "harmonic_oscillator.board"), "--profile", "eniac"], "unknown machine profile 'eniac'"),
-        (["run", str(BOARDS / "harmonic_oscillator.board"), "--until", "-1"], "operate time -1.0: expected a positive number"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--profile", "eniac"], "--profile eniac: unknown machine profile"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--until", "-1"], "error: --until -1.0: expected a positive number of machine seconds"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(cli, args, message):

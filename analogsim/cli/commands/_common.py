@@ -41,12 +41,10 @@ def budgets_epilog() -> str:
     from ...runtime.guard import profile_budgets
 
     return "budgets, by profile (docs/reliability.md):\n" + "\n".join(f"  {line}" for line in profile_budgets())
-def number_option(value, option: str, what: str, low: float | None = None, high: float | None = None, above: bool = False,
-                  label: str | None = None):
+def number_option(value, option: str, what: str, low: float | None = None, high: float | None = None, above: bool = False):
     """``value`` as given to ``option`` (None: not given); one error naming the option unless it
     is a finite number within ``[low, high]`` (``above``: strictly above ``low``).  ``what``
-    says what is expected ("a positive number of machine seconds up to 1e+09"); ``label``
-    what the value is, where the option's name does not say it ("operate time")."""
+    says what is expected ("a positive number of machine seconds up to 1e+09")."""
     if value is None:
         return None
     number = float(value)
@@ -56,8 +54,6 @@ def number_option(value, option: str, what: str, low: float | None = None, high:
     if ok and high is not None:
         ok = number <= high
     if not ok:
-        if label:
-            raise AnalogsimError(f"{label} {value!r}: expected {what} ({option})")
         raise AnalogsimError(f"{option} {value!r}: expected {what}")
     return number
 

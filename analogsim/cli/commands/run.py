@@ -42,8 +42,7 @@ def _check_options(args) -> None:
     """The numbers of the options, each where it is read: finite and in range (one error naming it)."""
     from ...runtime.guard import MAX_SAMPLES
 
-    number_option(args.until, "--until", f"a positive number of machine seconds up to {MAX_UNTIL:g}", 0.0, MAX_UNTIL, above=True,
-                  label="operate time")
+    number_option(args.until, "--until", f"a positive number of machine seconds up to {MAX_UNTIL:g}", 0.0, MAX_UNTIL, above=True)
     count_option(args.samples, "--samples", "a whole number of samples", 2, MAX_SAMPLES)
     number_option(args.diverge, "--diverge", f"a level in machine units from 0 (never) to {MAX_DIVERGE:g}", 0.0, MAX_DIVERGE)
 

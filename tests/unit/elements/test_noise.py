@@ -96,5 +96,5 @@ def test_two_generators_with_one_seed_draw_a_warning():
 
 
 def test_a_noise_generator_takes_no_inputs():
-    with pytest.raises(ParseError, match=r"N1 \(noise\) has 1 inputs, expected 0"):
+    with pytest.raises(ParseError, match=r"N1 \(noise\) has 1 input, expected 0"):
         _board("R1 ref r", "N1 noise x r q=1 dt=0.1")

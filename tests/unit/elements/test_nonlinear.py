@@ -143,7 +143,7 @@ def test_a_relay_held_at_its_switching_point_by_its_own_loop_stops_the_run():
 @pytest.mark.parametrize(
     "line, message",
     [
-        ("C1 cmp out x", r"element C1 \(cmp\) has 1 inputs, expected 2 to 3"),
+        ("C1 cmp out x", r"element C1 \(cmp\) has 1 input, expected 2 to 3"),
         ("C1 cmp out x x x x", r"element C1 \(cmp\) has 4 inputs, expected 2 to 3"),
         ("C1 cmp out x*10 x", r"element C1 \(cmp\) inputs take no gain"),
         ("A2 lim out x lo=0 top=1", r"element A2 \(lim\): unknown setting 'top', expected lo=, hi="),

@@ -29,10 +29,10 @@ def test_clean_board_has_no_diagnostics():
 @pytest.mark.parametrize(
     "lines, message",
     [
-        (["A1 widget y a"], r"b.board:1:4: error: element A1: unknown kind 'widget', expected one of int, sum, inv, pot, mul, fgen, ref"),
+        (["A1 widget y a"], r"b.board:1:4: error: element A1: unknown kind 'widget', expected one of int \(integrator\), sum \(summer\)"),
         (["frobnicate 3"], r"b.board:1:1: error: unknown statement 'frobnicate'"),
         (OK + ["A1 inv z y"], r"b.board:5:1: error: duplicate designator A1 \(first at line 3\)"),
-        (["R1 ref one", "M1 mul p one"], r"b.board:2:10: error: element M1 \(mul\) has 1 inputs, expected 2"),
+        (["R1 ref one", "M1 mul p one"], r"b.board:2:10: error: element M1 \(mul\) has 1 input, expected 2"),
         (["R1 ref one", "P1 pot a one"], r"b.board:2:1: error: element P1 \(pot\) needs k=: setting"),
         (["R1 ref one", "P1 pot a one k=0.5 x=1"], r"b.board:2:20: error: element P1 \(pot\): unknown setting 'x', expected k="),
         (["R1 ref one", "A1 sum s one*-2"], r"b.board:2:10: error: input gain of A1 is -2: gains are positive"),

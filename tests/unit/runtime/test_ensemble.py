@@ -80,7 +80,7 @@ def test_a_board_without_noise_runs_one_record_and_says_so():
         ({"members": 2.5}, "an ensemble needs 2 to 100000 members"),
         ({"members": 4, "t_eval": [0.5, 3.0]}, r"t_eval runs from 0.5 to 3 s, outside the run \(0 to 2 s\)"),
         ({"members": 4, "t_eval": [1.0, 0.5]}, "t_eval: expected increasing, finite machine times"),
-        ({"members": 4, "until": -1}, "operate time -1.0: expected a positive number"),
+        ({"members": 4, "until": -1}, "until=-1.0: expected a positive number"),
     ],
 )
 def test_bad_ensembles_are_refused(kwargs, message):
