@@ -2,7 +2,8 @@
 in :mod:`analogsim.cli.commands`).
 
 Exit status: 0 success, 1 a finding (lint warnings, a failed check), 2 bad
-input (one line per error, never a traceback).
+input (one line per error, never a traceback), 3 an overload lamp lit in
+``run --fail-on-overload``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,11 @@ __all__ = ["main", "build_parser"]
 def build_parser() -> argparse.ArgumentParser:
     from .commands import add_all
 
-    parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.")
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.",
+                                     epilog="`analogsim COMMAND --help` describes a command, with examples.")
+    parser.add_argument("--version", action="version", version=f"analogsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     add_all(sub)
     return parser

@@ -48,6 +48,8 @@ class CheckReport:
     variables: dict[str, VariableCheck]
     overloads: list = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    independent: str = "t"  # the problem's independent variable, which ``at`` is a value of
+    time_unit: str = ""
 
     @property
     def passed(self) -> bool:
@@ -65,6 +67,8 @@ class CheckReport:
             "tolerance_pct_fs": self.tolerance_pct,
             "passed": self.passed,
             "variables": {name: asdict(v) for name, v in self.variables.items()},
+            "independent": self.independent,
+            "time_unit": self.time_unit,
             "overloads": [o.to_dict() for o in self.overloads],
             "notes": list(self.notes),
         }
@@ -72,9 +76,11 @@ class CheckReport:
     def to_text(self) -> str:
         lines = [f"check {self.board} against {self.problem} ({self.profile} profile)"]
         for v in self.variables.values():
+            unit = f" {v.unit}" if v.unit else ""
             lines.append(
-                f"  {v.variable:>10} ({v.channel}): max error {v.max_abs_error:.3g} {v.unit} = "
-                f"{v.error_pct_fs:.3g}% of full scale {v.full_scale:g} {v.unit} at {v.at:g}"
+                f"  {v.variable:>10} ({v.channel}): max error {v.max_abs_error:.3g}{unit} = "
+                f"{v.error_pct_fs:.3g}% of full scale {v.full_scale:g}{unit} at {self.independent} = {v.at:g}"
+                + (f" {self.time_unit}" if self.time_unit else "")
             )
         lines += [f"  overload: {o}" for o in self.overloads]
         lines += [f"  note: {n}" for n in self.notes]
@@ -149,4 +155,6 @@ def check_board(
         variables=variables,
         overloads=list(result.overloads),
         notes=notes,
+        independent=ind.name,
+        time_unit=ind.unit,
     )

@@ -19,5 +19,9 @@ COMMANDS += ["draw", "demo"]  # computer diagrams (analogsim/diagram), the demo 
 
 
 def add_all(sub) -> None:
+    from ._help import add_examples
+
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+        command = name.rstrip("_")
+        add_examples(sub.choices[command], command)  # every --help ends with examples

@@ -42,7 +42,7 @@ def add_parser(sub) -> None:
 
     p = sub.add_parser("check", help="compare a board with the exact solution of its problem (exit 1 if it fails)",
                        epilog=budgets_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("board")
+    p.add_argument("board", help="a board naming its problem file (`problem FILE.problem`)")
     p.add_argument("--profile", help="machine profile (default: the board's)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param (shared problem params follow)")
     p.add_argument("--tolerance", type=float, default=0.1, help="pass mark, percent of full scale (default 0.1)")

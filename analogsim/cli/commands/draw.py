@@ -33,7 +33,7 @@ def run(args) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("draw", help="draw a board's computer diagram with the period's symbols (SVG, PNG, PDF)")
-    p.add_argument("board")
+    p.add_argument("board", help="a board (.board), a DDA program (.dda) or a LUCIDAC configuration (.json)")
     p.add_argument("-o", "--output", help="the diagram to write: FILE.svg, FILE.png or FILE.pdf")
     p.add_argument("--title", help="the title over the diagram (default: the board's title)")
     p.add_argument("--geometry", metavar="FILE.json", help="also write what is drawn (boxes, wires, junctions) in points of the sheet")

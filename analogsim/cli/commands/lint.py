@@ -45,7 +45,7 @@ def _errors_of(read, path: str) -> list[Diagnostic]:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("lint", help="check boards, problem files and CSV tables; exit 0 clean, 1 warnings, 2 errors")
-    p.add_argument("files", nargs="+")
+    p.add_argument("files", nargs="+", help="boards, problem files and CSV tables")
     p.add_argument("--profile", help="check against this profile instead of the board's")
     add_allow_outside(p)
     p.set_defaults(func=run)

@@ -26,7 +26,7 @@ def run(args) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("potset", help="POT-SET mode: every pot fed one machine unit, its dial and loaded output listed")
-    p.add_argument("board")
+    p.add_argument("board", help="a board (.board), a DDA program (.dda) or a LUCIDAC configuration (.json)")
     p.add_argument("--profile", help="machine profile (default: the board's)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param")
     add_nonideal(p)

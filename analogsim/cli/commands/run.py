@@ -197,7 +197,7 @@ def add_parser(sub) -> None:
 
     p = sub.add_parser("run", help="run a board: IC, then OP (with optional HOLDs)", epilog=budgets_epilog(),
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("board")
+    p.add_argument("board", help="a board (.board), a DDA program (.dda) or a LUCIDAC configuration (.json)")
     p.add_argument("--until", type=float, help="machine seconds of OP (default: the board's operate time)")
     p.add_argument("--profile", help="machine profile: ideal, reac (default: the board's)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param")
