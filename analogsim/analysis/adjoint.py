@@ -176,6 +176,7 @@ class AdjointNames:
     sigma2: str  # variable: the accumulated variance
     lam: tuple[str, ...]  # one variable per forward state
     reversed: dict = field(default_factory=dict)  # forward table/function -> its function of T
+    g: str = "g"  # output: the weighting function g = lam . B
 
 
 def fresh_name(taken: set[str], base: str) -> str:
@@ -200,7 +201,7 @@ def adjoint_names(system: LinearSystem) -> AdjointNames:
     q, tau, sigma2 = fresh("q"), fresh("tau"), fresh("sigma2")
     lam = tuple(fresh("lam_" + key.replace("__d", "_d")) for key in system.keys)
     rev = {name: fresh(f"{name}_r") for name in system.calls}
-    return AdjointNames(T, t1, t0, q, tau, sigma2, lam, rev)
+    return AdjointNames(T, t1, t0, q, tau, sigma2, lam, rev, fresh("g"))
 
 
 def hinge_terms(xs, ys) -> tuple[float, list[tuple[float, float]]]:
@@ -445,5 +446,7 @@ def adjoint_text(system: LinearSystem, names: AdjointNames, intensity: float, ma
         if j in starts:
             lines.append(f"init {lam} = {starts[j]}")
         lines.append(f"eq {lam}' = {signed_sum([_term_text(t, system, names) for t in system.adjoint_terms(j)])}")
-    lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({_g_text(system, names)})**2"]
+    g = _g_text(system, names)
+    lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({g})**2",
+              f"output {names.g} = {g}    # the weighting function, which the board's channel g shows"]
     return "\n".join(lines) + "\n"

@@ -52,6 +52,7 @@ __all__ = [
     "allow_outside",
     "outside_allowed",
     "write_output",
+    "check_writable",
     "add_allow_outside",
     "MAX_FILE_BYTES",
     "ABSENT",
@@ -230,15 +231,10 @@ def allow_outside(enabled: bool = True):
         _ALLOW_OUTSIDE.reset(token)
 
 
-def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = (),
-                 option: str | None = None):
-    """Call ``write()`` (which writes ``path``, whole or not at all: :mod:`analogsim.io.output`),
-    reporting failures as one error; returns what ``write()`` returns.
-
-    ``what`` names the output in messages ("CSV file", "plot"), with the
-    command's ``option`` that gave the path (``--csv``); it may not
-    replace a file the command reads (those noted while reading, and ``reading``).
-    """
+def check_writable(path: str | os.PathLike, what: str, reading: Iterable = (), option: str | None = None) -> None:
+    """Refuse ``path`` before anything is computed if the output cannot be written there: it
+    would replace a file the command reads, it is a folder, or the nearest folder on its
+    way that exists is not a folder one may write in (missing folders are made when writing)."""
     if option:
         what = f"{what} ({option})"
     target = Path(path)
@@ -247,8 +243,35 @@ def write_output(path: str | os.PathLike, what: str, write: Callable[[], object]
     try:
         if target.is_dir():
             raise AnalogsimError(f"is a folder; expected a path for the {what}", loc)
-        if not target.parent.is_dir():
-            raise AnalogsimError(f"cannot write the {what}: folder {str(target.parent)!r} does not exist", loc)
+        folder = target.absolute().parent
+        while not folder.exists() and folder != folder.parent:
+            folder = folder.parent
+        if not folder.is_dir():
+            raise AnalogsimError(f"cannot write the {what}: {str(folder)!r} is not a folder", loc)
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise AnalogsimError(f"cannot write the {what}: folder {str(folder)!r} is not writable", loc)
+    except OSError as err:  # a name too long, a NUL in it
+        raise AnalogsimError(f"cannot write the {what}: {err.strerror or err}", loc) from None
+    except ValueError as err:
+        raise AnalogsimError(f"cannot write the {what}: {err}", loc) from None
+
+
+def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = (),
+                 option: str | None = None):
+    """Call ``write()`` (which writes ``path``, whole or not at all: :mod:`analogsim.io.output`),
+    reporting failures as one error; returns what ``write()`` returns.
+
+    ``what`` names the output in messages ("CSV file", "plot"), with the
+    command's ``option`` that gave the path (``--csv``); it may not
+    replace a file the command reads (those noted while reading, and ``reading``).
+    Missing folders on the way are made (``-o results/run1/x.csv`` works in an empty folder).
+    """
+    check_writable(path, what, reading, option)
+    if option:
+        what = f"{what} ({option})"
+    loc = Location(str(path))
+    try:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         return write()
     except OSError as err:
         raise AnalogsimError(f"cannot write the {what}: {err.strerror or err}", loc) from None

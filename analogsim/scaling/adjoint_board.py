@@ -335,7 +335,7 @@ def _adjoint_channels(adjoint, scales: _Scales, signs, inverters, g_sign: int, g
         lam_net = names.lam[j] if sign > 0 else f"-{names.lam[j]}"
         channels.append(Channel(names.lam[j], lam_net, sign * scales.lam[j]))
     channels += [
-        Channel("g", g_net, g_sign * scales.g, "", "g"),
+        Channel("g", g_net, g_sign * scales.g, "", names.g),  # the adjoint problem's output
         Channel("g2", "g2", adjoint.intensity * scales.g**2, "", f"{names.sigma2}'"),
         Channel(names.sigma2, f"-{names.sigma2}", -scales.sigma2, "", names.sigma2),
     ]

@@ -365,7 +365,7 @@ def test_outputs_go_only_where_the_user_said(tmp_path, cli, monkeypatch):
     assert set(os.listdir(tmp_path)) - before == {"out.csv"}
     original = board.read_bytes()
     for args, message in (
-        (("--csv", "missing/out.csv"), "folder 'missing' does not exist"),
+        (("--csv", "h.board/out.csv"), "h.board' is not a folder"),  # a file in the way (missing folders are made)
         (("--csv", str(board)), "would overwrite"),
         (("--csv", "."), "is a folder"),
         (("--plot", "chart.nosuchformat"), "cannot write the plot"),

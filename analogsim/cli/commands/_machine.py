@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 
 from ...errors import AnalogsimError
 
@@ -78,12 +79,15 @@ def run_repetitive(args, board, profile, params, freeze):
     machine = board.machine(profile=profile, params=params, freeze=freeze, samples=args.samples, **solver)
     sweeps = machine.repetitive(period, cycles, reset)
     record = machine.result()
+    said = sys.stderr if args.json else sys.stdout  # stdout is the JSON's alone
     if args.csv:
         write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv), reading=[args.board], option="--csv")
+        print(f"wrote {args.csv}", file=said)
     if args.plot:
         from ...draw.scope import scope_display
 
         write_output(args.plot, "plot", lambda: scope_display(sweeps, args.plot), reading=[args.board], option="--plot")
+        print(f"wrote {args.plot}", file=said)
     if args.json:
         print(json.dumps({
             "board": record.board_path,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ._common import add_timeout
 
-from ...io.files import write_output
+from ...io.files import check_writable, write_output
 from ...io.output import write_text
 
 import sys
@@ -34,6 +34,8 @@ def run(args) -> int:
             f"{target}: the adjoint problem would overwrite the forward problem; name the board differently "
             "or give --problem-out"
         )
+    check_writable(target, "problem file", [args.problem], "--problem-out" if args.problem_out else "-o")  # before computing
+    check_writable(out, "board", [args.problem], "-o")
     forward = load_problem(args.problem)
     adjoint = adjoint_problem(forward, args.input, args.output_var, intensity=intensity, path=str(target))
     ref = os.path.relpath(target.resolve(), out.resolve().parent)

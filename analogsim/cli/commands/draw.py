@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ...errors import AnalogsimError
-from ...io.files import add_allow_outside, write_output
+from ...io.files import add_allow_outside, check_writable, write_output
 from ._common import load_any as _load_any
 
 
@@ -16,6 +16,9 @@ def run(args) -> int:
         raise AnalogsimError("draw: nothing to do; give -o FILE, --geometry FILE.json or --stats")
     if args.geometry and not str(args.geometry).lower().endswith(".json"):
         raise AnalogsimError(f"--geometry {args.geometry}: the geometry is written as .json")
+    for path, what, option in ((args.output, "diagram", "-o"), (args.geometry, "geometry", "--geometry")):
+        if path:
+            check_writable(path, what, [args.board], option)  # before the layout is computed
     board = _load_any(args.board)
     if args.output:
         layout = write_output(args.output, "diagram", lambda: draw_board(board, args.output, title=args.title), option="-o")

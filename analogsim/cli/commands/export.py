@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ...errors import AnalogsimError
-from ...io.files import add_allow_outside, write_output
+from ...io.files import add_allow_outside, check_writable, write_output
 from ...io.output import write_text
 from ...io.formats import formats, read_as, writable
 
@@ -15,6 +15,8 @@ def run(args) -> int:
         raise AnalogsimError(f"--to {args.to}: no such format (analogsim writes {written})")
     if target.write is None:
         raise AnalogsimError(f"--to {target.name}: analogsim reads {target.what}s but does not write them (it writes {written})")
+    if args.output:
+        check_writable(args.output, target.what, [args.board], "-o")  # before the board is read and translated
     source = read_as(args.board, target.makes)
     text = target.write(source, dt=args.dt)
     if args.output:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from ...errors import AnalogsimError
-from ...io.files import write_output
+from ...io.files import check_writable, write_output
 from ...io.output import write_text
 from ...io.formats import formats
 
@@ -20,6 +20,7 @@ def run(args) -> int:
     out = Path(args.output)
     if out.suffix != ".board":
         raise AnalogsimError(f"-o {out}: a board file ends in .board")
+    check_writable(out, "board", [args.file], "-o")  # before the netlist is read and patched
     board = load_circuit(args.file, fmt=args.format, profile=args.profile)
     if args.profile:
         fit_profile(board, args.profile)

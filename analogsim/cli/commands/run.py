@@ -8,8 +8,7 @@ import sys
 import numpy as np
 
 from ...errors import AnalogsimError
-from ...io.files import add_allow_outside, write_output
-from ...io.output import check_output
+from ...io.files import add_allow_outside, check_writable, write_output
 from ...runtime.footprint import MEMORY_FRACTION
 from ...runtime.guard import sample_count
 
@@ -53,9 +52,9 @@ def run(args) -> int:
     sample_count(args.samples, "--samples ")  # (0 is not "the default")
     _check_options(args)
     board = _load_any(args.board)
-    for path, what in ((args.csv, "CSV file"), (args.plot, "plot")):  # refused before the run, not after it
+    for path, what, option in ((args.csv, "CSV file", "--csv"), (args.plot, "plot", "--plot")):  # refused before the run
         if path:
-            check_output(path, what)
+            check_writable(path, what, [args.board], option)
     args.profile = profile_of(args, board)  # with --nonideal: the real machine changed (commands/_machine.py)
     batch = [flag for flag, on in (("--sweep", args.sweep), ("--ensemble", args.ensemble is not None)) if on]
     single = [flag for flag, on in (("--csv", args.csv), ("--plot", args.plot), ("--hold", args.hold), ("--freeze", args.freeze), ("--rep", args.rep)) if on]
@@ -119,11 +118,14 @@ def _single(args, board):
         max_steps=args.max_steps,  # the run guards (analogsim.runtime.guard)
         diverge=args.diverge,
     )
+    said = sys.stderr if args.json else sys.stdout  # stdout is the JSON's alone
     if args.csv:  # outputs only where the user said, failures as one line (analogsim.io.files)
         write_output(args.csv, "CSV file", lambda: result.to_csv(args.csv, machine_units=args.machine_units),
                      reading=[args.board], option="--csv")
+        print(f"wrote {args.csv}", file=said)
     if args.plot:
         write_output(args.plot, "plot", lambda: result.plot(args.plot), reading=[args.board], option="--plot")
+        print(f"wrote {args.plot}", file=said)
     if args.json:
         print(result.to_json(traces=args.traces))
     else:

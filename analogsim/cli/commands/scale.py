@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ._common import add_timeout
 
-from ...io.files import write_output
+from ...io.files import check_writable, write_output
 from ...io.output import write_text
 
 import sys
@@ -24,6 +24,7 @@ def run(args) -> int:
     out = Path(args.output)
     if out.suffix != ".board":
         raise AnalogsimError(f"-o {out}: a board file ends in .board")
+    check_writable(out, "board", [args.problem], "-o")  # before the scaler runs
     ref = os.path.relpath(Path(args.problem).resolve(), out.resolve().parent)
     scaled = scale_problem(problem, time_scale=time_scale, problem_ref=ref)
     write_output(out, "board", lambda: write_text(out, scaled.text), reading=[args.problem], option="-o")  # one-line errors (analogsim.io.files)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ._common import add_timeout
 
-from ...io.files import write_output
+from ...io.files import check_writable, write_output
 from ...io.output import write_text
 
 import sys
@@ -75,6 +75,8 @@ def run(args) -> int:
         raise AnalogsimError(
             f"-o {out}: its problem file {problem_out} would overwrite the source problem; choose another board name"
         )
+    for path, what in ((problem_out, "problem file"), (out, "board")):  # before anything is computed
+        check_writable(path, what, [args.problem], "-o")
     env = {**source.params, "omega": omega}
     setup = system_function_board(
         source,

@@ -6,6 +6,7 @@ from __future__ import annotations
 def run(args) -> int:
     from pathlib import Path
 
+    from ...errors import AnalogsimError
     from ...netlist import load_board
     from ...io.resources import patchboards_dir, repo_root
     from ...scaling import stale_tables, write_tables
@@ -13,10 +14,16 @@ def run(args) -> int:
     boards = [Path(b) for b in args.boards] or sorted(patchboards_dir().glob("*.board"))
     root = repo_root()
     folder = Path(args.out) if args.out else (root / "scaling_tables" if root else Path("scaling_tables"))
+    if root is None and not args.out and not args.check:  # not a checkout: the current folder is the user's
+        raise AnalogsimError("tables: no patchboards/ here (this is not a checkout of analogsim); give --out DIR "
+                             "for the folder the tables go in")
     if args.check:
         stale = stale_tables(boards, folder, load_board)
         for p in stale:
-            print(f"{p}: stale: differs from its board (run `analogsim tables`)")
+            if p.is_file():
+                print(f"{p}: stale: differs from its board (run `analogsim tables`)")
+            else:
+                print(f"{p}: missing (run `analogsim tables`)")
         if not stale:
             print(f"{len(boards)} scaling tables up to date in {folder}")
         return 1 if stale else 0

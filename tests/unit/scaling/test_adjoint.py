@@ -58,6 +58,10 @@ def test_first_order_variance_matches_the_closed_form(tmp_path):
         assert not result.overloads
     report = check_board(board, params={"t1": 2.5})
     assert report.passed and report.worst_pct_fs < 1e-4, report.to_text()
+    # the weighting function: g = b exp(-a (t1 - tau)) at T = t1 - tau, the adjoint problem's output
+    assert "g" in report.variables and not any("not compared" in n for n in report.notes)
+    g = board.run(params={"t1": 2.5})
+    np.testing.assert_allclose(g["g"], b * np.exp(-a * g.problem_t), rtol=0, atol=1e-7)
 
 
 def test_intensity_scales_the_variance(tmp_path):

@@ -39,3 +39,28 @@ def test_table_rows_follow_the_board():
     assert (pots["P2"]["setting"], pots["P2"]["gain"], pots["P2"]["coefficient"], pots["P2"]["element"]) == ("0.4", "10", "4", "A1")
     variables = {r["name"]: r for r in table.rows if r["section"] == "variable"}
     assert variables["x"]["maximum"] == "1" and variables["x"]["element"] == "A3"
+
+
+def test_a_missing_table_is_missing_not_stale(cli, tmp_path):
+    tables = tmp_path / "tables"
+    tables.mkdir()
+    shutil.copy(ROOT / "scaling_tables" / "harmonic_oscillator.csv", tables)
+    status, out, _ = cli("tables", "--check", "--out", tables, BOARDS / "harmonic_oscillator.board")
+    assert status == 1 and out == f"{tables / 'harmonic_oscillator.md'}: missing (run `analogsim tables`)\n"
+
+
+def test_outside_a_checkout_tables_need_out(cli, tmp_path, monkeypatch):
+    from analogsim.io import resources
+
+    installed = tmp_path / "site" / "analogsim"
+    (installed / "patchboards").mkdir(parents=True)
+    shutil.copy(BOARDS / "harmonic_oscillator.board", installed / "patchboards")
+    shutil.copy(BOARDS / "harmonic_oscillator.problem", installed / "patchboards")
+    monkeypatch.setattr(resources, "PACKAGE_DIR", installed)
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    status, _, err = cli("tables")
+    assert status == 2 and "give --out DIR" in err and list(work.iterdir()) == []
+    status, out, _ = cli("tables", "--out", "t")
+    assert status == 0 and out.splitlines() == ["wrote t/harmonic_oscillator.csv", "wrote t/harmonic_oscillator.md"]
