@@ -1,6 +1,6 @@
-"""Replaying ``docs/tutorial.md``: every file it writes, every command it runs.
+"""Replaying ``docs/tutorial.md`` and the README: every file they write, every command they run.
 
-The tutorial is written so that it can be replayed, line by line:
+A document is written so that it can be replayed, line by line:
 
 * a fenced block after ``<!-- file: NAME -->`` is a file the reader writes
   (written into the work folder, replacing any earlier version);
@@ -10,7 +10,13 @@ The tutorial is written so that it can be replayed, line by line:
   the lines it prints (stdout or stderr).  A command must exit with status 0
   and print every line shown, in any order among the lines it prints; numbers
   are compared to 6 significant digits, the rest of the line exactly, and
-  ``...`` stands for anything (figures that depend on the solver's last digits).
+  ``...`` stands for anything (figures that depend on the solver's last digits);
+* a command's comment (``# ...``) is not passed to it; a comment that says
+  ``exits N`` expects exit status N instead of 0; arguments with ``*`` are
+  expanded as a shell would (``patchboards/*``);
+* a ``sh`` block holds commands without their output (the README's quick
+  start): its ``analogsim`` commands are run (joined by ``&&`` or one a line),
+  the others (``pip install``, ``python -m pytest``) are the reader's set-up.
 
 The commands run in-process (:func:`analogsim.cli.main`), in the work folder.
 """
@@ -32,6 +38,7 @@ from ..io.output import write_text
 __all__ = ["Step", "steps", "replay", "TutorialError"]
 
 _BLOCK = re.compile(r"(?:<!-- (?P<what>file|output): (?P<name>[^ ]+) -->\s*\n)?```(?P<info>[^\n]*)\n(?P<body>.*?)^```", re.S | re.M)
+_EXITS = re.compile(r"#.*?\bexits? (\d+)\b")
 _NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
@@ -62,7 +69,20 @@ def steps(markdown: str) -> list[Step]:
                     out.append(Step("command", line + offset + 1, text=row[2:].strip()))
                 elif row.strip() and out and out[-1].kind == "command":
                     out[-1].expected.append(row)
+        elif m.group("info").strip() == "sh":
+            for offset, row in enumerate(body.splitlines()):
+                out += [Step("command", line + offset + 1, text=part.strip())
+                        for part in row.split("&&") if part.strip().startswith("analogsim ")]
     return out
+
+
+def _argv(command: str, folder: Path) -> list[str]:
+    """A command's words, its comment dropped and ``*`` patterns expanded in ``folder``."""
+    argv = []
+    for word in shlex.split(command, comments=True):
+        matches = sorted(str(p.relative_to(folder)) for p in folder.glob(word)) if "*" in word else []
+        argv += matches or [word]
+    return argv
 
 
 @contextmanager
@@ -111,7 +131,7 @@ def replay(tutorial: Path, folder: Path) -> list[tuple[Step, str]]:
             if got != step.text:
                 raise TutorialError(f"{step.name} is not what the tutorial shows; it reads:\n{got}", where)
             continue
-        argv = shlex.split(step.text)
+        argv = _argv(step.text, folder)
         if argv[:1] != ["analogsim"]:
             raise TutorialError(f"command {step.text!r}: the tutorial runs only `analogsim` commands", where)
         out, err = io.StringIO(), io.StringIO()
@@ -121,7 +141,8 @@ def replay(tutorial: Path, folder: Path) -> list[tuple[Step, str]]:
             except SystemExit as exc:  # argparse
                 status = exc.code
         printed = out.getvalue() + err.getvalue()
-        if status != 0:
+        exits = _EXITS.search(step.text)
+        if status != (int(exits.group(1)) if exits else 0):
             raise TutorialError(f"`{step.text}` exited with status {status}:\n{printed}", where)
         lines = printed.splitlines()
         for want in step.expected:
