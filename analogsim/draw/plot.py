@@ -26,7 +26,8 @@ __all__ = ["strip_chart", "recorder_panels", "xy_plot", "bode_plot", "surface_pl
 
 def strip_chart(result, path: str | Path | None = None, channels=None, title: str | None = None):
     """Channels on a shared time axis in machine units, with the ±1 overload
-    lines, and a red mark where each overload began."""
+    lines, and a red mark where each overload began; each strip says what one
+    machine unit stands for (``machine units; 1 = 0.25 m``), the title is the board's."""
     names = list(channels or result.traces)
     fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(8, 1.6 * len(names) + 0.8), squeeze=False)
     lamps = {o.net: o for o in result.overloads}
@@ -38,14 +39,14 @@ def strip_chart(result, path: str | Path | None = None, channels=None, title: st
         for level in (-1.0, 1.0):
             ax.axhline(level, color="0.6", lw=0.6, ls="--")
         ax.set_ylim(-1.25, 1.25)
-        ax.set_ylabel(name, rotation=0, ha="right", va="center")
+        ax.set_ylabel(_axis_label(result, name).replace("  (", "\n("), rotation=0, ha="right", va="center", fontsize=8)
         ax.grid(True, color="0.9", lw=0.5)
         over = lamps.get(nets_of.get(name))
         if over is not None:
             ax.axvline(over.time, color="red", lw=1.0)
             ax.annotate(f"overload {over.element}", (over.time, 1.05), color="red", fontsize=8)
-    axes[-1, 0].set_xlabel("machine time (s)")
-    fig.suptitle(textwrap.fill(title or (Path(result.board_path).name if result.board_path else "run"), 80))
+    axes[-1, 0].set_xlabel(time_label(result))
+    fig.suptitle(textwrap.fill(title or getattr(result, "title", "") or (Path(result.board_path).name if result.board_path else "run"), 80))
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path)
@@ -98,6 +99,14 @@ def _channel_net(result, name: str) -> str | None:
 def _axis_label(result, name: str) -> str:
     scale, unit = result.scales.get(name, 1.0), result.units.get(name, "")
     return f"{name}  (machine units; 1 = {scale:g} {unit})".replace(" )", ")")
+
+
+def time_label(result) -> str:
+    """The time axis: machine seconds, and the problem's time they stand for when it differs."""
+    if (result.time_unit, result.time_per_second, result.time_start) == ("s", 1.0, 0.0):
+        return "machine time (s)"
+    start = f"{result.time_start:g} + " if result.time_start else ""
+    return f"machine time (s); problem time = {start}{result.time_per_second:g} {result.time_unit} per s"
 
 
 def _finish(fig, path):

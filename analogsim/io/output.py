@@ -39,6 +39,9 @@ __all__ = [
     "save_figure",
 ]
 
+#: The least resolution of a raster picture (PNG), dots per inch.
+DPI = 150
+
 #: real path -> (the path as the command named it, what it is), while inputs are tracked.
 _INPUTS: ContextVar[dict | None] = ContextVar("analogsim_inputs", default=None)
 
@@ -152,7 +155,9 @@ def write_text(path, text: str, encoding: str = "utf-8", what: str = "output") -
 
 
 def save_figure(fig, path, what: str = "plot", **kwargs) -> None:
-    """``fig.savefig(path)`` through a temporary file (the format from ``path``'s suffix)."""
+    """``fig.savefig(path)`` through a temporary file (the format from ``path``'s suffix;
+    raster images at :data:`DPI` unless asked for more)."""
     kwargs.setdefault("format", Path(path).suffix.lstrip(".").lower() or "png")
+    kwargs["dpi"] = max(float(kwargs.get("dpi") or DPI), DPI)
     with replacing(path, what) as tmp:
         fig.savefig(tmp, **kwargs)

@@ -85,3 +85,20 @@ def test_statistics_need_members():
         run.mean("x")
     with pytest.raises(RunError, match="the sweep has no channel 'y'"):
         sweep.variance("y")
+
+
+def test_the_strip_chart_says_units_and_title_at_150_dpi(tmp_path):
+    from PIL import Image
+
+    import analogsim
+
+    from tests.support import BOARDS
+
+    result = analogsim.load(BOARDS / "fig25_system_function_w0p1.board").run(samples=101)
+    fig = result.plot(None)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels[2] == "dHr\n(machine units; 1 = 0.05 1/km)" and labels[0] == "Hr\n(machine units; 1 = 0.2)"
+    assert fig.texts[0].get_text().startswith("Figure 25: system function")
+    assert fig.axes[-1].get_xlabel() == "machine time (s); problem time = 2 + 1 km per s"
+    result.plot(tmp_path / "f.png")
+    assert Image.open(tmp_path / "f.png").info["dpi"][0] >= 149.9
