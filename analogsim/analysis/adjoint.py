@@ -17,7 +17,7 @@ run in a reversed variable ``T = t1 - τ`` that starts at the output instant
 
 gives the variance of ``y(t1)`` for white noise of intensity ``Q``
 (``E[x(t) x(t')] = Q δ(t - t')``) switched on at ``t0`` with zero state:
-one run per output instant (equations.md §2).
+one run per output instant (docs/adjoint.md).
 
 :func:`adjoint_problem` writes this as a problem file of its own (the
 reference ``analogsim check`` compares the adjoint board with), with the
@@ -29,7 +29,7 @@ piecewise-linear function, constant beyond its ends), a function by putting
 ``t1 - T`` for its argument.
 
 An equation that needs a derivative of the input (``b1 x'`` in the wind
-filter) is written in state-space form first (equations.md §1 shows the
+filter) is written in state-space form first (docs/adjoint.md derives the
 realization); a problem file has no derivative of a table to offer anyway.
 Terms that hold neither a state nor the input (a deterministic forcing)
 move the mean, not the variance: they are left out, with a warning.
@@ -94,7 +94,7 @@ def linear_system(problem: Problem, input: str, output: str) -> LinearSystem:
         raise ProblemError(
             f"--input {input}: {kind}; the white-noise input must be a table or function of "
             f"{problem.independent.name} (there are: {', '.join(coefficients) or 'none'}); an input whose "
-            "derivative the equations need is written in state-space form first (equations.md §1)",
+            "derivative the equations need is written in state-space form first (docs/adjoint.md, the forward board)",
             problem.location,
         )
     names, keys = problem.state_names(), problem.state_keys()

@@ -1,4 +1,4 @@
-"""Nonstationary variance of the wind shaping filter (equations.md §1-2).
+"""Nonstationary variance of the wind shaping filter (derived in docs/adjoint.md).
 
 The filter ``y'' + a1 y' + a0 y = b1 x' + b0 x``, driven by unit white noise
 ``x(h)`` switched on at ``h0`` with zero state, is realized in state space as
@@ -72,7 +72,7 @@ def _ab(piece, h: float) -> tuple[float, float, float, float]:
 
 
 def state_space(model) -> StateSpace:
-    """The state-space realization of the wind filter (equations.md §1).
+    """The state-space realization of the wind filter (docs/adjoint.md, the forward board).
 
     Parameters
     ----------

@@ -230,7 +230,7 @@ def combined_problem_text(data: VehicleData, t_start: float) -> str:
     """(48): the vehicle with the wind filter appended, driven by unit white noise ``x``."""
     lines = _header(data, [
         "The combined system (48) of the launch-vehicle report: the pitch plane (45) with the interim wind",
-        "filter appended, the filter converted from altitude to flight time (equations.md section 6):",
+        "filter appended, the filter converted from altitude to flight time (docs/launch-vehicle.md, the chain rule):",
         "",
         "  p'   = a11 p + a12 phi + a13 r + c1 vw",
         "  phi' = p",

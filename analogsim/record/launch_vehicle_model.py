@@ -511,7 +511,7 @@ def _piece(model, h_mid_km: float):
 
 
 def wind_in_time(piece, h_km: float, v_kms: float, dv_kms2: float, scale: float = 1.0) -> tuple[float, float, float, float]:
-    """The wind filter with flight time as independent variable (equations.md §6).
+    """The wind filter with flight time as independent variable (docs/launch-vehicle.md, the chain rule).
 
     Here ``v`` is the **altitude rate** ``dh/dt`` (``h = ∫ v dt``), which on an
     inclined path is ``v sin γ``, not the vehicle's speed along it.

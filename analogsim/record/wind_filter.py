@@ -2,7 +2,7 @@
 files beside them.
 
 ``patchboards/wind_filter_forward.board`` realizes the filter (2) in the
-state-space form of equations.md §1 (no differentiator), driven by a noise
+state-space form derived in docs/adjoint.md (no differentiator), driven by a noise
 generator; ``patchboards/wind_filter_adjoint.board`` is its adjoint, written
 by ``analogsim adjoint`` from ``wind_filter_forward.problem``.
 

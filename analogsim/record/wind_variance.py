@@ -1,7 +1,7 @@
 """``reproduce wind-variance``: the nonstationary variance of the wind filter
 by the adjoint method on the emulated machine, beside three references.
 
-The report's central method (its section II-2, equations.md §2): the
+The report's central method (its section II-2; docs/adjoint.md): the
 variance of the shaping filter's output at altitude ``h1`` is one run of
 the *adjoint* board -- machine time forward, altitude backwards from ``h1``,
 ``g(h1, τ) = λ·B`` squared and integrated -- instead of an ensemble of

@@ -4,7 +4,7 @@ By definition (5) the system function is the Fourier transform of the
 weighting function, ``H(jω, h1) = ∫ g(h1, τ) e^{-jω(h1-τ)} dτ``; with the
 input switched on at ``h0`` and the filter at rest it is also the solution
 of (28)-(29) from the zero state ``H(h0) = 0``, ``Hr'(h0) = b1(h0)``,
-``Hi'(h0) = 0`` (equations.md §3).  The two routes share nothing but the
+``Hi'(h0) = 0`` (docs/system-functions.md, the start).  The two routes share nothing but the
 coefficients:
 
 * **transform of g**: one run of the adjoint board per ``h1`` with a

@@ -26,3 +26,15 @@ def test_shipped_files_are_found_outside_a_checkout(tmp_path, monkeypatch):
     assert resources.patchboards_dir() == installed / "patchboards"
     monkeypatch.chdir(ROOT / "docs")  # inside the repository: its own boards
     assert resources.patchboards_dir() == ROOT / "patchboards"
+
+
+def test_the_docs_cite_only_files_the_repository_has():
+    import re
+
+    texts = {p: p.read_text(encoding="utf-8") for p in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")]}
+    for path, text in texts.items():
+        for target in re.findall(r"\]\(([^)#\s]+\.md)(?:#[^)]*)?\)", text):  # markdown links to documents
+            assert (path.parent / target).is_file(), f"{path.name} links to {target}"
+    sources = [*texts.values(), *(p.read_text(encoding="utf-8") for p in (ROOT / "analogsim").rglob("*.py"))]
+    for name in ("equations.md", "launch-vehicle-data.md"):  # notes outside the repository
+        assert not any(name in text for text in sources), name

@@ -366,7 +366,7 @@ def test_an_input_that_depends_on_the_output_is_refused():
 
 
 def test_the_zero_start_formula_reduces_to_the_known_cases():
-    # first order: H(t0) = 0; second order with B = b1 p + b0: H' = b1 (equations.md §3)
+    # first order: H(t0) = 0; second order with B = b1 p + b0: H' = b1 (docs/system-functions.md, the start)
     np.testing.assert_array_equal(zadeh.zero_state_start(euler(), 3.0), [0.0])
     alpha, beta = [2.0, 3.5, 2.5, 1.0], [0.5, 0.2, 1.5]
     start = zadeh.zero_state_start(zadeh.linear_system(constant_problem(alpha, beta)), 0.7)

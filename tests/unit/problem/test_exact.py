@@ -175,7 +175,7 @@ def test_forced_oscillator_with_function():
 
 
 def test_time_varying_first_order_euler_equation():
-    # y' + y/(a + t) = 1, y(0) = 0:  y = ((a + t)^2 - a^2) / (2 (a + t))   (equations.md section 5)
+    # y' + y/(a + t) = 1, y(0) = 0:  y = ((a + t)^2 - a^2) / (2 (a + t))   (docs/system-functions.md, the Euler equation)
     p = parse_problem("independent t from=0 to=10\nparam a = 1\nvar y max=6\neq y' = 1 - y/(a + t)\n")
     t = np.linspace(0, 10, 201)
     sol = solve_exact(p, t_eval=t)

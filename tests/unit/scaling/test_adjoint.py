@@ -71,7 +71,7 @@ def test_intensity_scales_the_variance(tmp_path):
 
 
 def test_time_varying_coefficient_from_a_function_euler_equation(tmp_path):
-    # Y' + Y/(a + t) = X (equations.md §5): g(t1, τ) = (a + τ)/(a + t1), so
+    # Y' + Y/(a + t) = X (docs/system-functions.md, the Euler equation): g(t1, τ) = (a + τ)/(a + t1), so
     # σ²(t1) = ((a + t1)³ - (a + t0)³) / (3 (a + t1)²)
     text = """
 independent t from=0.5 to=4
