@@ -366,7 +366,9 @@ def _state_keys(variables) -> set[str]:
 
 
 def _describe(key, c, v, n) -> str:
-    names = " ".join(display_name(f) for f in key) or "1"
+    if not key:  # a constant term: the reference bus through a pot
+        return f"the constant {c:.6g} in {prime_name(v.name, n)}"
+    names = " ".join(display_name(f) for f in key)
     return f"{c:.6g} {names} in {prime_name(v.name, n)}"
 
 

@@ -133,3 +133,13 @@ def test_property_scale_run_check_on_random_stable_linear_problems(text, tmp_pat
     (folder / "p.board").write_text(scaled.text)
     report = check_board(load_board(folder / "p.board"))
     assert report.passed, text + "\n" + scaled.text + "\n" + report.to_text()
+
+
+def test_a_constant_terms_pot_says_it_is_a_constant():
+    from analogsim.problem import parse_problem
+    from analogsim.scaling.scaler import scale_problem
+
+    text = "independent t unit=s from=0 to=2\nvar x unit=m max=10\nmax x' = 10\neq x'' = 4 - x\n"
+    board = scale_problem(parse_problem(text, "c.problem")).text
+    pot = next(line for line in board.splitlines() if " -ref " in line and " pot " in line)
+    assert pot.split("#", 1)[1].strip() == "the constant 4 in x'': coefficient 0.4"  # 4 / (the max 10 of x', which A1 integrates it into)
