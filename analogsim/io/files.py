@@ -53,6 +53,7 @@ __all__ = [
     "outside_allowed",
     "write_output",
     "check_writable",
+    "output_folder",
     "add_allow_outside",
     "MAX_FILE_BYTES",
     "ABSENT",
@@ -254,6 +255,24 @@ def check_writable(path: str | os.PathLike, what: str, reading: Iterable = (), o
         raise AnalogsimError(f"cannot write the {what}: {err.strerror or err}", loc) from None
     except ValueError as err:
         raise AnalogsimError(f"cannot write the {what}: {err}", loc) from None
+
+
+def output_folder(path: str | os.PathLike, what: str = "plots", option: str | None = None) -> Path:
+    """The folder ``path`` for the command's ``what`` (``--plot DIR``), made if missing; one error
+    naming the option if it cannot be (a file in the way, no permission)."""
+    shown = f"{what} ({option})" if option else what
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise AnalogsimError(f"cannot make the folder for the {shown}: a file is in the way", Location(str(path))) from None
+    except OSError as err:
+        raise AnalogsimError(f"cannot make the folder for the {shown}: {err.strerror or err}", Location(str(path))) from None
+    except ValueError as err:
+        raise AnalogsimError(f"cannot make the folder for the {shown}: {err}", Location(str(path))) from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise AnalogsimError(f"cannot write the {shown}: the folder is not writable", Location(str(path)))
+    return folder
 
 
 def write_output(path: str | os.PathLike, what: str, write: Callable[[], object], reading: Iterable = (),

@@ -120,5 +120,5 @@ def to_text(title: str, rows: list[dict], notes: list[str], plots: list[str], wi
         out.append("")
     for note in notes:
         out += _wrapped(f"note: {note}", width, "      ")
-    out += [f"plot: {p}" for p in plots]  # a path is shown whole, however long
+    out += [f"wrote {p}" for p in plots]  # a path is shown whole, however long
     return "\n".join(out)

@@ -41,3 +41,12 @@ def test_an_output_that_cannot_be_written_is_refused_before_any_work(cli, tmp_pa
     status, out, err = cli(*args)
     assert status == 2 and out == "" and "afile' is not a folder" in err and len(err.splitlines()) == 1, err
     assert sorted(os.listdir(tmp_path)) == ["afile"]  # nothing computed, nothing written
+
+
+@pytest.mark.parametrize("command", [("demo", "harmonic-oscillator"), ("reproduce", "euler")])
+def test_a_plot_folder_with_a_file_in_the_way_is_one_line(cli, tmp_path, monkeypatch, command):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "pics").write_text("a file\n")
+    status, out, err = cli(*command, "--plot", "pics")
+    assert (status, out) == (2, "") and err == "pics: error: cannot make the folder for the " + (
+        "pictures" if command[0] == "demo" else "plots") + " (--plot): a file is in the way\n"

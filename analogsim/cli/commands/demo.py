@@ -12,6 +12,10 @@ def run(args) -> int:
         for demo in demos.DEMOS.values():
             print(f"{demo.name:<20} {demo.description}")
         return 0
+    if args.plot:  # made (or refused) before the work
+        from ...io.files import output_folder
+
+        output_folder(args.plot, "pictures", "--plot")
     outcome = demos.run_demo(args.name, plot_dir=args.plot, profile=args.profile)
     print(outcome.to_text())
     return 0 if outcome.passed else 1

@@ -19,10 +19,10 @@ def run(args) -> int:
         for name, (_, description) in record.REGISTRY.items():  # within the text's width, as the results are
             print(textwrap.fill(description, WIDTH, initial_indent=f"{name:<20} ", subsequent_indent=" " * 21))
         return 0
-    if args.plot:
-        from pathlib import Path
+    if args.plot:  # made (or refused) before the work
+        from ...io.files import output_folder
 
-        Path(args.plot).mkdir(parents=True, exist_ok=True)
+        output_folder(args.plot, "plots", "--plot")
     options = {key: value for key, value in (("seed", args.seed), ("members", args.members), ("sigma", args.sigma))
                if value is not None}
     if args.no_tolerances:
