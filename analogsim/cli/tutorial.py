@@ -38,7 +38,7 @@ from ..io.output import write_text
 __all__ = ["Step", "steps", "replay", "TutorialError"]
 
 _BLOCK = re.compile(r"(?:<!-- (?P<what>file|output): (?P<name>[^ ]+) -->\s*\n)?```(?P<info>[^\n]*)\n(?P<body>.*?)^```", re.S | re.M)
-_EXITS = re.compile(r"#.*?\bexits? (\d+)\b")
+_EXITS = re.compile(r"#.*?\bexits (\d+)\b")
 _NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 

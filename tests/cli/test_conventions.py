@@ -38,7 +38,7 @@ def test_every_help_describes_its_positionals_and_ends_with_examples(cli, comman
     assert positional and all(len(line.split()) > 1 or line.startswith(" " * 10) for line in positional), positional
     tail = out.rsplit("examples:\n", 1)[1].splitlines()
     shown = [line.strip() for line in tail if line.startswith("  analogsim ")]
-    assert 1 <= len(shown) <= 3 and shown == [line for line, _ in EXAMPLES[command]]
+    assert 2 <= len(shown) <= 3 and shown == [line for line, _ in EXAMPLES[command]]
 
 
 def test_check_says_where_with_the_problems_variable_and_unit(cli):
@@ -46,3 +46,16 @@ def test_check_says_where_with_the_problems_variable_and_unit(cli):
     assert status == 0
     hr = next(line for line in out.splitlines() if line.strip().startswith("Hr (Hr)"))
     assert " at h = " in hr and hr.endswith(" km") and "  " not in hr.strip()  # Hr has no unit: no double space
+
+
+def test_every_example_runs_as_written_from_a_checkouts_root(tmp_path):
+    import shutil
+
+    from analogsim.cli.tutorial import replay
+
+    for folder in ("patchboards", "examples"):
+        shutil.copytree(ROOT / folder, tmp_path / folder)
+    page = tmp_path / "examples.md"  # the examples, as a document the replay reads
+    page.write_text("```sh\n" + "\n".join(f"{line}  # {what}" for lines in EXAMPLES.values() for line, what in lines) + "\n```\n")
+    done = replay(page, tmp_path)
+    assert len(done) == sum(map(len, EXAMPLES.values()))

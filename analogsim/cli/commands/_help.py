@@ -1,5 +1,5 @@
-"""The examples that end every subcommand's ``--help`` (each one a line of the README or
-the tutorial, or runs as written from a checkout's root)."""
+"""The examples that end every subcommand's ``--help``: two or three each, in order, run as
+written from a checkout's root (a test runs them all)."""
 
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ EXAMPLES: dict[str, list[tuple[str, str]]] = {
     "run": [
         ("analogsim run patchboards/overload_demo.board", "final values; A1 overloads at t = 4.60517 s"),
         ("analogsim run patchboards/damped_oscillator.board --csv damped.csv --plot damped.png", "every sample, in problem units"),
-        ("analogsim run patchboards/overload_demo.board --fail-on-overload", "exit status 3: a lamp lit"),
+        ("analogsim run patchboards/overload_demo.board --fail-on-overload", "exits 3: a lamp lit"),
     ],
     "lint": [
         ("analogsim lint patchboards/*", "every shipped file: exit 0 clean, 1 warnings, 2 errors"),
-        ("analogsim lint spring.problem", "a problem file before scaling it"),
+        ("analogsim lint patchboards/mass_spring_damper.problem", "a problem file before scaling it"),
     ],
     "check": [
         ("analogsim check patchboards/harmonic_oscillator.board", "PASSED within 0.1% of full scale"),
@@ -24,7 +24,7 @@ EXAMPLES: dict[str, list[tuple[str, str]]] = {
     ],
     "scale": [
         ("analogsim scale patchboards/mass_spring_damper.problem -o msd.board", "the worked example of docs/scaling.md"),
-        ("analogsim scale spring.problem -o spring.board", "the tutorial's board"),
+        ("analogsim scale patchboards/harmonic_oscillator.problem -o h/h.board --time-scale 2", "two problem seconds a machine second"),
     ],
     "tables": [
         ("analogsim tables --check", "scaling_tables/ up to date with patchboards/"),
@@ -33,26 +33,33 @@ EXAMPLES: dict[str, list[tuple[str, str]]] = {
     "reproduce": [
         ("analogsim reproduce list", "the reproducible results"),
         ("analogsim reproduce table1", "Table 1 beside the report's columns"),
-        ("analogsim reproduce table1 --json", "every field, as JSON"),
+        ("analogsim reproduce euler --json --plot figures", "every field as JSON, and the figures in figures/"),
     ],
     "sysfun": [
         ("analogsim sysfun patchboards/wind_shaping_filter.problem --omega 0.1 -o sf/sf.board", "a system-function board"),
+        ("analogsim sysfun patchboards/wind_shaping_filter.problem --omega 0.01 --start frozen -o sf/frozen.board",
+         "starting on the frozen system function (Figure 30)"),
     ],
     "import": [
         ("analogsim import examples/interop/lorenz.dda -o lorenz.board --profile reac", "a DDA program, patched for the REAC"),
+        ("analogsim import examples/interop/lorenz.json -o lucidac.board", "a LUCIDAC circuit"),
     ],
     "export": [
         ("analogsim export patchboards/harmonic_oscillator.board --to dda", "a board as a DDA program"),
+        ("analogsim export patchboards/harmonic_oscillator.board --to dda -o h.dda", "... into a file"),
     ],
     "adjoint": [
         ("analogsim adjoint patchboards/wind_filter_forward.problem --input x --output y -o adj/adj.board",
          "the adjoint board"),
+        ("analogsim run adj/adj.board --set h1=7", "sigma2: the variance at 7 km"),
     ],
     "potset": [
         ("analogsim potset patchboards/fig25_system_function_w0p1.board --profile reac", "dials set under load"),
+        ("analogsim potset patchboards/damped_oscillator.board --json", "the same as JSON"),
     ],
     "draw": [
         ("analogsim draw patchboards/bouncing_ball.board -o ball.svg", "the computer diagram"),
+        ("analogsim draw patchboards/fig25_system_function_w0p1.board -o fig25.png", "Figure 25, as a PNG"),
     ],
     "demo": [
         ("analogsim demo list", "the gallery"),
