@@ -90,3 +90,16 @@ def test_the_record_in_problem_units_from_python():
 def test_fail_on_overload_exits_3_when_a_lamp_lit(cli, board, status):
     assert cli("run", BOARDS / board, "--fail-on-overload")[0] == status
     assert cli("run", BOARDS / board)[0] == 0
+
+
+def test_a_sweeps_table_is_in_problem_units(cli):
+    args = ("run", BOARDS / "sysfun_sweep.board", "--sweep", "omega=0.001:1:3", "--quiet", "--samples", "101")
+    status, out, err = cli(*args)
+    assert status == 0, err
+    status, js, _ = cli(*args, "--json")
+    data = json.loads(js)
+    lines = out.splitlines()
+    assert lines[0].startswith(f"final values at t = {data['t_end']:g} s, problem units: Hr [1]")
+    for line, hr, mu in zip(lines[1:], data["final_problem_units"]["Hr"], data["final"]["Hr"]):
+        shown = float(line.split("Hr=")[1].split()[0])
+        assert shown == pytest.approx(hr, rel=1e-5) and hr == pytest.approx(mu * data["scales"]["Hr"], rel=1e-12)

@@ -154,8 +154,11 @@ def _sweep(args, board, params):
     if args.json:
         print(result.to_json(traces=args.traces))
     else:
+        units = "  ".join(f"{c} [{result.units.get(c) or '1'}]" for c in result.traces)
+        print(f"final values at t = {result.t_end:g} s, problem units: {units}")
+        final = result.final_problem
         for j, v in enumerate(result.values):
-            finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.traces)
+            finals = "  ".join(f"{c}={final[c][j]:+.6g}" for c in result.traces)
             lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads_of(j)) or "no overloads"
             print(f"{name}={v:<12g} {finals}  {lamps}")
     return result
