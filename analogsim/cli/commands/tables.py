@@ -27,6 +27,9 @@ def run(args) -> int:
         if not stale:
             print(f"{len(boards)} scaling tables up to date in {folder}")
         return 1 if stale else 0
+    from ...io.files import output_folder
+
+    output_folder(folder, "scaling tables", "--out" if args.out else None)  # made (or refused) before the work
     for p in write_tables(boards, folder, load_board):
         print(f"wrote {p}")
     return 0

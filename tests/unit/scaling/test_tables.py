@@ -64,3 +64,9 @@ def test_outside_a_checkout_tables_need_out(cli, tmp_path, monkeypatch):
     assert status == 2 and "give --out DIR" in err and list(work.iterdir()) == []
     status, out, _ = cli("tables", "--out", "t")
     assert status == 0 and out.splitlines() == ["wrote t/harmonic_oscillator.csv", "wrote t/harmonic_oscillator.md"]
+
+
+def test_a_file_in_the_way_of_the_tables_folder_is_one_line(cli, tmp_path):
+    (tmp_path / "tf").write_text("a file\n")
+    status, out, err = cli("tables", BOARDS / "harmonic_oscillator.board", "--out", tmp_path / "tf")
+    assert (status, out) == (2, "") and err.endswith("cannot make the folder for the scaling tables (--out): a file is in the way\n")
