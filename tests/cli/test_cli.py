@@ -118,7 +118,7 @@ def test_a_reader_that_stops_reading_gets_no_traceback(tmp_path):
     first = proc.stdout.readline()
     proc.stdout.close()
     err = proc.stderr.read().decode()
-    assert proc.wait(timeout=120) == 0 and first.startswith(b"omega=")
+    assert proc.wait(timeout=120) == 0 and first.startswith(b"final values at t = ")
     assert "Traceback" not in err and "BrokenPipe" not in err
 
 

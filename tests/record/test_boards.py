@@ -77,6 +77,6 @@ def test_result_csv_has_time_then_channels(tmp_path):
     out = tmp_path / "r.csv"
     r.to_csv(out)
     lines = out.read_text().splitlines()
-    assert lines[0] == "t,x,xdot"
+    assert lines[0] == "t [s],problem_t [s],x [m],xdot [m/s]"
     assert len(lines) == 12
-    assert float(lines[-1].split(",")[1]) == pytest.approx(0.5 * math.cos(1.0), abs=1e-9)
+    assert float(lines[-1].split(",")[2]) == pytest.approx(0.5 * math.cos(1.0), abs=1e-9)  # x, 1 m a machine unit

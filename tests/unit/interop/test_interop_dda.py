@@ -239,7 +239,7 @@ def test_run_lint_import_export_from_the_command_line(cli, tmp_path):
     csv_path = tmp_path / "h.csv"
     status, out, err = cli("run", prog, "--until", "6.283185307179586", "--csv", csv_path)
     assert status == 0, err
-    assert csv_path.read_text().splitlines()[0] == "t,v,x"
+    assert csv_path.read_text().splitlines()[0] == "t [s],problem_t [t],v [1],x [1]"
     assert cli("lint", prog)[:2] == (0, "")
     board_path = tmp_path / "h.board"
     status, out, err = cli("import", prog, "-o", board_path)

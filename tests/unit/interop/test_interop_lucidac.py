@@ -171,4 +171,4 @@ def test_import_from_the_command_line(cli, tmp_path):
     assert analogsim.load(out) == load_lucidac(EXAMPLES / "lorenz.json")
     csv_path = tmp_path / "l.csv"
     assert cli("run", EXAMPLES / "lorenz.json", "--until", "1", "--csv", csv_path)[0] == 0
-    assert csv_path.read_text().splitlines()[0] == "t,I0,I1,I2,M0,M1"
+    assert csv_path.read_text().splitlines()[0] == "t [s],problem_t [t],I0 [1],I1 [1],I2 [1],M0 [1],M1 [1]"
