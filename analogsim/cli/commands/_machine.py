@@ -99,9 +99,11 @@ def run_repetitive(args, board, profile, params, freeze):
             "notes": record.notes,
         }, indent=2))
         return record
-    print(f"repetitive operation: {cycles} cycles of {period:g} s (IC {reset:g} s, OP {period - reset:g} s)")
+    print(f"repetitive operation: {cycles} cycles of {period:g} s (IC {reset:g} s, OP {period - reset:g} s), "
+          "each cycle's final values in problem units")
     for c, s in enumerate(sweeps, 1):
-        finals = "  ".join(f"{name}={value:+.9f}" for name, value in s.final.items())
+        finals = "  ".join(f"{name}={value:+.9g}" + (f" {s.units[name]}" if s.units.get(name) else "")
+                           for name, value in s.final_problem.items())
         lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in s.overloads) or "no overloads"
         print(f"  cycle {c:>3}: {finals}  {lamps}")
     for note in record.notes:
