@@ -81,7 +81,7 @@ def run_repetitive(args, board, profile, params, freeze):
     record = machine.result()
     said = sys.stderr if args.json else sys.stdout  # stdout is the JSON's alone
     if args.csv:
-        write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv), reading=[args.board], option="--csv")
+        write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv, getattr(args, "machine_units", False)), reading=[args.board], option="--csv")
         print(f"wrote {args.csv}", file=said)
     if args.plot:
         from ...draw.scope import scope_display
@@ -111,13 +111,17 @@ def run_repetitive(args, board, profile, params, freeze):
     return record
 
 
-def _sweeps_csv(sweeps, path) -> None:
+def _sweeps_csv(sweeps, path, machine_units: bool = False) -> None:
+    """One row a sample of every cycle: the cycle, its machine time, the channels (problem
+    units, ``x [m]``; with ``machine_units``, as the machine holds them)."""
     names = list(sweeps[0].traces) if sweeps else []
     from ...io.output import open_replacing
 
     with open_replacing(path, "w", "CSV file", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["cycle", "t", *names])
+        heads = names if machine_units or not sweeps else [sweeps[0].column(n) for n in names]
+        writer.writerow(["cycle", "t" if machine_units else "t [s]", *heads])
         for c, s in enumerate(sweeps, 1):
+            values = s.traces if machine_units else s.problem_traces
             for i, t in enumerate(s.t):
-                writer.writerow([c, repr(float(t)), *(repr(float(s.traces[n][i])) for n in names)])
+                writer.writerow([c, repr(float(t)), *(repr(float(values[n][i])) for n in names)])

@@ -67,6 +67,8 @@ def run(args) -> int:
         )
     if args.traces and not args.json:
         raise AnalogsimError("--traces is a part of --json: give --json --traces (or --csv FILE for a table of every sample)")
+    if args.traces and args.rep:
+        raise AnalogsimError("--traces and --rep do not go together: --rep --csv FILE writes every sample of every cycle")
     if args.machine_units and not args.csv:
         raise AnalogsimError("--machine-units says what --csv writes: give it with --csv FILE")
     if args.rep:  # repetitive operation

@@ -389,7 +389,7 @@ def test_repetitive_operation_from_the_cli(cli, tmp_path):
     for cycle in data["cycles"]:  # half a period from x = 0.5 each time on the ideal machine
         assert cycle["final"]["x"] == pytest.approx(-0.5, abs=1e-8)
     rows = csv_path.read_text().splitlines()
-    assert rows[0] == "cycle,t,x,xdot" and rows[-1].startswith("3,")
+    assert rows[0] == "cycle,t [s],x [m],xdot [m/s]" and rows[-1].startswith("3,")
     png = tmp_path / "scope.png"
     assert cli("run", HO, "--rep", "1:4", "--plot", png)[0] == 0 and png.stat().st_size > 1000
     status, out, _ = cli("run", HO, "--rep", "1:2:0.25", "--profile", "reac")
