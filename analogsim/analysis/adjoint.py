@@ -46,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, did_you_mean
 from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, prime_name, split_name
@@ -92,14 +92,14 @@ def linear_system(problem: Problem, input: str, output: str) -> LinearSystem:
     if input not in coefficients:
         kind = "a variable" if input in problem.variables else "not a table or function of the problem"
         raise ProblemError(
-            f"--input {input}: {kind}; the white-noise input must be a table or function of "
+            f"--input {input}: {kind}{did_you_mean(input, coefficients)}; the white-noise input must be a table or function of "
             f"{problem.independent.name} (there are: {', '.join(coefficients) or 'none'}); an input whose "
             "derivative the equations need is written in state-space form first (docs/adjoint.md, the forward board)",
             problem.location,
         )
     names, keys = problem.state_names(), problem.state_keys()
     if output not in names:
-        raise ProblemError(f"--output {output}: not a state of the problem (the state is {', '.join(names)})", problem.location)
+        raise ProblemError(f"--output {output}: not a state of the problem{did_you_mean(output, names)} (the state is {', '.join(names)})", problem.location)
     for name, fn in problem.functions.items():
         if name != input and input in dependencies(problem, {name}) - {name}:
             raise ProblemError(

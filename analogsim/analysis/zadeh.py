@@ -52,7 +52,7 @@ import numpy as np
 from numpy.polynomial import Chebyshev
 from scipy.integrate import solve_ivp
 
-from ..errors import ProblemError, RunError
+from ..errors import ProblemError, RunError, did_you_mean
 from ..expr import CONSTANTS, parse_expr
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, demangle_text, derivative_name, prime_name, split_name
@@ -636,7 +636,7 @@ def _start_values(system: LinearSystem, omega: float, start: str, init, real: st
         allowed = {prime_name(real, k): (k, "r") for k in range(n)} | {prime_name(imag, k): (k, "i") for k in range(n)}
         for key, value in init.items():
             if key not in allowed:
-                raise ProblemError(f"init {key}: expected one of {', '.join(allowed)}")
+                raise ProblemError(f"init {key}: expected one of {', '.join(allowed)}{did_you_mean(key, allowed)}")
             k, part = allowed[key]
             v = _finite(value, f"init {key}")
             values[k] = complex(v, values[k].imag) if part == "r" else complex(values[k].real, v)

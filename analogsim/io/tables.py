@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..errors import Location, ParseError
+from ..errors import Location, ParseError, did_you_mean
 from .files import ABSENT, FolderRules, TextRules, read_text, resolve_inside
 from .formats import TABLE, Format, register
 
@@ -222,7 +222,8 @@ def _column(spec: str | None, default: int, header, name, file, where, axis) -> 
             f"table {name!r}: {axis}={spec} names a column, but {file!r} has no header row; give a column number", where
         )
     if spec not in header:
-        raise ParseError(f"table {name!r}: no column {spec!r} in {file!r}; expected one of {', '.join(header)}", where)
+        raise ParseError(f"table {name!r}: no column {spec!r} in {file!r}{did_you_mean(spec, header)}; expected one of "
+                         f"{', '.join(header)}", where)
     return header.index(spec)
 
 

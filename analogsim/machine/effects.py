@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-from ..errors import ProfileError
+from ..errors import ProfileError, did_you_mean
 
 __all__ = ["EFFECTS", "RANGES", "REAC_NONIDEAL", "NonIdeal", "parse_nonideal"]
 
@@ -188,7 +188,8 @@ def parse_nonideal(items, base: NonIdeal | None, what: str = "--nonideal") -> No
                 raise ProfileError(f"{what} {item!r}: expected on or off for all non-idealities")
             continue
         if name not in known:
-            raise ProfileError(f"{what} {item!r}: unknown non-ideality {name!r}, expected one of: all, {', '.join(known)}")
+            raise ProfileError(f"{what} {item!r}: unknown non-ideality {name!r}{did_you_mean(name, known)}, "
+                               f"expected one of: all, {', '.join(known)}")
         flag = name in ("set_under_load",) or (name in EFFECTS and EFFECTS[name].flag)
         if value in ("off", "no", "false", "0") and flag:
             ni = replace(ni, **{name: False})

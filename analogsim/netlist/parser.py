@@ -160,7 +160,7 @@ class _BoardParser:
                 raise ParseError("`end` without an open `table` block", self.loc(lineno, words[0].col))
             else:
                 raise ParseError(
-                    f"unknown statement {head!r}: expected one of {', '.join(g.STATEMENTS)}, "
+                    f"unknown statement {head!r}{did_you_mean(head, g.STATEMENTS)}: expected one of {', '.join(g.STATEMENTS)}, "
                     f"or an element line `{g.ELEMENT_FORM}`",
                     self.loc(lineno, words[0].col),
                 )

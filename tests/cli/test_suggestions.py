@@ -48,9 +48,16 @@ def test_near_misses_on_a_board_get_a_suggestion(cli, tmp_path, board, args, hin
     assert status == 2 and hint in err, err
 
 
-def test_near_misses_of_names_get_a_suggestion(cli):
+def test_near_misses_of_names_get_a_suggestion(cli, tmp_path):
     assert "no reproducible result 'tabel1' (did you mean 'table1'?)" in cli("reproduce", "tabel1")[2]
     assert "no demo 'lorentz' (did you mean 'lorenz'?)" in cli("demo", "lorentz")[2]
+    assert "(did you mean 'finite_gain'?)" in cli("run", HARMONIC, "--nonideal", "finite_gian=on")[2]
+    assert "--to dad: no such format (did you mean 'dda'?)" in cli("export", HARMONIC, "--to", "dad")[2]
+    forward = BOARDS / "wind_filter_forward.problem"
+    out = tmp_path / "a.board"
+    assert "not a state of the problem (did you mean 'y'?)" in cli("adjoint", forward, "--input", "x", "--output", "yy", "-o", out)[2]
+    (tmp_path / "st.board").write_text("operat 1\nR1 ref r\n")
+    assert "unknown statement 'operat' (did you mean 'operate'?)" in cli("lint", tmp_path / "st.board")[1]
 
 
 def test_the_closest_choice_wins_and_letters_break_ties():

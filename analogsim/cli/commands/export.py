@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ...errors import AnalogsimError
+from ...errors import AnalogsimError, did_you_mean
 from ...io.files import add_allow_outside, check_writable, write_output
 from ...io.output import write_text
 from ...io.formats import formats, read_as, writable
@@ -12,7 +12,8 @@ def run(args) -> int:
     written = ", ".join(f.name for f in writable())
     target = next((f for f in formats() if f.name == args.to), None)
     if target is None:
-        raise AnalogsimError(f"--to {args.to}: no such format (analogsim writes {written})")
+        raise AnalogsimError(f"--to {args.to}: no such format{did_you_mean(args.to, [f.name for f in writable()])} "
+                             f"(analogsim writes {written})")
     if target.write is None:
         raise AnalogsimError(f"--to {target.name}: analogsim reads {target.what}s but does not write them (it writes {written})")
     if args.output:
