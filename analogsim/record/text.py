@@ -18,7 +18,7 @@ __all__ = ["WIDTH", "to_text", "cell", "overload_summary"]
 #: The width of the text, in characters.
 WIDTH = 100
 #: The longest word a value table holds; longer values go to the row notes.
-CELL = 16
+CELL = 24
 #: The most columns that may name a row.
 KEYS = 3
 
@@ -63,13 +63,17 @@ def _empty(value) -> bool:
     return value is None or value == "" or (isinstance(value, (list, tuple, dict)) and not value)
 
 
+#: The column that numbers the rows where no few columns tell them apart.
+ROW = "row"
+
+
 def _key_columns(rows: list[dict], keys: list[str]) -> list[str]:
-    """The fewest leading columns that tell the rows apart (the first one if none do)."""
+    """The fewest leading columns that tell the rows apart (none: the rows are numbered, :data:`ROW`)."""
     for n in range(1, min(KEYS, len(keys)) + 1):
         names = [tuple(cell(r.get(k)) for k in keys[:n]) for r in rows]
         if len(set(names)) == len(names):
             return keys[:n]
-    return keys[:1]
+    return []
 
 
 def _tables(rows: list[dict], keys: list[str], ids: list[str], width: int) -> list[str]:
@@ -107,6 +111,9 @@ def to_text(title: str, rows: list[dict], notes: list[str], plots: list[str], wi
         long_keys = [k for k in keys if any(_is_long(r.get(k)) for r in rows)]
         short = [k for k in keys if k not in long_keys]
         ids = _key_columns(rows, short)
+        if not ids:
+            rows = [{ROW: i, **r} for i, r in enumerate(rows, 1)]
+            ids = [ROW]
         out += _tables(rows, [k for k in short if k not in ids], ids, width)
         row_notes = [
             f"{', '.join(f'{k} {cell(r.get(k))}' for k in ids)}: {k}: {_long(r[k])}"

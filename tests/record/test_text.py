@@ -32,3 +32,9 @@ def test_wide_rows_are_split_into_tables_that_fit_and_row_notes():
 def test_an_overload_summary_needs_an_overloads_fields():
     assert overload_summary({"element": "A1", "time": 4.605170186, "value": -1.25}) == "A1 -1.25 at 4.605 s"
     assert overload_summary({"element": "A1"}) is None
+
+
+def test_rows_no_few_columns_tell_apart_are_numbered():
+    rows = [{"section": "modes", "unit": "s", "value": float(v)} for v in (1, 2, 3)]
+    lines = Reproduction("x", "t", rows).to_text().splitlines()
+    assert lines[2].split() == ["row", "section", "unit", "value"] and lines[3].split() == ["1", "modes", "s", "1"]
