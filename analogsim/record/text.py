@@ -81,7 +81,7 @@ def _tables(rows: list[dict], keys: list[str], ids: list[str], width: int) -> li
     cells = {k: [cell(r.get(k)) for r in rows] for k in [*ids, *keys]}
     widths = {k: max(len(k), *(len(c) for c in cells[k])) for k in cells}
     base = sum(widths[k] + 2 for k in ids)
-    groups: list[list[str]] = []
+    groups: list[list[str]] = [] if keys else [[]]  # (every column names the rows: one table of them)
     used = width  # a new group first
     for k in keys:
         if used + widths[k] + 2 > width and (not groups or groups[-1]):

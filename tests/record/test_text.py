@@ -35,6 +35,8 @@ def test_an_overload_summary_needs_an_overloads_fields():
 
 
 def test_rows_no_few_columns_tell_apart_are_numbered():
-    rows = [{"section": "modes", "unit": "s", "value": float(v)} for v in (1, 2, 3)]
+    rows = [{"section": "modes", "unit": "s", "value": float(v)} for v in (1, 1, 2)]
     lines = Reproduction("x", "t", rows).to_text().splitlines()
-    assert lines[2].split() == ["row", "section", "unit", "value"] and lines[3].split() == ["1", "modes", "s", "1"]
+    assert lines[2].split() == ["row", "section", "unit", "value"] and lines[4].split() == ["2", "modes", "s", "1"]
+    single = Reproduction("x", "t", [{"h": 1.0}, {"h": 2.0}]).to_text().splitlines()  # every column names its row
+    assert [line.strip() for line in single[2:]] == ["h", "1", "2"]
