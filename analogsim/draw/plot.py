@@ -103,7 +103,7 @@ def _axis_label(result, name: str) -> str:
 
 def time_label(result) -> str:
     """The time axis: machine seconds, and the problem's time they stand for when it differs."""
-    if (result.time_unit, result.time_per_second, result.time_start) == ("s", 1.0, 0.0):
+    if result.time_is_machine_time:
         return "machine time (s)"
     start = f"{result.time_start:g} + " if result.time_start else ""
     return f"machine time (s); problem time = {start}{result.time_per_second:g} {result.time_unit} per s"

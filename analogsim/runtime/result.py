@@ -166,6 +166,11 @@ class Result:
         return float(self.t[-1])
 
     @property
+    def time_is_machine_time(self) -> bool:
+        """Whether the problem's time is machine seconds (``time s per_second=1 start=0``)."""
+        return (self.time_unit, self.time_per_second, self.time_start) == ("s", 1.0, 0.0)
+
+    @property
     def problem_t_end(self) -> float:
         """The problem's independent variable at the last sample."""
         return float(self.problem_t[-1])

@@ -90,7 +90,7 @@ OVERLOAD_STATUS = 3
 def final_lines(result) -> list[str]:
     """A single run's last values: problem units first, machine units beside them."""
     when = f"t = {result.t_end:g} s"
-    if (result.time_unit, result.time_per_second, result.time_start) != ("s", 1.0, 0.0):
+    if not result.time_is_machine_time:
         when += f" (problem time {result.problem_t_end:g}{_unit(result.time_unit)})"
     lines = [f"final values at {when}:"]
     problem = result.final_problem
