@@ -17,7 +17,7 @@ run in a reversed variable ``T = t1 - τ`` that starts at the output instant
 
 gives the variance of ``y(t1)`` for white noise of intensity ``Q``
 (``E[x(t) x(t')] = Q δ(t - t')``) switched on at ``t0`` with zero state:
-one run per output instant (equations.md §2).
+one run per output instant (docs/adjoint.md).
 
 :func:`adjoint_problem` writes this as a problem file of its own (the
 reference ``analogsim check`` compares the adjoint board with), with the
@@ -29,7 +29,7 @@ piecewise-linear function, constant beyond its ends), a function by putting
 ``t1 - T`` for its argument.
 
 An equation that needs a derivative of the input (``b1 x'`` in the wind
-filter) is written in state-space form first (equations.md §1 shows the
+filter) is written in state-space form first (docs/adjoint.md derives the
 realization); a problem file has no derivative of a table to offer anyway.
 Terms that hold neither a state nor the input (a deterministic forcing)
 move the mean, not the variance: they are left out, with a warning.
@@ -46,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, did_you_mean
 from ..netlist.writer import format_number
 from ..problem import Problem, parse_problem, solve_exact
 from ..problem.names import call_name, prime_name, split_name
@@ -92,14 +92,14 @@ def linear_system(problem: Problem, input: str, output: str) -> LinearSystem:
     if input not in coefficients:
         kind = "a variable" if input in problem.variables else "not a table or function of the problem"
         raise ProblemError(
-            f"--input {input}: {kind}; the white-noise input must be a table or function of "
+            f"--input {input}: {kind}{did_you_mean(input, coefficients)}; the white-noise input must be a table or function of "
             f"{problem.independent.name} (there are: {', '.join(coefficients) or 'none'}); an input whose "
-            "derivative the equations need is written in state-space form first (equations.md §1)",
+            "derivative the equations need is written in state-space form first (docs/adjoint.md, the forward board)",
             problem.location,
         )
     names, keys = problem.state_names(), problem.state_keys()
     if output not in names:
-        raise ProblemError(f"--output {output}: not a state of the problem (the state is {', '.join(names)})", problem.location)
+        raise ProblemError(f"--output {output}: not a state of the problem{did_you_mean(output, names)} (the state is {', '.join(names)})", problem.location)
     for name, fn in problem.functions.items():
         if name != input and input in dependencies(problem, {name}) - {name}:
             raise ProblemError(
@@ -176,6 +176,7 @@ class AdjointNames:
     sigma2: str  # variable: the accumulated variance
     lam: tuple[str, ...]  # one variable per forward state
     reversed: dict = field(default_factory=dict)  # forward table/function -> its function of T
+    g: str = "g"  # output: the weighting function g = lam . B
 
 
 def fresh_name(taken: set[str], base: str) -> str:
@@ -200,7 +201,7 @@ def adjoint_names(system: LinearSystem) -> AdjointNames:
     q, tau, sigma2 = fresh("q"), fresh("tau"), fresh("sigma2")
     lam = tuple(fresh("lam_" + key.replace("__d", "_d")) for key in system.keys)
     rev = {name: fresh(f"{name}_r") for name in system.calls}
-    return AdjointNames(T, t1, t0, q, tau, sigma2, lam, rev)
+    return AdjointNames(T, t1, t0, q, tau, sigma2, lam, rev, fresh("g"))
 
 
 def hinge_terms(xs, ys) -> tuple[float, list[tuple[float, float]]]:
@@ -445,5 +446,7 @@ def adjoint_text(system: LinearSystem, names: AdjointNames, intensity: float, ma
         if j in starts:
             lines.append(f"init {lam} = {starts[j]}")
         lines.append(f"eq {lam}' = {signed_sum([_term_text(t, system, names) for t in system.adjoint_terms(j)])}")
-    lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({_g_text(system, names)})**2"]
+    g = _g_text(system, names)
+    lines += ["", var(names.sigma2), f"eq {names.sigma2}' = {names.q}*({g})**2",
+              f"output {names.g} = {g}    # the weighting function, which the board's channel g shows"]
     return "\n".join(lines) + "\n"

@@ -2,7 +2,8 @@
 in :mod:`analogsim.cli.commands`).
 
 Exit status: 0 success, 1 a finding (lint warnings, a failed check), 2 bad
-input (one line per error, never a traceback).
+input (one line per error, never a traceback), 3 an overload lamp lit in
+``run --fail-on-overload``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,11 @@ __all__ = ["main", "build_parser"]
 def build_parser() -> argparse.ArgumentParser:
     from .commands import add_all
 
-    parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.")
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(prog="analogsim", description="Emulate the REAC electronic analog computer.",
+                                     epilog="`analogsim COMMAND --help` describes a command, with examples.")
+    parser.add_argument("--version", action="version", version=f"analogsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     add_all(sub)
     return parser
@@ -37,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         # may replace (analogsim.io.output); the command's wall-clock budget (analogsim.deadline);
         # numpy's overflow warnings silenced: every non-finite value that matters is reported by
         # the checks and run guards
+        _check_profile(getattr(args, "profile", None))
         seconds = getattr(args, "timeout", None)
         with allow_outside(getattr(args, "allow_outside", False)), tracking_inputs(), \
                 deadline(DEFAULT_SECONDS if seconds is None else seconds), np.errstate(all="ignore"):
@@ -59,6 +65,16 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+
+
+def _check_profile(name) -> None:
+    """``--profile NAME``, blamed on the option (not on the board's profile line) when unknown."""
+    from ..errors import did_you_mean
+    from ..machine.profiles import PROFILES
+
+    if isinstance(name, str) and name not in PROFILES:
+        raise AnalogsimError(f"--profile {name}: unknown machine profile{did_you_mean(name, PROFILES)}, "
+                             f"expected one of: {', '.join(PROFILES)}")
 
 
 if __name__ == "__main__":  # pragma: no cover

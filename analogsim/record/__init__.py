@@ -13,7 +13,7 @@ import importlib
 import inspect
 from dataclasses import dataclass, field
 
-from ..errors import AnalogsimError
+from ..errors import AnalogsimError, did_you_mean
 
 __all__ = ["Reproduction", "REGISTRY", "reproduce", "names"]
 
@@ -41,24 +41,10 @@ class Reproduction:
         return {"name": self.name, "title": self.title, "rows": self.rows, "notes": self.notes, "plots": self.plots, **self.extra}
 
     def to_text(self) -> str:
-        out = [self.title, "=" * len(self.title)]
-        if self.rows:
-            keys = list(self.rows[0])
-            cells = [[_fmt(r.get(k)) for k in keys] for r in self.rows]
-            widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(keys)]
-            out.append("  ".join(k.rjust(w) for k, w in zip(keys, widths)))
-            out += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
-        out += [f"note: {n}" for n in self.notes]
-        out += [f"plot: {p}" for p in self.plots]
-        return "\n".join(out)
+        """The human text, within 100 columns (:mod:`analogsim.record.text`)."""
+        from .text import to_text
 
-
-def _fmt(value) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if value is None:
-        return "-"
-    return str(value)
+        return to_text(self.title, self.rows, self.notes, self.plots)
 
 
 def names() -> list[str]:
@@ -68,7 +54,7 @@ def names() -> list[str]:
 def reproduce(name: str, plot_dir=None, profile: str = "ideal", **options) -> Reproduction:
     """Reproduce the named historical result."""
     if name not in REGISTRY:
-        raise AnalogsimError(f"no reproducible result {name!r}; known: {', '.join(REGISTRY) or 'none'}")
+        raise AnalogsimError(f"no reproducible result {name!r}{did_you_mean(name, [*REGISTRY, 'list'])}; known: {', '.join(REGISTRY) or 'none'}")
     module = importlib.import_module(REGISTRY[name][0])
     known = inspect.signature(module.reproduce).parameters
     unknown = sorted(key for key in options if key not in known)

@@ -32,7 +32,7 @@ def test_run_text_csv_and_plot(cli, tmp_path):
     status, out, err = cli("run", BOARDS / "damped_oscillator.board", "--csv", csv_path, "--plot", png)
     assert status == 0, err
     assert "no overloads" in out
-    assert csv_path.read_text().startswith("t,x,xdot")
+    assert csv_path.read_text().startswith("t [s],problem_t [s],x [m],xdot [m/s]\n")
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
@@ -92,8 +92,8 @@ def test_a_bad_csv_table_is_one_line_and_exit_2(cli, tmp_path, text, message):
         (["run", str(BOARDS / "harmonic_oscillator.board"), "--set", "x"], "--set 'x': expected NAME=VALUE"),
         (["run", str(BOARDS / "harmonic_oscillator.board"), "--freeze", "x=abc"], "--freeze x=abc: 'abc' is not a number"),
         (["run", str(BOARDS / "harmonic_oscillator.board"), "--hold", "5"], "--hold '5': expected AT:DURATION"),
-        (["run", str(BOARDS / "harmonic_oscillator.board"), "--profile", "eniac"], "unknown machine profile 'eniac'"),
-        (["run", str(BOARDS / "harmonic_oscillator.board"), "--until", "-1"], "operate time -1.0: expected a positive number"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--profile", "eniac"], "--profile eniac: unknown machine profile"),
+        (["run", str(BOARDS / "harmonic_oscillator.board"), "--until", "-1"], "error: --until -1.0: expected a positive number of machine seconds"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(cli, args, message):
@@ -118,7 +118,7 @@ def test_a_reader_that_stops_reading_gets_no_traceback(tmp_path):
     first = proc.stdout.readline()
     proc.stdout.close()
     err = proc.stderr.read().decode()
-    assert proc.wait(timeout=120) == 0 and first.startswith(b"omega=")
+    assert proc.wait(timeout=120) == 0 and first.startswith(b"final values at t = ")
     assert "Traceback" not in err and "BrokenPipe" not in err
 
 

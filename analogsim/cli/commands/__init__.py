@@ -20,5 +20,9 @@ COMMANDS += ["panel"]  # the front panel: knobs in repetitive operation (analogs
 
 
 def add_all(sub) -> None:
+    from ._help import add_examples
+
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+        command = name.rstrip("_")
+        add_examples(sub.choices[command], command)  # every --help ends with examples

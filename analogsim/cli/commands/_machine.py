@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 
 from ...errors import AnalogsimError
 
@@ -62,8 +63,8 @@ def parse_rep(text: str) -> tuple[float, int, float]:
     return period, cycles, reset
 
 
-def run_repetitive(args, board, profile, params, freeze) -> int:
-    """``run --rep``: repetitive operation, one sweep per cycle."""
+def run_repetitive(args, board, profile, params, freeze):
+    """``run --rep``: repetitive operation, one sweep per cycle; returns the machine's record."""
     from ...io.files import write_output
 
     if args.until is not None or args.hold:
@@ -78,12 +79,15 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
     machine = board.machine(profile=profile, params=params, freeze=freeze, samples=args.samples, **solver)
     sweeps = machine.repetitive(period, cycles, reset)
     record = machine.result()
+    said = sys.stderr if args.json else sys.stdout  # stdout is the JSON's alone
     if args.csv:
-        write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv), reading=[args.board], option="--csv")
+        write_output(args.csv, "CSV file", lambda: _sweeps_csv(sweeps, args.csv, getattr(args, "machine_units", False)), reading=[args.board], option="--csv")
+        print(f"wrote {args.csv}", file=said)
     if args.plot:
         from ...draw.scope import scope_display
 
         write_output(args.plot, "plot", lambda: scope_display(sweeps, args.plot), reading=[args.board], option="--plot")
+        print(f"wrote {args.plot}", file=said)
     if args.json:
         print(json.dumps({
             "board": record.board_path,
@@ -94,24 +98,30 @@ def run_repetitive(args, board, profile, params, freeze) -> int:
             "overloads": [o.to_dict() for o in record.overloads],
             "notes": record.notes,
         }, indent=2))
-        return 0
-    print(f"repetitive operation: {cycles} cycles of {period:g} s (IC {reset:g} s, OP {period - reset:g} s)")
+        return record
+    print(f"repetitive operation: {cycles} cycles of {period:g} s (IC {reset:g} s, OP {period - reset:g} s), "
+          "each cycle's final values in problem units")
     for c, s in enumerate(sweeps, 1):
-        finals = "  ".join(f"{name}={value:+.9f}" for name, value in s.final.items())
+        finals = "  ".join(f"{name}={value:+.9g}" + (f" {s.units[name]}" if s.units.get(name) else "")
+                           for name, value in s.final_problem.items())
         lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in s.overloads) or "no overloads"
         print(f"  cycle {c:>3}: {finals}  {lamps}")
     for note in record.notes:
         print(f"note: {note}")
-    return 0
+    return record
 
 
-def _sweeps_csv(sweeps, path) -> None:
+def _sweeps_csv(sweeps, path, machine_units: bool = False) -> None:
+    """One row a sample of every cycle: the cycle, its machine time, the channels (problem
+    units, ``x [m]``; with ``machine_units``, as the machine holds them)."""
     names = list(sweeps[0].traces) if sweeps else []
     from ...io.output import open_replacing
 
     with open_replacing(path, "w", "CSV file", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["cycle", "t", *names])
+        heads = names if machine_units or not sweeps else [sweeps[0].column(n) for n in names]
+        writer.writerow(["cycle", "t" if machine_units else "t [s]", *heads])
         for c, s in enumerate(sweeps, 1):
+            values = s.traces if machine_units else s.problem_traces
             for i, t in enumerate(s.t):
-                writer.writerow([c, repr(float(t)), *(repr(float(s.traces[n][i])) for n in names)])
+                writer.writerow([c, repr(float(t)), *(repr(float(values[n][i])) for n in names)])

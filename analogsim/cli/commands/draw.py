@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ...errors import AnalogsimError
-from ...io.files import add_allow_outside, write_output
+from ...io.files import add_allow_outside, check_writable, write_output
 from ._common import load_any as _load_any
 
 
@@ -19,6 +19,9 @@ def run(args) -> int:
         raise AnalogsimError(f"--dpi {args.dpi:g}: expected a resolution from 20 to 2400 dots per inch")
     if args.geometry and not str(args.geometry).lower().endswith(".json"):
         raise AnalogsimError(f"--geometry {args.geometry}: the geometry is written as .json")
+    for path, what, option in ((args.output, "diagram", "-o"), (args.geometry, "geometry", "--geometry")):
+        if path:
+            check_writable(path, what, [args.board], option)  # before the layout is computed
     board = _load_any(args.board)
     if args.output:
         layout = write_output(args.output, "diagram", lambda: draw_board(board, args.output, title=args.title, dpi=dpi), option="-o")
@@ -36,7 +39,7 @@ def run(args) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("draw", help="draw a board's computer diagram with the period's symbols (SVG, PNG, PDF)")
-    p.add_argument("board")
+    p.add_argument("board", help="a board (.board), a DDA program (.dda) or a LUCIDAC configuration (.json)")
     p.add_argument("-o", "--output", help="the diagram to write: FILE.svg, FILE.png or FILE.pdf")
     p.add_argument("--title", help="the title over the diagram (default: the board's title)")
     p.add_argument("--dpi", type=float, default=None, help="the resolution of a PNG (default 200)")

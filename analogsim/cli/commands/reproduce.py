@@ -9,32 +9,27 @@ def run(args) -> int:
     import json
 
     from ... import record
+    from ...runtime.result import json_default
 
     if args.name == "list":
-        for name, (_, description) in record.REGISTRY.items():
-            print(f"{name:<20} {description}")
-        return 0
-    if args.plot:
-        from pathlib import Path
+        import textwrap
 
-        Path(args.plot).mkdir(parents=True, exist_ok=True)
+        from ...record.text import WIDTH
+
+        for name, (_, description) in record.REGISTRY.items():  # within the text's width, as the results are
+            print(textwrap.fill(description, WIDTH, initial_indent=f"{name:<20} ", subsequent_indent=" " * 21))
+        return 0
+    if args.plot:  # made (or refused) before the work
+        from ...io.files import output_folder
+
+        output_folder(args.plot, "plots", "--plot")
     options = {key: value for key, value in (("seed", args.seed), ("members", args.members), ("sigma", args.sigma))
                if value is not None}
     if args.no_tolerances:
         options["tolerances"] = False
     rep = record.reproduce(args.name, plot_dir=args.plot, profile=args.profile or "ideal", **options)
-    print(json.dumps(rep.to_dict(), indent=2, default=_json_default) if args.json else rep.to_text())
+    print(json.dumps(rep.to_dict(), indent=2, default=json_default) if args.json else rep.to_text())
     return 0
-
-
-def _json_default(value):
-    import numpy as np
-
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"cannot write {type(value).__name__} as JSON")
 
 
 def add_parser(sub) -> None:

@@ -61,13 +61,18 @@ def test_overloads_name_their_member_where_there_are_members():
 def test_csv_json_and_plot_of_every_record(tmp_path):
     for record in _records():
         path = tmp_path / f"{record.what}.csv"
-        record.to_csv(path)
+        record.to_csv(path, machine_units=True)
         rows = list(csv.reader(open(path)))
         members = record.members or 1
         assert len(rows) == 52 and len(rows[0]) == 1 + members
         if record.members:
             assert rows[0][1:] == [f"x[{m}]" for m in range(members)]
             assert float(rows[-1][2]) == record.traces["x"][1, -1]
+        record.to_csv(path)  # problem units: x is 2 m a machine unit
+        rows = list(csv.reader(open(path)))
+        assert rows[0][:2] == ["t [s]", f"problem_t [{record.time_unit}]"] and len(rows[0]) == 2 + members
+        assert rows[0][2] == ("x [m]" if record.members is None else "x[0] [m]")
+        assert float(rows[-1][2]) == 2.0 * (record.traces["x"][-1] if record.members is None else record.traces["x"][0, -1])
         json.loads(record.to_json())
         record.plot(tmp_path / f"{record.what}.png")
         assert (tmp_path / f"{record.what}.png").stat().st_size > 0
@@ -80,3 +85,20 @@ def test_statistics_need_members():
         run.mean("x")
     with pytest.raises(RunError, match="the sweep has no channel 'y'"):
         sweep.variance("y")
+
+
+def test_the_strip_chart_says_units_and_title_at_150_dpi(tmp_path):
+    from PIL import Image
+
+    import analogsim
+
+    from tests.support import BOARDS
+
+    result = analogsim.load(BOARDS / "fig25_system_function_w0p1.board").run(samples=101)
+    fig = result.plot(None)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels[2] == "dHr\n(machine units; 1 = 0.05 1/km)" and labels[0] == "Hr\n(machine units; 1 = 0.2)"
+    assert fig.texts[0].get_text().startswith("Figure 25: system function")
+    assert fig.axes[-1].get_xlabel() == "machine time (s); problem time = 2 + 1 km per s"
+    result.plot(tmp_path / "f.png")
+    assert Image.open(tmp_path / "f.png").info["dpi"][0] >= 149.9
