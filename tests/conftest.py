@@ -48,3 +48,14 @@ def pytest_terminal_summary(terminalreporter):
         broken = module.BROKEN
         rules = ", ".join(f"{v} {k}" for k, v in sorted(broken.items())) if broken else "0 tracebacks, 0 over the budget"
         terminalreporter.write_line(f"fuzzed {sum(options.values())} option inputs ({commands}); {rules}")
+
+
+@pytest.fixture(autouse=True)
+def _no_figure_left_open():
+    """Each test starts with no pyplot figure open (a panel or a plot a test kept for
+    inspection is closed after it, so later tests do not inherit them)."""
+    yield
+    import sys
+
+    if "matplotlib.pyplot" in sys.modules:
+        sys.modules["matplotlib.pyplot"].close("all")

@@ -61,6 +61,10 @@ EXAMPLES: dict[str, list[tuple[str, str]]] = {
         ("analogsim draw patchboards/bouncing_ball.board -o ball.svg", "the computer diagram"),
         ("analogsim draw patchboards/fig25_system_function_w0p1.board -o fig25.png", "Figure 25, as a PNG"),
     ],
+    "panel": [
+        ("analogsim panel patchboards/damped_oscillator.board --save panel.png", "the front panel, drawn into a file (a window without --save)"),
+        ("analogsim panel patchboards/van_der_pol.board --xy x x_d1 --save vdp-panel.png", "the X-Y scope, drawn into a file"),
+    ],
     "demo": [
         ("analogsim demo list", "the gallery"),
         ("analogsim demo lorenz --plot pictures", "with its diagram and X-Y plot"),

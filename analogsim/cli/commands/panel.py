@@ -59,7 +59,7 @@ def run(args) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("panel", help="the front panel: a scope over one repetitive cycle, a knob per pot and param, "
                        "IC/OP/HOLD/REP, the overload lamps")
-    p.add_argument("board")
+    p.add_argument("board", help="the board whose front panel to open (.board, a DDA program or a LUCIDAC configuration)")
     p.add_argument("--profile", help="machine profile (default: the board's); also chosen on the panel")
     add_nonideal(p)
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a board param before the panel opens")
