@@ -31,7 +31,7 @@ class Members:
     swept: dict[str, np.ndarray] = field(default_factory=dict)  # each swept param, one value per member
     depends: set[str] = field(default_factory=set)  # the swept params and the params computed from them
     params: dict[str, np.ndarray] = field(default_factory=dict)  # every param, one value per member
-    ensemble: int | None = None  # members of an ensemble (each with its own noise records)
+    ensemble: range | None = None  # the members of an ensemble (each with its own noise records) this compile is of
 
 
 def swept_and_derived(board: Board, swept) -> set[str]:
@@ -62,12 +62,13 @@ def swept_settings(el: Element, resolver: SettingResolver, depends: set[str]) ->
     return out
 
 
-def members_of(board: Board, params: dict, sweep: dict, held: dict, ensemble: int | None, resolver: SettingResolver) -> Members:
+def members_of(board: Board, params: dict, sweep: dict, held: dict, ensemble, resolver: SettingResolver) -> Members:
     """The members of a compile: a sweep's (``sweep``: params, ``held``: nets, one value
-    per member each) or an ensemble's; a setting a sweep cannot vary is a BoardError."""
+    per member each) or an ensemble's (``ensemble``: a count, or a ``range`` of the
+    ensemble's members: a chunk of a large one); a setting a sweep cannot vary is a BoardError."""
     count = len(next(iter(held.values()))) if held else 1
     if not sweep:
-        return Members(count=count, ensemble=int(ensemble) if ensemble else None)
+        return Members(count=count, ensemble=_span(ensemble))
     swept = {k: np.asarray(v, dtype=float) for k, v in sweep.items()}
     count = len(next(iter(swept.values())))
     depends = swept_and_derived(board, swept)
@@ -88,8 +89,14 @@ def members_of(board: Board, params: dict, sweep: dict, held: dict, ensemble: in
         swept=swept,
         depends=depends,
         params={k: np.array([p[k] for p in each], dtype=float) for k in each[0]},
-        ensemble=int(ensemble) if ensemble else None,
+        ensemble=_span(ensemble),
     )
+
+
+def _span(ensemble) -> range | None:
+    if not ensemble:
+        return None
+    return ensemble if isinstance(ensemble, range) else range(int(ensemble))
 
 
 def member_varying(board: Board, drivers, freeze, per_member: set[str], swept: set[str], resolver) -> set[str]:

@@ -20,7 +20,7 @@ __all__ = ["compile_board"]
 
 
 def compile_board(
-    board: Board, profile: str | Profile | None = None, params=None, freeze=None, sweep=None, ensemble: int | None = None
+    board: Board, profile: str | Profile | None = None, params=None, freeze=None, sweep=None, ensemble: "int | range | None" = None
 ) -> CompiledBoard:
     """Check and compile ``board`` for a machine profile.
 
@@ -30,7 +30,8 @@ def compile_board(
     member of a batched run: settings that depend on them become arrays in the
     batch right-hand side (see :mod:`analogsim.runtime.sweep`).  ``ensemble=M``
     compiles the batch right-hand side for M members that differ in the
-    realization of every noise generator (see :mod:`analogsim.runtime.ensemble`);
+    realization of every noise generator (see :mod:`analogsim.runtime.ensemble`;
+    ``ensemble=range(a, b)``: the ensemble's members ``a`` to ``b - 1``, as a chunk);
     ``rhs``, ``nets_point`` and the single-state ``nets`` stay those of
     member 0.  Raises :class:`DiagnosticsError` if a check fails.
     """
@@ -112,6 +113,6 @@ def _batch(board: Board, ctx: EmitContext, emitted: Emitted, setup: Setup, state
         nets=shared_ns["_nets_batch"],
         members=members_ns["_nets_members"],
         shared=shared,
-        ensemble=ctx.ensemble,
+        ensemble=len(ctx.ensemble) if ctx.ensemble else None,
         noise=bool(ctx.ensemble_constants),
     )

@@ -32,7 +32,13 @@ The samples come from :func:`numpy.random.default_rng` seeded with
 ``[seed, block]`` in blocks of :data:`BLOCK` samples, so any stretch of the
 record is the same whatever the length of the run.  In an ensemble
 (:mod:`analogsim.runtime.ensemble`) member ``m`` takes row ``m`` of each block:
-member 0 is the realization a single run of the board gives.
+member 0 is the realization a single run of the board gives.  The rows come in
+streams of :data:`STREAM_ROWS`: rows 0 to 2,047 from the generator seeded
+``[seed, block]``, row ``m`` beyond from the one seeded ``[seed, block, m // 2048]``
+(row ``m % 2048`` of it), so that the members ``a`` to ``b`` of a large ensemble
+(a chunk of it, :mod:`analogsim.runtime.study`) are drawn without drawing
+every member before them: member ``m`` has the same record whatever the
+ensemble's size and however it is split.
 
 The sample instants ``k·dt`` are solver segment boundaries (the
 interpolated record has a corner there), so a run is an exact solution of
@@ -61,6 +67,8 @@ RMS_WARNING = 0.2
 CACHE_BYTES = 64_000_000
 #: Values drawn at a time into a block (a block of a large ensemble is drawn in parts).
 _DRAW_VALUES = 1_000_000
+#: Members' rows one seeded generator gives per block (the first stream is the one a single run reads).
+STREAM_ROWS = 2048
 
 
 class NoiseSource:
@@ -71,9 +79,10 @@ class NoiseSource:
     variant, whose output carries the members on a last axis.
     """
 
-    def __init__(self, q: float, dt: float, seed: int, members: int | None = None):
+    def __init__(self, q: float, dt: float, seed: int, members: int | None = None, first: int = 0):
         self.q, self.dt, self.seed = float(q), float(dt), int(seed)
         self.members = members
+        self.first = int(first)  # the ensemble's member the first row is
         self.rms = math.sqrt(self.q / self.dt)
         self._rows = members or 1
         self._blocks: dict[int, np.ndarray] = {}  # in the order last read (the least recent first)
@@ -82,9 +91,11 @@ class NoiseSource:
         self._k: int | None = None
         self._z0 = self._dz = None
 
-    def for_members(self, members: int) -> "NoiseSource":
-        """The same generator in an ensemble of ``members`` independent realizations."""
-        return NoiseSource(self.q, self.dt, self.seed, members=int(members))
+    def for_members(self, members) -> "NoiseSource":
+        """The same generator in an ensemble of ``members`` independent realizations
+        (a count, or a ``range`` of the ensemble's members: a chunk of it)."""
+        span = members if isinstance(members, range) else range(int(members))
+        return NoiseSource(self.q, self.dt, self.seed, members=len(span), first=span.start)
 
     @staticmethod
     def blocks_kept(rows: int) -> int:
@@ -109,14 +120,24 @@ class NoiseSource:
         return block
 
     def _draw(self, b: int) -> np.ndarray:
-        rng = np.random.default_rng([self.seed, b])
-        # drawn member by member (row by row; in parts, the one stream of the block's generator),
+        # drawn member by member (row by row; in parts, the one stream of each generator),
         # kept sample by sample: an ensemble reads all members of one sample at a time
         block = np.empty((BLOCK, self._rows))
         part = max(1, _DRAW_VALUES // BLOCK)
-        for r in range(0, self._rows, part):
-            rows = min(part, self._rows - r)
-            block[:, r : r + rows] = (self.rms * rng.standard_normal((rows, BLOCK))).T
+        first, end = self.first, self.first + self._rows
+        for stream in range(first // STREAM_ROWS, (end - 1) // STREAM_ROWS + 1):
+            rng = np.random.default_rng([self.seed, b] + ([stream] if stream else []))
+            start = stream * STREAM_ROWS
+            skip = max(first - start, 0)  # rows before the first member: drawn and let go
+            while skip:
+                rows = min(part, skip)
+                rng.standard_normal((rows, BLOCK))
+                skip -= rows
+            r, stop = max(first, start), min(end, start + STREAM_ROWS)
+            while r < stop:
+                rows = min(part, stop - r)
+                block[:, r - first : r - first + rows] = (self.rms * rng.standard_normal((rows, BLOCK))).T
+                r += rows
         return block
 
     def samples(self, k) -> np.ndarray:

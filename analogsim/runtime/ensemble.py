@@ -25,14 +25,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .batch import Progress, run_members
-from .footprint import check_study
+from .footprint import check_chunked
 from .guard import sample_count
 from ..compile import compile_board
 from ..errors import RunError
 from ..netlist.ir import Board
 from .options import operate_time, solver_settings
 from .result import EnsembleResult, MemberOverload
+from .study import Study, StudyMeter, block_members, board_text, chunk_blocks, joined, kept_by_default, run_study
 
 __all__ = ["MemberOverload", "EnsembleResult", "run_ensemble", "DEFAULT_SAMPLES", "MAX_MEMBERS"]
 
@@ -52,6 +52,11 @@ def run_ensemble(
     params: dict | None = None,
     progress: bool = False,
     memory=None,
+    keep_members: bool | None = None,
+    block: int | None = None,
+    chunk: int | None = None,
+    workers: int | None = None,
+    executor=None,
     **solver,
 ) -> EnsembleResult:
     """IC, then OP for ``until`` machine seconds, for ``members`` noise realizations at once.
@@ -74,6 +79,22 @@ def run_ensemble(
         The memory budget in bytes (default: a share of the machine's; 0: none);
         an ensemble beyond it is refused up front with its estimate
         (:mod:`analogsim.runtime.footprint`).
+    keep_members : bool, optional
+        Keep every member's trace in ``traces`` (default: where they take at most
+        :data:`~analogsim.runtime.study.KEEP_BYTES`); the mean and the variance are
+        kept in any case, accumulated chunk by chunk.
+    block : int, optional
+        Members solved side by side, sharing the solver's steps (default: from the
+        board's state count, :func:`~analogsim.runtime.study.block_members`); the
+        numbers depend on it at the solver tolerance's level.
+    chunk : int, optional
+        Members a worker is handed at a time: whole blocks (default one); the
+        numbers do not depend on it.
+    workers : int, optional
+        Local processes to solve the chunks on (default: this one).
+    executor : concurrent.futures.Executor, optional
+        Where to solve the chunks instead (e.g. a ``dask.distributed`` client's
+        ``get_executor()``); the result is the same bytes wherever they run.
     **solver
         ``solve_ivp`` options (default :data:`analogsim.runtime.run.DEFAULT_SOLVER`).
 
@@ -90,7 +111,9 @@ def run_ensemble(
         raise RunError(f"an ensemble needs 2 to {MAX_MEMBERS} members, got {members!r}")
     members = int(members)
     single = compile_board(board, profile=profile, params=params)
-    batch = compile_board(board, profile=profile, params=params, ensemble=members)
+    size = block_members(members, single.n_states, block)
+    blocks = chunk_blocks(chunk, size)
+    batch = compile_board(board, profile=profile, params=params, ensemble=range(size))
     until = operate_time(board, single, until)
     grid = _grid(t_eval, samples, until)
     notes = []
@@ -102,17 +125,21 @@ def run_ensemble(
             f"{members} members would take hours; run the ensemble on a profile without them (e.g. ideal), "
             "or give a solver method= to try anyway"
         )
-    options, guard = solver_settings(single, solver, hints=(), members=members)
+    options, _ = solver_settings(single, solver, hints=(), members=size)
     notes += single.notes
-    x0 = single.initial_state()
-    meter = Progress(f"ensemble of {members} members", until, progress)
     # corners: table breakpoints the time base passes, and every noise sample instant
-    corners = single.segment_times(0.0, x0, until)
+    corners = single.segment_times(0.0, single.initial_state(), until)
     samples = int(np.count_nonzero(grid > 0.0)) + 1
-    check_study(batch, f"the ensemble of {members} members", members, samples, 0, until, options["method"],
-                noise_rows=members, memory=memory)  # (an ensemble records its samples only, not its corners)
-    fields = run_members(batch, board, np.repeat(x0[:, None], members, axis=1), until, grid[grid > 0.0], corners,
-                         options, guard, meter, sample_start=bool(grid[0] == 0.0))
+    keep = keep_members if keep_members is not None else kept_by_default(single, members, samples)
+    check_chunked(batch, f"the ensemble of {members} members", members, size, samples, 0, until, options["method"],
+                  keep=keep, workers=workers, noise=True, memory=memory)  # (an ensemble records its samples only, not its corners)
+    study = Study(board_text(board), board.path, "ensemble", members, until, grid[grid > 0.0], np.asarray(corners, dtype=float),
+                  bool(grid[0] == 0.0), profile=profile, params=dict(params or {}), solver=dict(solver), keep=keep)
+    meter = StudyMeter(f"ensemble of {members} members", members, until, progress)
+    parts = run_study(study, size, blocks, executor=executor, workers=workers, meter=meter)
+    meter.done()
+    fields = joined(parts, keep)
+    fields.pop("channels")
     return EnsembleResult(notes=notes, **fields)
 
 

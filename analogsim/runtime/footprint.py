@@ -27,7 +27,7 @@ from ..errors import Location, RunError
 from .integrate import CHUNK_VALUES
 
 __all__ = ["MEMORY_FRACTION", "Footprint", "machine_memory", "memory_budget", "parse_memory", "study_footprint",
-           "check_footprint", "check_study", "format_bytes"]
+           "check_footprint", "check_study", "check_chunked", "format_bytes"]
 
 #: The share of the machine's memory a study may take by default.
 MEMORY_FRACTION = 0.5
@@ -172,14 +172,45 @@ def check_study(compiled, what: str, members: int, samples: int, corners: int, u
     """:func:`study_footprint` and :func:`check_footprint` for a sweep or an ensemble:
     ``samples`` recorded, ``corners`` of them the solver's corners (they join the record)."""
     fp = study_footprint(compiled, members, samples, until, method, noise_rows)
+    check_footprint(fp, what, memory, Location(compiled.board.path), ", ".join(_ways(fp, samples, corners)))
+    return fp
+
+
+def check_chunked(compiled, what: str, members: int, size: int, samples: int, corners: int, until: float, method,
+                  keep: bool = True, workers=None, noise: bool = False, memory=None) -> Footprint:
+    """The estimate of a study solved in blocks of ``size`` members (:mod:`analogsim.runtime.study`):
+    a block's working set on each of the ``workers`` solving at once, and what the study keeps
+    of every member (its traces if ``keep``, else its last values); refused beyond the budget."""
+    blocks = -(-members // size)
+    at_once = max(1, min(int(workers or 1), blocks))
+    one = study_footprint(compiled, size, samples, until, method, size if noise else 1)
+    fp = Footprint([(f"{part} × {at_once} blocks at once" if at_once > 1 else part, b * at_once) for part, b in one.parts])
+    channels = len(compiled.board.channels) or len(compiled.net_names)
+    if blocks > 1:
+        if keep:
+            fp.parts.append((f"the members' traces ({members} members × {samples} samples × {channels} channels)",
+                             8.0 * members * samples * channels))
+        else:
+            fp.parts.append((f"the statistics and every member's last values ({channels} channels)",
+                             8.0 * channels * (members + 3 * samples * (at_once + 1))))
+    ways = _ways(fp, samples, corners)
+    if keep and blocks > 1:
+        ways.insert(0, "the members' traces not kept (keep_members=False; on the command line, no --keep-members)")
+    if size > 1 and not fp.largest().startswith("the members' traces"):
+        ways.insert(0, "smaller blocks (--block)" + (" or fewer workers (--workers)" if at_once > 1 else ""))
+    check_footprint(fp, what, memory, Location(compiled.board.path), ", ".join(ways))
+    return fp
+
+
+def _ways(fp: Footprint, samples: int, corners: int) -> list[str]:
+    """What brings the estimate ``fp`` down, its largest part first."""
     largest = fp.largest()
     ways = []
-    if largest.startswith("the record"):
+    if largest.startswith(("the record", "the members' traces")):
         if corners > samples // 2:
             ways.append(f"fewer corners ({corners} of the {samples} samples are corners: a coarser noise step, dt)")
         ways.append("fewer samples (--samples)")
     if largest.startswith("the solver's Jacobian"):
         ways.append("an explicit method (--method DOP853)")
     ways.append("fewer members")
-    check_footprint(fp, what, memory, Location(compiled.board.path), ", ".join(ways))
-    return fp
+    return ways

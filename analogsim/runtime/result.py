@@ -117,6 +117,7 @@ class Result:
     profile: str = "ideal"
     solver: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    finals: dict[str, np.ndarray] = field(repr=False, default_factory=dict)  # each member's last values, where there are members
 
     what = "run"  # what the record is of, in messages
 
@@ -162,6 +163,8 @@ class Result:
         """Each channel's last value, machine units (one per member where there are members)."""
         if self.members is None:
             return {name: float(v[-1]) for name, v in self.traces.items()}
+        if self.finals:  # (kept whether or not the members' traces are)
+            return dict(self.finals)
         return {name: v[:, -1] for name, v in self.traces.items()}
 
     def overloads_of(self, member: int) -> list[Overload]:
@@ -259,9 +262,37 @@ class SweepResult(Result):
 
 @dataclass(kw_only=True)
 class EnsembleResult(Result):
-    """An ensemble's record: member ``m`` runs the ``m``-th record of every noise generator."""
+    """An ensemble's record: member ``m`` runs the ``m``-th record of every noise generator.
+
+    ``moments``: the members' mean and spread of every channel at every sample,
+    accumulated chunk by chunk (:mod:`analogsim.runtime.stats`); ``traces`` holds
+    every member's trace only where they were kept (``keep_members``)."""
+
+    moments: object = None
 
     what = "ensemble"
+
+    def mean(self, name: str) -> np.ndarray:
+        if self.moments is None:
+            return super().mean(name)
+        return self._moment(name).mean[name] * self.scales[name]
+
+    def variance(self, name: str, ddof: int = 1) -> np.ndarray:
+        if self.moments is None:
+            return super().variance(name, ddof)
+        return self._moment(name).variance(name, ddof) * self.scales[name] ** 2
+
+    def quantile(self, name: str, q) -> np.ndarray:
+        """The members' ``q`` quantile(s) of a channel at every sample, problem units: exact
+        (:func:`numpy.quantile`, linear), so it needs every member's trace (``keep_members=True``)."""
+        if name in self.scales and name not in self.traces:
+            raise RunError(f"the quantiles of channel {name!r} need every member's trace: run the ensemble with keep_members=True")
+        return np.quantile(self._channel(name), q, axis=0)
+
+    def _moment(self, name: str):
+        if name not in self.moments.mean:
+            raise RunError(f"the ensemble has no channel {name!r} (channels: {', '.join(self.moments.mean)})")
+        return self.moments
 
     def to_dict(self) -> dict:
         return {

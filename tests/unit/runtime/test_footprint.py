@@ -70,8 +70,10 @@ def test_an_ensembles_estimate_holds_its_noise_records():
     noise_part = parts["the noise records (100000 realizations each)"]
     block = noise.BLOCK * 100_000 * 8
     assert 2 * block <= noise_part <= 3 * block  # two blocks kept at a time, one part being drawn
-    with pytest.raises(RunError, match=r"the ensemble of 100000 members would need about"):
-        board.ensemble(100_000, memory="1G")
+    # solved in blocks, an ensemble's memory is a block's; every member's trace kept is the record's
+    with pytest.raises(RunError, match=r"the ensemble of 100000 members would need about .* the members' traces "
+                                       r"\(100000 members × 201 samples × 4 channels\) 643 MB.*the members' traces not kept"):
+        board.ensemble(100_000, memory="600M", keep_members=True)
 
 
 def test_a_sweep_and_an_ensemble_within_the_budget_run_as_before():
