@@ -32,7 +32,7 @@ from ..errors import RunError
 from ..netlist.ir import Board
 from .options import operate_time, solver_settings
 from .result import EnsembleResult, MemberOverload
-from .study import Study, StudyMeter, block_members, board_text, chunk_blocks, joined, kept_by_default, run_study
+from .study import Study, StudyMeter, block_members, chunk_blocks, joined, kept_by_default, run_study
 
 __all__ = ["MemberOverload", "EnsembleResult", "run_ensemble", "DEFAULT_SAMPLES", "MAX_MEMBERS"]
 
@@ -133,7 +133,7 @@ def run_ensemble(
     keep = keep_members if keep_members is not None else kept_by_default(single, members, samples)
     check_chunked(batch, f"the ensemble of {members} members", members, size, samples, 0, until, options["method"],
                   keep=keep, workers=workers, noise=True, memory=memory)  # (an ensemble records its samples only, not its corners)
-    study = Study(board_text(board), board.path, "ensemble", members, until, grid[grid > 0.0], np.asarray(corners, dtype=float),
+    study = Study(board, "ensemble", members, until, grid[grid > 0.0], np.asarray(corners, dtype=float),
                   bool(grid[0] == 0.0), profile=profile, params=dict(params or {}), solver=dict(solver), keep=keep)
     meter = StudyMeter(f"ensemble of {members} members", members, until, progress)
     parts = run_study(study, size, blocks, executor=executor, workers=workers, meter=meter)

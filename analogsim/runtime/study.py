@@ -15,16 +15,18 @@ every block, and the blocks' results are joined in the order of their members
 on ``workers=N`` local processes or on a ``dask.distributed`` cluster, for
 any chunk size.  Memory is bounded by a block: a worker solves one at a time.
 
-What travels to a worker is a :class:`Study` -- the board as one text (its
-tables written out, its includes flattened) and the study's settings -- and a
-list of member ranges; the worker reads the board and compiles it itself
-(generated code does not travel).  What comes back is a :class:`Part` a chunk:
+What travels to a worker is a :class:`Study` -- the board as read (its
+statements, its tables' numbers, where each was read: plain data) and the
+study's settings -- and a list of member ranges; the worker compiles the board
+itself (generated code does not travel, and a worker on another machine needs
+none of the board's files).  What comes back is a :class:`Part` a chunk:
 its statistics, its members' last values and overloads, and its members'
 traces only where they are kept.
 """
 
 from __future__ import annotations
 
+import re
 import signal
 import sys
 import time
@@ -35,7 +37,7 @@ import numpy as np
 
 from ..errors import AnalogsimError, RunError
 
-__all__ = ["Study", "Part", "BLOCK_STATES", "KEEP_BYTES", "block_members", "chunk_blocks", "kept_by_default", "board_text", "run_study",
+__all__ = ["Study", "Part", "BLOCK_STATES", "KEEP_BYTES", "block_members", "chunk_blocks", "kept_by_default", "run_study",
            "solve_chunks", "joined", "StudyMeter", "executor_for"]
 
 #: States a block of members holds side by side: members × the board's states (a larger
@@ -75,21 +77,13 @@ def kept_by_default(compiled, members: int, samples: int) -> bool:
     return 8.0 * members * samples * channels <= KEEP_BYTES
 
 
-def board_text(board) -> str:
-    """The board as one text that reads back as the same board without the files it came
-    from: its tables written out, its includes flattened (for a worker on another machine)."""
-    from ..netlist.writer import write_board
-
-    flat = replace(board, tables=tuple(replace(t, source=()) for t in board.tables), includes=(), order=(), comments=())
-    return write_board(flat)
-
-
 @dataclass(frozen=True)
 class Study:
-    """What a worker needs to solve chunks of a study: the board's text and the settings."""
+    """What a worker needs to solve chunks of a study: the board as read (its statements,
+    its tables' numbers and where each was read: data that pickles, no generated code)
+    and the study's settings."""
 
-    text: str
-    path: str | None
+    board: object  # analogsim.netlist.ir.Board
     kind: str  # "ensemble" or "sweep"
     members: int
     until: float
@@ -118,29 +112,14 @@ class Part:
 
 # -- a worker --------------------------------------------------------------------------------------
 
-_BOARDS: dict = {}  # (text, path) -> the board read (a worker reads each study's board once)
-
-
-def _board(study: Study):
-    key = (study.text, study.path)
-    board = _BOARDS.get(key)
-    if board is None:
-        from ..netlist import parse_board
-
-        _BOARDS.clear()
-        board = _BOARDS[key] = parse_board(study.text, study.path or "<board>")
-    return board
-
-
 def solve_chunks(study: Study, spans, values=None, meter=None) -> list:
     """Solve the chunks ``spans`` ((start, stop) member ranges) of ``study``; ``values``:
     a sweep's values of those members, in order.  A failure comes back as its message."""
     try:
         with _one_thread():
             return _solve_chunks(study, spans, values, meter)
-    except AnalogsimError as err:  # (one line, whatever the executor can carry back)
-        where = f" (members {spans[0][0]} to {spans[-1][1] - 1})" if study.members > spans[-1][1] - spans[0][0] else ""
-        return [RunError(f"{err}{where}")]
+    except AnalogsimError as err:  # (carried back as data: an exception's own pickling loses its location)
+        return [Failure(type(err), err.message, err.location, _first_member(err))]
 
 
 def _solve_chunks(study, spans, values, meter) -> list:
@@ -150,7 +129,7 @@ def _solve_chunks(study, spans, values, meter) -> list:
     from .stats import Moments
     from .sweep import member_initial_state
 
-    board = _board(study)
+    board = study.board
     out, used = [], 0
     for a, b in spans:
         if study.kind == "ensemble":
@@ -164,14 +143,41 @@ def _solve_chunks(study, spans, values, meter) -> list:
             compiled = compile_board(board, profile=study.profile, params=study.params, sweep={study.param: mine})
             options, guard = solver_settings(compiled, study.solver, hints=("method",), members=b - a)
             x0 = member_initial_state(compiled, board, study.params, study.param, mine)
-        fields = run_members(compiled, board, x0, study.until, study.t_eval, study.corners, options, guard,
-                             meter.chunk(a, b) if meter is not None else _Silent(), sample_start=study.sample_start)
+        try:
+            fields = run_members(compiled, board, x0, study.until, study.t_eval, study.corners, options, guard,
+                                 meter.chunk(a, b) if meter is not None else _Silent(), sample_start=study.sample_start)
+        except AnalogsimError as err:
+            err._first_member = a  # (its member numbers count from the block's first)
+            raise
         traces = fields.pop("traces")
         overloads = [o if o.member is None else replace(o, member=o.member + a) for o in fields.pop("overloads")]
         fields.pop("members")
         out.append(Part(a, b, fields, Moments.of(traces) if study.kind == "ensemble" else None,
                         {name: v[:, -1].copy() for name, v in traces.items()}, overloads, traces if study.keep else None))
     return out
+
+
+@dataclass
+class Failure:
+    """A chunk's error, as its class, message and location (``first``: the study's member
+    that member 0 of the message's block is)."""
+
+    kind: type
+    message: str
+    location: object
+    first: int = 0
+
+    def error(self) -> AnalogsimError:
+        # a member is named by its number in the block it was solved in: the study's number instead
+        message = re.sub(r"\bmember (\d+)", lambda m: f"member {int(m.group(1)) + self.first}", self.message)
+        try:
+            return self.kind(message, self.location)
+        except TypeError:  # (an error of another signature: its text still says it all)
+            return RunError(message, self.location)
+
+
+def _first_member(err) -> int:
+    return getattr(err, "_first_member", 0)
 
 
 class _one_thread:
@@ -349,8 +355,8 @@ def _span(chunk) -> tuple[int, int]:
 
 def _checked(parts: list) -> list:
     for p in parts:
-        if isinstance(p, BaseException):
-            raise p
+        if isinstance(p, Failure):
+            raise p.error() from None
     return parts
 
 

@@ -1,4 +1,4 @@
-"""Batched runs: one board, many values of a param, one vectorized solve.
+"""Batched runs: one board, many values of a param, solved side by side in blocks of members.
 
 The machine of the period ran a parameter study one run at a time; the
 emulator stacks the runs side by side in one state vector (``n`` states ×
@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..check import SettingResolver, resolve_params
-from .batch import Progress, run_members
-from .footprint import check_study
+from .batch import Progress
+from .footprint import check_chunked
 from .guard import sample_count
 from ..compile import CompiledBoard, compile_board, swept_and_derived
 from ..errors import RunError
@@ -25,6 +25,7 @@ from ..expr import parse_expr
 from ..netlist.ir import Board
 from .options import operate_time, solver_settings
 from .result import SweepResult
+from .study import Study, StudyMeter, block_members, chunk_blocks, joined, run_study
 
 __all__ = ["SweepResult", "sweep_board", "parse_sweep", "Progress"]
 
@@ -77,15 +78,24 @@ def sweep_board(
     samples: int = 1001,
     progress: bool = False,
     memory=None,
+    keep_members: bool = True,
+    block: int | None = None,
+    chunk: int | None = None,
+    workers: int | None = None,
+    executor=None,
     **solver,
 ) -> SweepResult:
-    """Run ``board`` once for every value of ``param``, all members in one solve.
+    """Run ``board`` once for every value of ``param``, the members side by side in blocks.
 
     ``param`` is a board param, or a net: then each member holds that net at
     its value, as ``--freeze`` does for one run (the report froze the time
     input of its function generators to check the frozen system function).
     ``memory``: the budget in bytes (default: a share of the machine's; 0: none),
-    refused up front with its estimate (:mod:`analogsim.runtime.footprint`)."""
+    refused up front with its estimate (:mod:`analogsim.runtime.footprint`).
+    ``keep_members=False``: every member's last values and overloads only, not
+    its traces (a long sweep in bounded memory).  ``block``, ``chunk``,
+    ``workers``, ``executor``: as :func:`analogsim.runtime.ensemble.run_ensemble`
+    (:mod:`analogsim.runtime.study`)."""
     values = np.atleast_1d(np.asarray(values, dtype=float))
     if values.ndim != 1 or values.size == 0 or not np.isfinite(values).all():
         raise RunError(f"sweep of {param}: expected a list of one or more finite values, got {values.tolist()!r}")
@@ -98,12 +108,22 @@ def sweep_board(
     compiled = compile_board(board, profile=profile, params=base, sweep={param: values})
     until = operate_time(board, compiled, until, swept=param)
     x0 = member_initial_state(compiled, board, base, param, values)
+    size = block_members(values.size, compiled.n_states, block)
+    blocks = chunk_blocks(chunk, size)
     # the real machine's stiff lags want an implicit method (its raised step budget is a single run's)
-    options, guard = solver_settings(compiled, solver, hints=("method",), members=len(values))
-    corners = compiled.segment_times(0.0, x0, until)  # every member's corners
+    options, _ = solver_settings(compiled, solver, hints=("method",), members=size)
+    corners = compiled.segment_times(0.0, x0, until)  # every member's (each block stops at all of them)
     grid = np.linspace(0.0, until, sample_count(samples))
     t_eval = np.union1d(grid[1:], corners)  # the corners join the record, as in a single run
-    check_study(compiled, f"the sweep of {param} ({len(values)} members)", len(values), t_eval.size + 1, len(corners), until,
-                options["method"], memory=memory)
-    meter = Progress(f"sweep of {param} ({len(values)} members)", until, progress)
-    return SweepResult(param=param, values=values, **run_members(compiled, board, x0, until, t_eval, corners, options, guard, meter))
+    what = f"the sweep of {param} ({len(values)} members)"
+    check_chunked(compiled, what, len(values), size, t_eval.size + 1, len(corners), until, options["method"], keep=keep_members,
+                  workers=workers, memory=memory)
+    study = Study(board, "sweep", values.size, until, t_eval, np.asarray(corners, dtype=float), True,
+                  profile=profile, params=base, solver=dict(solver), param=param, keep=keep_members)
+    meter = StudyMeter(f"sweep of {param} ({len(values)} members)", values.size, until, progress)
+    parts = run_study(study, size, blocks, values=values, executor=executor, workers=workers, meter=meter)
+    meter.done()
+    fields = joined(parts, keep_members)
+    for key in ("channels", "moments"):
+        fields.pop(key)
+    return SweepResult(param=param, values=values, **fields)

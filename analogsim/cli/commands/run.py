@@ -16,6 +16,7 @@ from ...runtime.guard import sample_count
 from ._common import add_timeout, budgets_epilog, count_option, number_option
 from ._common import load_any as _load_any
 from ._machine import add_nonideal, profile_of, run_repetitive
+from ._study import add_study_options, study_options
 
 
 #: The longest run the options may ask for, machine seconds.
@@ -112,17 +113,19 @@ def _sweep(args, board, params) -> int:
     from ...runtime.sweep import parse_sweep, sweep_board
 
     name, values = parse_sweep(args.sweep)
-    result = sweep_board(
-        board, name, values, until=args.until, profile=args.profile, params=params,
-        samples=args.samples or 1001, progress=not args.quiet, memory=args.memory,
-        method=args.method, rtol=args.rtol, atol=args.atol,
-        max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
-    )
+    with study_options(args) as study:  # blocks, workers, a cluster (commands/_study.py)
+        result = sweep_board(
+            board, name, values, until=args.until, profile=args.profile, params=params,
+            samples=args.samples or 1001, progress=not args.quiet, memory=args.memory,
+            method=args.method, rtol=args.rtol, atol=args.atol,
+            max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
+            **study,
+        )
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))
     else:
         for j, v in enumerate(result.values):
-            finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.traces)
+            finals = "  ".join(f"{c}={result.final[c][j]:+.6f}" for c in result.final)
             lamps = ", ".join(f"{o.element}@{o.time:.6g}s" for o in result.overloads_of(j)) or "no overloads"
             print(f"{name}={v:<12g} {finals}  {lamps}")
     return 0
@@ -133,15 +136,17 @@ def _ensemble(args, board, params) -> int:
 
     from ...runtime.ensemble import run_ensemble
 
-    result = run_ensemble(
-        board, args.ensemble, until=args.until, profile=args.profile, params=params,
-        samples=args.samples, progress=not args.quiet, memory=args.memory,
-        method=args.method, rtol=args.rtol, atol=args.atol,
-        max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
-    )
+    with study_options(args) as study:  # blocks, workers, a cluster (commands/_study.py)
+        result = run_ensemble(
+            board, args.ensemble, until=args.until, profile=args.profile, params=params,
+            samples=args.samples, progress=not args.quiet, memory=args.memory,
+            method=args.method, rtol=args.rtol, atol=args.atol,
+            max_steps=args.max_steps, diverge=args.diverge,  # the run guards (analogsim.runtime.guard)
+            **study,
+        )
     final = {
         name: {"mean": float(result.mean(name)[-1]), "std": float(np.sqrt(result.variance(name)[-1])), "unit": result.units[name]}
-        for name in result.traces
+        for name in result.scales
     }
     if args.json:
         print(json.dumps({**result.to_dict(), "final": final}, indent=2))
@@ -179,8 +184,9 @@ def add_parser(sub) -> None:
     p.add_argument("--csv", help="write the channels to a CSV file")
     p.add_argument("--plot", help="draw a strip chart (PNG/SVG/PDF)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, all in one batched solve")
-    p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, all in one batched solve")
+    p.add_argument("--sweep", metavar="NAME=START:STOP:N", help="run once per value of a param, the members side by side in blocks")
+    p.add_argument("--ensemble", type=int, metavar="MEMBERS", help="a Monte Carlo ensemble: every noise generator a record per member, the members side by side in blocks")
+    add_study_options(p)  # --keep-members, --workers, --scheduler, --block, --chunk
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     p.add_argument("--memory", metavar="AMOUNT", help=f"memory budget of a sweep or an ensemble, e.g. 2G or 512M (default "
                    f"{MEMORY_FRACTION:g} of the machine's memory; 0: none); a study beyond it is refused up front with its estimate")

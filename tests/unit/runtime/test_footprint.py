@@ -16,19 +16,21 @@ from tests.support import BOARDS
 
 
 def test_the_100000_member_sweep_is_refused_up_front_with_its_estimate(cli):
-    """It peaked at 9.7 GB and took 162 s; under a 1 GB budget it is refused before the solve."""
-    status, out, err = cli("run", BOARDS / "sysfun_sweep.board", "--sweep", "omega=0.001:1:100000", "--memory", "1G", "--quiet")
+    """It peaked at 9.7 GB and took 162 s; keeping every member's trace under a 1 GB budget, it is
+    refused before the solve (without --keep-members it runs in blocks: test_study.py)."""
+    status, out, err = cli("run", BOARDS / "sysfun_sweep.board", "--sweep", "omega=0.001:1:100000", "--memory", "1G", "--quiet",
+                           "--keep-members")
     assert status == 2 and out == "" and err.count("\n") == 1
-    assert "the sweep of omega (100000 members) would need about 3.4" in err and "GB of memory" in err
+    assert "the sweep of omega (100000 members) would need about 3." in err and "GB of memory" in err
     assert "more than its budget of 1 GB (--memory)" in err
-    assert "the record (100000 members × 1002 samples × 4 channels) 3.21 GB" in err
-    assert "fewer samples (--samples)" in err and "raise --memory" in err
+    assert "the members' traces (100000 members × 1002 samples × 4 channels) 3.21 GB" in err
+    assert "the members' traces not kept" in err and "fewer samples (--samples)" in err and "raise --memory" in err
 
 
 def test_the_default_budget_is_a_share_of_the_machines_memory(cli, monkeypatch):
     monkeypatch.setattr(footprint, "machine_memory", lambda: 2e9)
     assert memory_budget() == footprint.MEMORY_FRACTION * 2e9
-    status, _, err = cli("run", BOARDS / "sysfun_sweep.board", "--sweep", "omega=0.001:1:100000", "--quiet")
+    status, _, err = cli("run", BOARDS / "sysfun_sweep.board", "--sweep", "omega=0.001:1:100000", "--quiet", "--keep-members")
     assert status == 2 and "more than its budget of 1 GB (0.5 of the machine's memory; --memory)" in err
     assert memory_budget(0) is None and memory_budget("0") is None  # no limit
 
