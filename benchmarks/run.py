@@ -10,7 +10,12 @@
     hand-written runs;
 (d) a 2,000-member Monte Carlo ensemble of the wind filter over 0-20 km;
 (e) compile time of a generated 60-amplifier board;
-(f) peak memory of (c) and (d).
+(f) peak memory of (c) and (d);
+(g) a 20,000-member ensemble of the same board in blocks on 2 worker processes
+    (`ensemble_20k_s`), the same on 1 (`parallel_speedup`: 1 against 2), and the
+    peak memory of the 2-worker run: the proportional set size (PSS) of the
+    parent and its workers together, sampled every 20 ms (a forked worker's
+    pages shared with the parent are counted once).
 
 Each figure is the median of repeated runs after a warm-up.  `--quick` runs
 everything at a tiny size (the smoke test uses it).
@@ -165,6 +170,92 @@ def bench_d(repeats: int, members: int) -> dict:
     }
 
 
+class PeakMemory:
+    """The largest total PSS (MB) of this process and its children while it is open."""
+
+    def __init__(self, every: float = 0.02):
+        import threading
+
+        self.every, self.peak = every, 0.0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+
+    @staticmethod
+    def _pss_kb(pid: int) -> int:
+        try:
+            with open(f"/proc/{pid}/smaps_rollup") as fh:
+                return next(int(line.split()[1]) for line in fh if line.startswith("Pss:"))
+        except (OSError, StopIteration, ValueError):
+            return 0
+
+    @staticmethod
+    def _children(pid: int) -> list[int]:
+        out, todo = [], [pid]
+        while todo:
+            p = todo.pop()
+            try:
+                with open(f"/proc/{p}/task/{p}/children") as fh:
+                    kids = [int(c) for c in fh.read().split()]
+            except OSError:
+                kids = []
+            out += kids
+            todo += kids
+        return out
+
+    def _watch(self) -> None:
+        import os
+
+        me = os.getpid()
+        while not self._stop.is_set():
+            total = sum(self._pss_kb(p) for p in [me, *self._children(me)])
+            self.peak = max(self.peak, total / 1e3)
+            self._stop.wait(self.every)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        return False
+
+
+def bench_g(members: int, repeats: int) -> dict:
+    """The 0-20 km wind filter, ``members`` noise records in blocks on 2 worker processes and on 1."""
+    from analogsim.runtime.ensemble import run_ensemble
+
+    board = analogsim.load(ROOT / "patchboards" / "wind_filter_0_20km.board")
+
+    def run(workers):
+        return run_ensemble(board, members, samples=201, workers=workers, **SOLVER)
+
+    two = median_time(lambda: run(2), repeats)
+    one = median_time(lambda: run(1), repeats)
+    with PeakMemory() as memory:
+        result = run(2)
+    return {
+        "members": members,
+        "blocks": -(-members // 2048),
+        "workers": 2,
+        "ensemble_s": two,
+        "one_worker_s": one,
+        "parallel_speedup": one / two,
+        "peak_memory_mb": memory.peak,
+        "final_std_y": float(np.sqrt(result.variance("y")[-1])),
+        "load_average": _load(),
+    }
+
+
+def _load():
+    import os
+
+    try:
+        return list(os.getloadavg())
+    except OSError:
+        return None
+
+
 def sixty_amplifier_board() -> str:
     """A ring of 20 coupled oscillators: 40 integrators, 20 inverters, 60 pots."""
     n = 20
@@ -220,6 +311,7 @@ def main(argv=None) -> int:
         "c": bench_c(repeats, 3 if args.quick else 50),
         "d": bench_d(repeats if not args.quick else 1, 20 if args.quick else 2000),
         "e": bench_e(repeats),
+        "g": bench_g(300 if args.quick else 20_000, 1 if args.quick else min(repeats, 3)),
     }
     if not args.quick:
         results["b"] = bench_b(min(repeats, 5))
@@ -228,6 +320,9 @@ def main(argv=None) -> int:
         "sweep_speedup": results["c"]["sweep_speedup"],
         "compile_ms": results["e"]["compile_ms"],
         "ensemble_s": (results["d"] or {}).get("ensemble_s"),
+        "ensemble_20k_s": results["g"]["ensemble_s"],
+        "parallel_speedup": results["g"]["parallel_speedup"],
+        "ensemble_20k_peak_memory_mb": results["g"]["peak_memory_mb"],
     }
     for key, name in (("speedup_vs_bdsim", "bdsim_fig25"), ("speedup_vs_pathsim", "pathsim_fig25"), ("speedup_vs_lucipy", "lucipy_lorenz")):
         summary[key] = results.get("b", {}).get(name, {}).get(key)
@@ -259,6 +354,9 @@ def _table(r: dict) -> str:
         (f"(e) compile, {r['e']['amplifiers']} amplifiers", f"{f(r['compile_ms'])} ms", "target ≤ 50 ms"),
         ("(f) peak memory of (c)", f"{f(r['c']['peak_memory_mb'])} MB", ""),
         ("(f) peak memory of (d)", f"{f((r['d'] or {}).get('peak_memory_mb'))} MB", ""),
+        (f"(g) {r['g']['members']}-member ensemble, 2 workers", f"{f(r['ensemble_20k_s'])} s", "target ≤ 8 s"),
+        ("(g) 1 worker against 2", f"{f(r['g']['one_worker_s'])} s", f"speedup {f(r['parallel_speedup'])} (target ≥ 1.6)"),
+        ("(g) peak memory (PSS, parent and workers)", f"{f(r['ensemble_20k_peak_memory_mb'])} MB", "target ≤ 300 MB"),
     ]
     width = max(len(a) for a, _, _ in rows)
     return "\n".join(f"{a:<{width}}  {b:<24} {c}" for a, b, c in rows)

@@ -14,7 +14,7 @@ def test_benchmark_smoke(capsys):
     spec.loader.exec_module(bench)
     assert bench.main(["--quick", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    for key in ("ratio_vs_handwritten", "sweep_speedup", "compile_ms"):
+    for key in ("ratio_vs_handwritten", "sweep_speedup", "compile_ms", "ensemble_20k_s", "parallel_speedup", "ensemble_20k_peak_memory_mb"):
         assert data[key] > 0
     # correctness guards: the timed runs computed the same thing as the hand-written ones
     assert data["a"]["max_diff_machine_units"] < 1e-5
