@@ -374,10 +374,11 @@ def _on(executor, owned: bool, study: Study, spans, values, meter) -> list:
                     a, b = _span(spans[k])
                     meter.finish(b - a)
     except BaseException:  # Ctrl-C or a failed chunk: every other chunk stops
-        for future in pending:
-            future.cancel()
         if owned:
             _stop(executor)
+        else:
+            for future in pending:
+                future.cancel()
         raise
     finally:
         if owned:
@@ -386,13 +387,14 @@ def _on(executor, owned: bool, study: Study, spans, values, meter) -> list:
 
 
 def _stop(executor) -> None:
-    """End a pool's worker processes now (a running chunk would otherwise run on)."""
-    processes = getattr(executor, "_processes", None) or {}  # (concurrent.futures keeps them there)
-    for process in list(processes.values()):
+    """End a pool's worker processes now (a running chunk would otherwise run on): the chunks
+    not started are dropped first, by the pool itself, then the workers are ended."""
+    processes = dict(getattr(executor, "_processes", None) or {})  # (concurrent.futures keeps them there)
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes.values():
         try:
             process.terminate()
         except (OSError, AttributeError):
             pass
-    for process in list(processes.values()):
+    for process in processes.values():
         process.join(timeout=5)
-    executor.shutdown(wait=False, cancel_futures=True)

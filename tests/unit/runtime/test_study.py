@@ -164,3 +164,33 @@ def test_an_ensemble_and_a_sweep_on_a_dask_cluster_are_the_same_numbers(dask_cli
     cluster = sweep_board(osc, "x", values, until=1.0, samples=11, block=2, executor=dask_client.get_executor())
     for name in local.traces:
         assert np.array_equal(local.traces[name], cluster.traces[name])
+
+
+def test_ctrl_c_stops_every_worker_and_says_one_line(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from tests.support import ROOT
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.Popen([sys.executable, "-m", "analogsim", "run", str(WIND), "--ensemble", "4000", "--block", "500",
+                            "--workers", "2", "--json", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           cwd=tmp_path, env=env)
+    workers: list[str] = []
+    deadline = time.monotonic() + 60
+    while len(workers) < 2 and time.monotonic() < deadline and run.poll() is None:
+        time.sleep(0.1)
+        with open(f"/proc/{run.pid}/task/{run.pid}/children") as fh:
+            workers = fh.read().split()
+    assert len(workers) == 2
+    time.sleep(0.5)  # (the workers at their first blocks)
+    run.send_signal(signal.SIGINT)
+    out, err = run.communicate(timeout=60)
+    assert run.returncode == 130 and out == "" and err == "interrupted\n"
+    time.sleep(0.2)
+    for pid in workers:  # ended and reaped: no process left behind
+        assert not os.path.exists(f"/proc/{pid}")
+    assert list(tmp_path.iterdir()) == []  # nothing written
