@@ -24,14 +24,18 @@ from .options import check_finite, nonfinite, refiner
 from .peaks import PeakSearch, clear
 from .result import channels_of, lit_overloads, record_fields
 
-__all__ = ["BatchSolve", "BLOCK_VALUES", "Progress", "run_members"]
+__all__ = ["BatchSolve", "BLOCK_VALUES", "CHUNK_VALUES", "Progress", "run_members"]
 
 
 #: Values per array the nets are evaluated in (instants × members): operands that stay in
 #: the processor's cache and in the allocator's pool cost a third of large ones.
 BLOCK_VALUES = 4_000
 #: Values per array the step ends are screened in (instants × members, three instants a step end).
-SCREEN_VALUES = 400_000
+SCREEN_VALUES = 100_000
+#: States × step ends a chunk of a batch's steps holds (:meth:`Stepper.integrate`): an eighth of a
+#: single run's, so that a block of an ensemble works in about a hundred megabytes (docs/batches.md);
+#: the chunks are not seen in the numbers.
+CHUNK_VALUES = 250_000
 
 
 class Progress:
@@ -177,7 +181,8 @@ class BatchSolve:
             with self.guard.solving(t0, t1):
                 self.guard.start(fun, t0, y0)
                 run = self.stepper.integrate(self.guard.watching(fun), t0, t1, y0, t_eval, corners, on_step=self._step,
-                                             on_steps=self._chunk, switching=self.switching, keep_samples=False, slopes=True)
+                                             on_steps=self._chunk, switching=self.switching, keep_samples=False, slopes=True,
+                                             chunk_values=CHUNK_VALUES)
         except (ValueError, TypeError) as err:
             raise self.guard.solver_error(err, t0, t1) from None
         if run.status < 0:

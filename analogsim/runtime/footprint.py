@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from ..check import SettingResolver
 from ..elements import ELEMENTS
 from ..errors import Location, RunError
-from .integrate import CHUNK_VALUES
+from .batch import CHUNK_VALUES
 
 __all__ = ["MEMORY_FRACTION", "Footprint", "machine_memory", "memory_budget", "parse_memory", "study_footprint",
            "check_footprint", "check_study", "check_chunked", "format_bytes"]

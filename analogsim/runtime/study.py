@@ -99,12 +99,12 @@ class Study:
 
 @dataclass
 class Part:
-    """What one chunk of members ``start`` to ``stop - 1`` gives."""
+    """What one block of members ``start`` to ``stop - 1`` gives."""
 
     start: int
     stop: int
-    fields: dict  # the record's fields every chunk shares (t, modes, profile, solver, scales, ...)
-    moments: object  # analogsim.runtime.stats.Moments of the chunk's members
+    fields: dict  # the record's fields every block shares (t, modes, profile, solver, scales, ...)
+    moments: object  # analogsim.runtime.stats.Moments of the block's members (an ensemble's)
     finals: dict  # channel -> each member's last value
     overloads: list  # each naming its member of the whole study
     traces: dict | None = None  # channel -> (members, samples), where kept
@@ -113,8 +113,9 @@ class Part:
 # -- a worker --------------------------------------------------------------------------------------
 
 def solve_chunks(study: Study, spans, values=None, meter=None) -> list:
-    """Solve the chunks ``spans`` ((start, stop) member ranges) of ``study``; ``values``:
-    a sweep's values of those members, in order.  A failure comes back as its message."""
+    """Solve the blocks ``spans`` ((start, stop) member ranges: one chunk) of ``study``, one
+    after the other; ``values``: a sweep's values of those members, in order.  Gives a
+    :class:`Part` a block, or a :class:`Failure`."""
     try:
         with _one_thread():
             return _solve_chunks(study, spans, values, meter)
@@ -154,7 +155,20 @@ def _solve_chunks(study, spans, values, meter) -> list:
         fields.pop("members")
         out.append(Part(a, b, fields, Moments.of(traces) if study.kind == "ensemble" else None,
                         {name: v[:, -1].copy() for name, v in traces.items()}, overloads, traces if study.keep else None))
+        del compiled, fields, traces
+        _trim()
     return out
+
+
+def _trim() -> None:
+    """Give the memory a block let go back to the system (the C library keeps it otherwise,
+    and a worker's next block need not find it there): the peak of a long study stays a block's."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):  # (not the GNU C library)
+        pass
 
 
 @dataclass
@@ -213,6 +227,7 @@ def _worker_start() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+
 # -- the parent ------------------------------------------------------------------------------------
 
 
@@ -257,6 +272,12 @@ class StudyMeter:
     def done(self) -> None:
         if self.shown:
             self.stream.write(f"\r{self.label}: done in {time.monotonic() - self.start:.1f} s{' ' * 30}\n")
+            self.stream.flush()
+
+    def stopped(self) -> None:
+        """The study stopped midway: the line ends where it is (the error says why)."""
+        if self.shown:
+            self.stream.write("\n")
             self.stream.flush()
 
 
@@ -323,7 +344,12 @@ def run_study(study: Study, block: int, blocks: int = 1, values=None, executor=N
             if meter is not None:
                 meter.finish(b - a)
         return parts
-    return _on(executor, owned, study, spans, values, meter)
+    try:
+        return _on(executor, owned, study, spans, values, meter)
+    except BaseException:
+        if meter is not None:
+            meter.stopped()
+        raise
 
 
 def joined(parts: list, keep: bool) -> dict:
