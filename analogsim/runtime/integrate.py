@@ -164,7 +164,7 @@ class Stepper:
         self.progress: tuple = ([], [], [])
 
     def integrate(self, fun, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=(), on_step=None, on_steps=None,
-                  switching=None, keep_samples: bool = True, slopes: bool = False, chunk_values: int = CHUNK_VALUES) -> Integration:
+                  switching=None, keep_samples: bool = True, slopes: bool = False, chunk_values: int | None = None) -> Integration:
         """Integrate ``fun`` from ``t0`` to ``t1``, no step straddling a corner.
 
         ``t_eval``: increasing sample times in ``[t0, t1]``; ``corners``:
@@ -179,12 +179,13 @@ class Stepper:
         ``slopes``: ``on_steps`` takes a fifth argument, the state's rate at every
         step end (the solver's last derivative where it keeps one); where the
         switches change over, the step end comes twice, with the rate before
-        and after; ``chunk_values``: states × step ends a chunk holds at most."""
+        and after; ``chunk_values``: states × step ends a chunk holds at most (default
+        :data:`CHUNK_VALUES`)."""
         t_eval = np.asarray(t_eval, dtype=float)
         grid = t_eval.tolist()  # bisect on a list: no numpy call per step
         bounds = [float(c) for c in corners if t0 < c < t1] + [float(t1)]
         y0 = np.asarray(y0, dtype=float)
-        chunk = max(2, chunk_values // max(y0.size, 1))
+        chunk = max(2, (chunk_values or CHUNK_VALUES) // max(y0.size, 1))
         # (a batch's samples, states × members × samples, need not all be held at once)
         sampler = _Samples(t_eval, y0.size, window=None if keep_samples else chunk)
         sent = 0  # samples handed over with a chunk

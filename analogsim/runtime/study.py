@@ -161,8 +161,13 @@ def _solve_chunks(study, spans, values, meter) -> list:
 
 
 def _trim() -> None:
-    """Give the memory a block let go back to the system (the C library keeps it otherwise,
-    and a worker's next block need not find it there): the peak of a long study stays a block's."""
+    """Let go of what a block held, now: its compiled code, solver and noise records refer to
+    one another, so only the cycle collector frees them (tens of megabytes a block, and the
+    collector may wait several blocks); then give the memory back to the system (the C
+    library keeps it otherwise).  The peak of a long study stays a block's."""
+    import gc
+
+    gc.collect()
     try:
         import ctypes
 
