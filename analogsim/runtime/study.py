@@ -230,6 +230,12 @@ class _Silent:
 def _worker_start() -> None:
     # Ctrl-C is the parent's to handle: it stops the workers itself (a worker's traceback says nothing)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    import gc
+
+    # what the parent had is left to it: the cycle collector, run after every block, then
+    # visits only the worker's own objects (a visit writes to an object, and the page it lies
+    # on, shared with the parent until then, would be copied)
+    gc.freeze()
 
 
 
