@@ -301,7 +301,7 @@ def executor_for(workers=None, scheduler: str | None = None):
         except ImportError:
             raise RunError("--scheduler needs dask.distributed: pip install 'analogsim[distributed]'") from None
         try:
-            client = Client(scheduler, timeout=30)
+            client = Client(scheduler, timeout=10)
         except (OSError, TimeoutError, ValueError) as err:
             raise RunError(f"--scheduler {scheduler}: no dask scheduler answered there ({err})") from None
         return _DaskExecutor(client), True

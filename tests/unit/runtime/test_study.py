@@ -194,3 +194,12 @@ def test_ctrl_c_stops_every_worker_and_says_one_line(tmp_path):
     for pid in workers:  # ended and reaped: no process left behind
         assert not os.path.exists(f"/proc/{pid}")
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_the_command_line_runs_on_a_scheduler(cli, dask_client):
+    address = dask_client.scheduler.address
+    here = cli("run", WIND, "--ensemble", "40", "--block", "10", "--json", "--quiet", "--until", "2")
+    there = cli("run", WIND, "--ensemble", "40", "--block", "10", "--json", "--quiet", "--until", "2", "--scheduler", address)
+    assert here[0] == there[0] == 0 and here[1] == there[1]
+    status, out, err = cli("run", WIND, "--ensemble", "40", "--workers", "2", "--scheduler", address, "--quiet")
+    assert status == 2 and out == "" and err == "error: --workers and --scheduler do not go together: the cluster's workers solve the blocks\n"
