@@ -1,9 +1,10 @@
-"""Ensembles: one board, many independent noise realizations, one vectorized solve.
+"""Ensembles: one board, many independent noise realizations, vectorized solves in blocks.
 
 A Monte Carlo study on the machine of the period was a long series of runs
-with the noise generator left running.  The emulator stacks the members side
-by side (``n`` states × ``members``) and integrates them together: the batch
-right-hand side is compiled with ``ensemble=members`` (see
+with the noise generator left running.  The emulator stacks the members of a
+block side by side (``n`` states × ``members``; the blocks, and where they run:
+:mod:`analogsim.runtime.study`) and integrates them together: the batch
+right-hand side is compiled with ``ensemble=range(first, last + 1)`` (see
 :func:`analogsim.compile.compile_board`), which gives every noise generator a
 record per member (member 0 is the record a single run of the board gets; see
 :mod:`analogsim.elements.noise`).  Everything else -- pots, tables, time
@@ -82,7 +83,7 @@ def run_ensemble(
     keep_members : bool, optional
         Keep every member's trace in ``traces`` (default: where they take at most
         :data:`~analogsim.runtime.study.KEEP_BYTES`); the mean and the variance are
-        kept in any case, accumulated chunk by chunk.
+        kept in any case, accumulated block by block.
     block : int, optional
         Members solved side by side, sharing the solver's steps (default: from the
         board's state count, :func:`~analogsim.runtime.study.block_members`); the

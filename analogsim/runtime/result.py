@@ -265,7 +265,7 @@ class EnsembleResult(Result):
     """An ensemble's record: member ``m`` runs the ``m``-th record of every noise generator.
 
     ``moments``: the members' mean and spread of every channel at every sample,
-    accumulated chunk by chunk (:mod:`analogsim.runtime.stats`); ``traces`` holds
+    accumulated block by block (:mod:`analogsim.runtime.stats`); ``traces`` holds
     every member's trace only where they were kept (``keep_members``)."""
 
     moments: object = None

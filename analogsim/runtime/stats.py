@@ -1,9 +1,9 @@
-"""Statistics over the members of an ensemble, accumulated chunk by chunk.
+"""Statistics over the members of an ensemble, accumulated block by block.
 
-A large ensemble is solved in chunks of members (:mod:`analogsim.runtime.study`);
+A large ensemble is solved in blocks of members (:mod:`analogsim.runtime.study`);
 its record keeps, for every channel at every sample, the count, the mean and
 the sum of squared deviations from the mean (``M2``) of the members so far,
-not every member's trace.  A chunk's own moments are taken in two passes over
+not every member's trace.  A block's own moments are taken in two passes over
 its members (the mean, then the deviations from it); two sets of moments are
 joined with the update of Chan, Golub and LeVeque (1979),
 
@@ -11,9 +11,9 @@ joined with the update of Chan, Golub and LeVeque (1979),
     mean = mean_a + δ·nb/n,   M2 = M2_a + M2_b + δ²·na·nb/n,
 
 which loses no more than the two-pass sums do (no difference of large
-squares).  The chunks are always the same members (``docs/batches.md``) and
+squares).  The blocks are always the same members (``docs/batches.md``) and
 are joined in the order of their members, whatever order they finished in,
-so the statistics are the same bytes for any number of workers.
+so the statistics are the same bytes for any number of workers or chunks.
 """
 
 from __future__ import annotations
