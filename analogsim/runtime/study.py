@@ -35,6 +35,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..deadline import current as current_deadline
 from ..errors import AnalogsimError, RunError
 
 __all__ = ["Study", "Part", "BLOCK_STATES", "KEEP_BYTES", "block_members", "chunk_blocks", "kept_by_default", "run_study",
@@ -403,7 +404,13 @@ def _on(executor, owned: bool, study: Study, spans, values, meter) -> list:
     parts: list = [None] * len(spans)
     try:
         while pending:
-            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            # the command's wall-time budget holds for the whole study: the workers do not see
+            # the parent's deadline, so the parent waits no longer than it leaves
+            limit = current_deadline()
+            left = None if limit is None else max(0.0, limit.ends - time.monotonic())
+            finished, _ = wait(list(pending), timeout=left, return_when=FIRST_COMPLETED)
+            if not finished:
+                raise limit.error(f"the study's chunks on its workers ({len(pending)} of {len(spans)} not done)")
             for future in finished:
                 k = pending.pop(future)
                 parts[k] = _checked(future.result())

@@ -203,3 +203,13 @@ def test_the_command_line_runs_on_a_scheduler(cli, dask_client):
     assert here[0] == there[0] == 0 and here[1] == there[1]
     status, out, err = cli("run", WIND, "--ensemble", "40", "--workers", "2", "--scheduler", address, "--quiet")
     assert status == 2 and out == "" and err == "error: --workers and --scheduler do not go together: the cluster's workers solve the blocks\n"
+
+
+def test_the_wall_time_budget_holds_for_a_study_on_workers():
+    """The workers do not see the parent's deadline: the parent stops waiting for them when
+    it passes, ends them and says so (the budget of the command, not of each block)."""
+    from analogsim.deadline import WallTimeError, deadline
+
+    board = analogsim.load(WIND)
+    with pytest.raises(WallTimeError, match="wall-time limit"), deadline(0.2):
+        run_ensemble(board, 20000, samples=201, workers=2, block=600)
