@@ -277,22 +277,27 @@ class Hang(Exception):
 
 
 @contextmanager
-def watchdog(seconds: float):
-    """An input that takes longer than ``seconds`` raises :class:`Hang`."""
+def watchdog(seconds: float, processor: bool = False):
+    """An input that takes longer than ``seconds`` raises :class:`Hang`: seconds of wall time,
+    or (``processor``) of processor time, which a busy machine does not stretch."""
     if not hasattr(signal, "setitimer"):
         yield
         return
+    if processor:
+        signum, timer, what = signal.SIGPROF, signal.ITIMER_PROF, " of processor time"
+    else:
+        signum, timer, what = signal.SIGALRM, signal.ITIMER_REAL, ""
 
     def fire(signum, frame):
-        raise Hang(f"no outcome after {seconds:g} s")
+        raise Hang(f"no outcome after {seconds:g} s{what}")
 
-    old = signal.signal(signal.SIGALRM, fire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    old = signal.signal(signum, fire)
+    signal.setitimer(timer, seconds)
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        signal.setitimer(timer, 0)
+        signal.signal(signum, old)
 
 
 _DIAG = re.compile(r"^(?P<path>.+?):(?P<line>\d+)(?::\d+)?: (error|warning): \S")

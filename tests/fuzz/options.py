@@ -16,14 +16,12 @@ as a user in a hurry would, after the fuzzed options).  The draws come from
 from __future__ import annotations
 
 import random
-import signal
 import time
 from collections import Counter
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from tests.fuzz.fuzzing import ROOT, Hang, cli
+from tests.fuzz.fuzzing import ROOT, Hang, cli, watchdog
 
 #: Option inputs checked, by command, over the whole test session (printed at its end).
 COUNTS: Counter = Counter()
@@ -33,24 +31,6 @@ BROKEN: Counter = Counter()
 #: time: a busy machine does not make a command over the budget).
 WATCHDOG = 20.0
 
-
-@contextmanager
-def cpu_watchdog(seconds: float):
-    """A command that takes more than ``seconds`` of processor time raises :class:`Hang`."""
-    if not hasattr(signal, "setitimer"):
-        yield
-        return
-
-    def fire(signum, frame):
-        raise Hang(f"no outcome after {seconds:g} s of processor time")
-
-    old = signal.signal(signal.SIGPROF, fire)
-    signal.setitimer(signal.ITIMER_PROF, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_PROF, 0)
-        signal.signal(signal.SIGPROF, old)
 
 # the shipped files each command is fuzzed on (cheap to run, between them every kind of element)
 BOARDS = [
@@ -113,7 +93,7 @@ class OptionFuzz:
         good = str(self.out / f"o{self.count}{suffix}")
         bad = [
             str(self.out / ("a" * 300 + suffix)), str(self.out / "missing" / f"x{suffix}"), str(self.out),
-            str(self.out / f"o{suffix}.d" / ("b" * 250 + suffix)), "", str(self.out / f"x.unknown"),
+            str(self.out / f"o{suffix}.d" / ("b" * 250 + suffix)), "", str(self.out / "x.unknown"),
         ]
         if reading is not None:
             bad.append(str(reading))
@@ -222,7 +202,7 @@ class OptionFuzz:
         COUNTS[args[0]] += 1
         start = time.process_time()
         try:
-            with cpu_watchdog(WATCHDOG):
+            with watchdog(WATCHDOG, processor=True):
                 status, out, err, escaped = cli(*args)
         except Hang as hang:
             self._broke(args, "over the budget", str(hang))
