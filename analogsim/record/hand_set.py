@@ -331,12 +331,13 @@ def settle(board: Board, profile: Profile, freeze: dict[str, float], sweep: dict
     options, guard = solver_settings(compiled, {"max_steps": 0, "diverge": 0, "rtol": RTOL}, hints=("method",), members=m)
     # no lamps: a member's peaks are looked at once a machine second (a lamp's exact instant
     # for each of a thousand members would cost more than the runs)
-    solve = BatchSolve(compiled.batch.rhs, compiled.batch.members, n, m, [], compiled.profile.overload, options,
-                       guard, [], compiled)
     watched = [k for _, k in compiled.watched]
+    # the watched outputs are recorded at the samples (the solve keeps no states there)
+    solve = BatchSolve(compiled.batch.rhs, compiled.batch.members, n, m, [], compiled.profile.overload, options,
+                       guard, watched, compiled)
     y = np.repeat(compiled.initial_state()[:, None], m, axis=1).reshape(-1)
     shared = np.array([compiled.net_index(el.output) in compiled.batch.shared for el in compiled.state_elements], bool)
-    peak = _peaks(compiled, watched, np.array([0.0]), y[:, None], m)
+    peak = _peaks(compiled, watched, y[:, None], m)
     diverged = np.zeros(m, bool)
     t, half = 0.0, None
     while True:
@@ -354,8 +355,10 @@ def settle(board: Board, profile: Profile, freeze: dict[str, float], sweep: dict
             break
         samples = t + np.arange(LOOK, CHUNK + 0.5 * LOOK, LOOK)
         run = solve.solve(t, t + CHUNK, y, samples, ())
-        peak = np.maximum(peak, _peaks(compiled, watched, samples, run.y, m))
-        y, t = np.ascontiguousarray(run.y[:, -1]), t + CHUNK
+        _, recorded = solve.drain()  # (watched, members, samples)
+        if recorded.size:
+            peak = np.maximum(peak, np.abs(recorded).max(axis=(0, 2)))
+        y, t = np.ascontiguousarray(run.y_end), t + CHUNK
     nets = compiled.batch.nets(t, y.reshape(n, m))
     clip = compiled.profile.clip
     saturated = np.zeros(m, bool)
@@ -366,11 +369,10 @@ def settle(board: Board, profile: Profile, freeze: dict[str, float], sweep: dict
     return Settled(readings, rest, saturated & rest, diverged, peak > compiled.profile.overload, t)
 
 
-def _peaks(compiled, watched, t: np.ndarray, Y: np.ndarray, m: int) -> np.ndarray:
-    """The largest |output| of any watched amplifier of each member at the instants ``t``
-    (states ``Y``: (n·m, len(t)))."""
+def _peaks(compiled, watched, Y: np.ndarray, m: int) -> np.ndarray:
+    """The largest |output| of any watched amplifier of each member at t = 0 (states ``Y``: (n·m, 1))."""
     if not watched:
         return np.zeros(m)
     n = compiled.n_states
-    values = compiled.batch.members(t[:, None], np.ascontiguousarray(Y.reshape(n, m, t.size).transpose(0, 2, 1)))
-    return np.max([np.max(np.abs(np.broadcast_to(values[k], (t.size, m))), axis=0) for k in watched], axis=0)
+    values = compiled.batch.members(np.zeros((1, 1)), np.ascontiguousarray(Y.reshape(n, m, 1).transpose(0, 2, 1)))
+    return np.max([np.max(np.abs(np.broadcast_to(values[k], (1, m))), axis=0) for k in watched], axis=0)

@@ -97,6 +97,13 @@ class BatchSolve:
         """The samples so far: times (S,) and the recorded nets, (len(record), members, S)."""
         return self._times[: self._filled], self._record[:, :, : self._filled]
 
+    def drain(self) -> tuple[np.ndarray, np.ndarray]:
+        """The samples so far, as :meth:`recorded` (copies), and room for the next ones: a
+        caller that solves a long run piece by piece keeps only a piece's samples."""
+        times, record = (a.copy() for a in self.recorded())
+        self._filled = 0
+        return times, record
+
     def look(self, t: np.ndarray, y: np.ndarray, record: bool = True) -> None:
         """Points that are not the solver's (the start of the run): recorded, and the lamps look."""
         t = np.asarray(t, dtype=float)

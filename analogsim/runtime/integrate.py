@@ -145,6 +145,9 @@ class Integration:
     nfev: int
     t_failed: float | None = None
     pieces: list = field(default_factory=list)
+    #: the state where the run ended (t1, or where it failed): a run that lets its samples
+    #: go (``keep_samples=False``) still tells where it is
+    y_end: np.ndarray | None = None
 
 
 class Stepper:
@@ -217,6 +220,7 @@ class Stepper:
                 return Integration(
                     t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=-1, message=str(message),
                     steps=steps, nfev=nfev + solver.nfev, t_failed=float(solver.t), pieces=pieces.done(),
+                    y_end=np.array(solver.y, dtype=float),
                 )
             t, y = solver.t, solver.y
             steps += 1
@@ -264,7 +268,7 @@ class Stepper:
         if on_steps is not None and (len(step_t) > 1 or sent < done):
             on_steps(*_chunk(step_t, step_y), t_eval[sent:done], sampler.between(sent, done), *_rates(step_f))
         return Integration(t_eval[sampler.offset : done], sampler.between(sampler.offset, done), status=0, message="",
-                           steps=steps, nfev=nfev, pieces=pieces.done())
+                           steps=steps, nfev=nfev, pieces=pieces.done(), y_end=np.array(step_y[-1], dtype=float))
 
     def _next_segment(self, solver: OdeSolver, fun, bound: float) -> OdeSolver:
         if self._carry_on:

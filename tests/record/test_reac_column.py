@@ -169,3 +169,16 @@ def test_the_fit_of_the_reac_column(cli):
         assert fit["low"] < fit["sigma"] < fit["high"]
     assert data["sigma_fit"]["0.01"]["high"] < data["sigma_fit"]["0.1"]["low"]
     assert "more care" in data["verdict"]
+
+
+def test_a_batch_too_large_for_one_chunk_reads_and_lights_as_a_small_one():
+    # 1,500 members: their samples reach the settling loop in several chunks of steps, of
+    # which the solve keeps none; the peaks and end states must still be every sample's
+    board = load_sysfun_board(0.1)
+    freeze = {"h": 0.2}
+    small, large = (HandSet(board, m, np.random.default_rng(0), None) for m in (2, 1500))
+    one = settle(small.board, small.profile, freeze, small.sweep([0.0], freeze), max_time=300.0)
+    many = settle(large.board, large.profile, freeze, large.sweep([0.0], freeze), max_time=300.0)
+    for name in ("Hr", "Hi"):
+        assert np.allclose(many.readings[name], one.readings[name][0], rtol=0, atol=1e-9)
+    assert many.overloaded.all() == one.overloaded[0] and many.overloaded.any() == one.overloaded[0]
