@@ -65,8 +65,9 @@ RMS_WARNING = 0.2
 #: Bytes of drawn blocks a generator keeps (at least two: an interval may straddle two blocks);
 #: a block let go is drawn again, the same, should it be read again.
 CACHE_BYTES = 64_000_000
-#: Values drawn at a time into a block (a block of a large ensemble is drawn in parts).
-_DRAW_VALUES = 1_000_000
+#: Values drawn at a time into a block (a block of a large ensemble is drawn in parts: the
+#: same numbers, the stream being read in order, and a megabyte of scratch instead of the block's size).
+_DRAW_VALUES = 131_072
 #: Members' rows one seeded generator gives per block (the first stream is the one a single run reads).
 STREAM_ROWS = 2048
 
@@ -106,7 +107,7 @@ class NoiseSource:
     def footprint(blocks: int, rows: int) -> int:
         """Bytes a generator holds over a record of ``blocks`` blocks of ``rows`` realizations."""
         block = BLOCK * rows * 8
-        return min(blocks, NoiseSource.blocks_kept(rows)) * block + min(block, 2 * _DRAW_VALUES * 8)
+        return min(blocks, NoiseSource.blocks_kept(rows)) * block + min(block, _DRAW_VALUES * 8)
 
     # -- the record ------------------------------------------------------------------
     def _block(self, b: int) -> np.ndarray:
@@ -136,7 +137,9 @@ class NoiseSource:
             r, stop = max(first, start), min(end, start + STREAM_ROWS)
             while r < stop:
                 rows = min(part, stop - r)
-                block[:, r - first : r - first + rows] = (self.rms * rng.standard_normal((rows, BLOCK))).T
+                z = rng.standard_normal((rows, BLOCK))
+                z *= self.rms  # (in place: the one scratch array)
+                block[:, r - first : r - first + rows] = z.T
                 r += rows
         return block
 

@@ -23,6 +23,7 @@ from .memory import MemberSwitching, holding
 from .options import check_finite, nonfinite, refiner
 from .peaks import PeakSearch, clear
 from .result import channels_of, lit_overloads, record_fields
+from .stats import Streamed
 
 __all__ = ["BatchSolve", "BLOCK_VALUES", "CHUNK_VALUES", "Progress", "run_members"]
 
@@ -31,7 +32,7 @@ __all__ = ["BatchSolve", "BLOCK_VALUES", "CHUNK_VALUES", "Progress", "run_member
 #: the processor's cache and in the allocator's pool cost a third of large ones.
 BLOCK_VALUES = 4_000
 #: Values per array the step ends are screened in (instants × members, three instants a step end).
-SCREEN_VALUES = 100_000
+SCREEN_VALUES = 50_000
 #: States × step ends a chunk of a batch's steps holds (:meth:`Stepper.integrate`): an eighth of a
 #: single run's, so that a block of an ensemble works in about a hundred megabytes (docs/batches.md);
 #: the chunks are not seen in the numbers.
@@ -71,10 +72,12 @@ class BatchSolve:
     ``index``: the watched nets; ``level``: the overload level; ``record``: the
     nets to record at the samples (:meth:`recorded`), evaluated together with
     the lamps' look at them; ``samples``: how many it will record (room for
-    them is laid out at once, in the record's final layout)."""
+    them is laid out at once, in the record's final layout); ``stream``: the recorded nets
+    are not kept but summed up as they come (:class:`~analogsim.runtime.stats.Streamed`:
+    each sample's moments over the members, and the members' last values)."""
 
     def __init__(self, rhs, nets, n: int, members: int, index, level: float, options: dict, guard, record, compiled,
-                 meter: "Progress | None" = None, samples: int = 0):
+                 meter: "Progress | None" = None, samples: int = 0, stream: bool = False):
         try:
             self.stepper = Stepper(**options)
         except (ValueError, TypeError) as err:
@@ -90,7 +93,9 @@ class BatchSolve:
         self.record = np.asarray(record, dtype=int)
         self.switching = None  # every member's elements with memory (analogsim.runtime.memory), if any
         self._times = np.empty(samples)
-        self._record = np.empty((self.record.size, members, samples))  # (recorded nets, members, samples)
+        self.streamed = Streamed(self.record.size, members) if stream else None
+        # (recorded nets, members, samples); a streamed record holds none
+        self._record = np.empty((self.record.size, members, 0 if stream else samples))
         self._filled = 0
 
     def recorded(self) -> tuple[np.ndarray, np.ndarray]:
@@ -175,9 +180,13 @@ class BatchSolve:
         if b > self._times.size:  # more than the samples announced: room for them
             grow = b - self._times.size
             self._times = np.concatenate([self._times, np.empty(grow)])
-            self._record = np.concatenate([self._record, np.empty(self._record.shape[:2] + (grow,))], axis=2)
+            if self.streamed is None:
+                self._record = np.concatenate([self._record, np.empty(self._record.shape[:2] + (grow,))], axis=2)
         self._times[a:b] = t
-        self._record[:, :, a:b] = kept.transpose(0, 2, 1)
+        if self.streamed is None:
+            self._record[:, :, a:b] = kept.transpose(0, 2, 1)
+        else:
+            self.streamed.add(kept)
         self._filled = b
 
     def solve(self, t0: float, t1: float, y0: np.ndarray, t_eval: np.ndarray, corners=()) -> Integration:
@@ -309,12 +318,14 @@ def _columns(value, size: int) -> np.ndarray:
 
 
 def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarray, corners, options: dict, guard,
-                meter: Progress, sample_start: bool = True) -> dict:
+                meter: Progress, sample_start: bool = True, traces: bool = True) -> dict:
     """IC, then OP to ``until`` for the members of a sweep's or an ensemble's
     compile, in one batched solve: ``x0`` (n, members) their initial states,
     ``t_eval`` the sample times after 0 (``sample_start``: 0 is one too),
     ``corners`` every member's.  Gives the fields of the record
-    (:class:`~analogsim.runtime.result.Result`) that every batch has."""
+    (:class:`~analogsim.runtime.result.Result`) that every batch has; ``traces=False``:
+    no member's trace is held, and ``streamed`` (:class:`~analogsim.runtime.stats.Streamed`)
+    has each sample's moments and the members' last values instead."""
     if compiled.histories is not None:
         raise RunError(
             "a transport delay reads the past of one run: a sweep or an ensemble of a board with a delay is "
@@ -325,7 +336,7 @@ def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarra
     record = [compiled.net_index(c.net) for c in channels]
     solve = BatchSolve(compiled.batch.rhs, compiled.batch.members, n, m, [k for _, k in compiled.watched],
                        compiled.profile.overload, options, guard, record, compiled, meter=meter,
-                       samples=t_eval.size + int(sample_start))
+                       samples=t_eval.size + int(sample_start), stream=not traces)
     y0 = x0.reshape(-1)
     switching = MemberSwitching(compiled, m)
     if switching:  # the end of IC: every member's elements with memory take their states
@@ -338,9 +349,10 @@ def run_members(compiled, board, x0: np.ndarray, until: float, t_eval: np.ndarra
         solve.look(t_eval, np.zeros((0, t_eval.size)))
     meter.done()
     t, values = solve.recorded()
+    streamed = solve.streamed.by_name([c.name for c in channels]) if solve.streamed is not None else None
     return dict(
-        members=m, t=t,
-        traces={c.name: values[i] for i, c in enumerate(channels)},  # (members, samples), each contiguous
+        members=m, t=t, streamed=streamed,
+        traces={c.name: values[i] for i, c in enumerate(channels)} if traces else None,  # (members, samples), each contiguous
         overloads=lit_overloads(compiled, solve.lamps, members=True), modes=np.where(t > 0.0, "OP", "IC"),
         profile=compiled.profile.name, solver=options, **record_fields(board, channels),
     )

@@ -127,15 +127,21 @@ def parse_memory(text: str) -> float:
     return float(match.group(1)) * _UNITS[(match.group(2) or "").lower()]
 
 
-def study_footprint(compiled, members: int, samples: int, until: float, method, noise_rows: int = 1) -> Footprint:
+def study_footprint(compiled, members: int, samples: int, until: float, method, noise_rows: int = 1,
+                    record: bool = True) -> Footprint:
     """The memory a batched run of ``compiled`` needs: ``members`` side by side,
     ``samples`` recorded (the corners included) over ``until`` machine seconds,
-    with ``method``; each noise generator holds ``noise_rows`` realizations."""
+    with ``method``; each noise generator holds ``noise_rows`` realizations; ``record=False``:
+    the members' traces are not held, only each sample's moments and their last values."""
     board = compiled.board
     channels = len(board.channels) or len(compiled.net_names)
     size = compiled.n_states * members
     fp = Footprint()
-    fp.parts.append((f"the record ({members} members × {samples} samples × {channels} channels)", 8.0 * members * samples * channels))
+    if record:
+        fp.parts.append((f"the record ({members} members × {samples} samples × {channels} channels)", 8.0 * members * samples * channels))
+    else:
+        fp.parts.append((f"each sample's moments and the members' last values ({channels} channels)",
+                         8.0 * channels * (2 * samples + members)))
     name = getattr(method, "__name__", str(method))
     if name in _EXPLICIT_VECTORS:
         fp.parts.append((f"the solver ({name}) {_EXPLICIT_VECTORS[name]} vectors of {size} states", 8.0 * _EXPLICIT_VECTORS[name] * size))
@@ -183,7 +189,7 @@ def check_chunked(compiled, what: str, members: int, size: int, samples: int, co
     of every member (its traces if ``keep``, else its last values); refused beyond the budget."""
     blocks = -(-members // size)
     at_once = max(1, min(int(workers or 1), blocks))
-    one = study_footprint(compiled, size, samples, until, method, size if noise else 1)
+    one = study_footprint(compiled, size, samples, until, method, size if noise else 1, record=keep)
     fp = Footprint([(f"{part} × {at_once} blocks at once" if at_once > 1 else part, b * at_once) for part, b in one.parts])
     channels = len(compiled.board.channels) or len(compiled.net_names)
     if blocks > 1:

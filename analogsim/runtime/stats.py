@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Moments"]
+__all__ = ["Moments", "Streamed"]
 
 
 @dataclass
@@ -37,9 +37,8 @@ class Moments:
     def of(cls, traces: dict[str, np.ndarray]) -> "Moments":
         """The moments of the members' ``traces[channel]`` (members, samples)."""
         count = next(iter(traces.values())).shape[0] if traces else 0
-        mean = {name: x.mean(axis=0) for name, x in traces.items()}
-        m2 = {name: ((x - mean[name]) ** 2).sum(axis=0) for name, x in traces.items()}
-        return cls(count, mean, m2)
+        pairs = {name: _two_pass(x) for name, x in traces.items()}
+        return cls(count, {name: p[0] for name, p in pairs.items()}, {name: p[1] for name, p in pairs.items()})
 
     def join(self, other: "Moments") -> "Moments":
         """The moments of both sets of members (this one's first)."""
@@ -58,3 +57,46 @@ class Moments:
     def variance(self, name: str, ddof: int = 1) -> np.ndarray:
         """The members' variance at every sample, machine units squared."""
         return self.m2[name] / (self.count - ddof)
+
+
+def _two_pass(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each column's mean and sum of squared deviations over the rows of ``x`` (members,
+    samples), summed row after row (numpy's order over the outer axis of a C-ordered
+    array): the same numbers for a column whether it comes with the others or in a piece
+    of them.  A lone column is given a twin, since numpy would sum a single contiguous
+    column in another order."""
+    x = np.ascontiguousarray(x)
+    lone = x.shape[1] == 1
+    if lone:
+        x = np.repeat(x, 2, axis=1)
+    mean = x.mean(axis=0)
+    m2 = ((x - mean) ** 2).sum(axis=0)
+    return (mean[:1], m2[:1]) if lone else (mean, m2)
+
+
+class Streamed:
+    """The moments of recorded nets as their samples come, and the members' last values:
+    what an ensemble's or a sweep's block gives without holding a trace.  The moments are
+    the numbers :meth:`Moments.of` gives on the whole traces."""
+
+    def __init__(self, nets: int, members: int):
+        self.members = members
+        self._mean: list[list[np.ndarray]] = [[] for _ in range(nets)]
+        self._m2: list[list[np.ndarray]] = [[] for _ in range(nets)]
+        self.last = np.full((nets, members), np.nan)
+
+    def add(self, kept: np.ndarray) -> None:
+        """Samples of the nets, ``kept`` (nets, samples, members)."""
+        if not kept.shape[1]:
+            return
+        for i in range(kept.shape[0]):
+            mean, m2 = _two_pass(kept[i].T)
+            self._mean[i].append(mean)
+            self._m2[i].append(m2)
+            self.last[i] = kept[i, -1]
+
+    def by_name(self, names: list[str]) -> tuple[Moments, dict[str, np.ndarray]]:
+        """(the moments, each net's last value of every member), the nets named in order."""
+        mean = {name: np.concatenate(self._mean[i]) if self._mean[i] else np.empty(0) for i, name in enumerate(names)}
+        m2 = {name: np.concatenate(self._m2[i]) if self._m2[i] else np.empty(0) for i, name in enumerate(names)}
+        return Moments(self.members, mean, m2), {name: self.last[i].copy() for i, name in enumerate(names)}

@@ -125,6 +125,21 @@ def solve_chunks(study: Study, spans, values=None, meter=None) -> list:
 
 
 def _solve_chunks(study, spans, values, meter) -> list:
+    out, used = [], 0
+    for a, b in spans:
+        mine = None
+        if study.kind != "ensemble":
+            mine = np.asarray(values[used : used + b - a], dtype=float)
+            used += b - a
+        out.append(_solve_block(study, a, b, mine, meter))
+        # only now is all of the block unreferenced (its compiled board, guard and solver, in
+        # cycles): collected here, it is not held while the next block is solved
+        _trim()
+    return out
+
+
+def _solve_block(study, a: int, b: int, mine, meter) -> Part:
+    """Members ``a`` to ``b - 1`` of ``study`` (``mine``: a sweep's values of them)."""
     from ..compile import compile_board
     from .batch import run_members
     from .options import solver_settings
@@ -132,33 +147,32 @@ def _solve_chunks(study, spans, values, meter) -> list:
     from .sweep import member_initial_state
 
     board = study.board
-    out, used = [], 0
-    for a, b in spans:
-        if study.kind == "ensemble":
-            single = compile_board(board, profile=study.profile, params=study.params)
-            compiled = compile_board(board, profile=study.profile, params=study.params, ensemble=range(a, b))
-            options, guard = solver_settings(single, study.solver, hints=(), members=b - a)
-            x0 = np.repeat(single.initial_state()[:, None], b - a, axis=1)
-        else:
-            mine = np.asarray(values[used : used + b - a], dtype=float)
-            used += b - a
-            compiled = compile_board(board, profile=study.profile, params=study.params, sweep={study.param: mine})
-            options, guard = solver_settings(compiled, study.solver, hints=("method",), members=b - a)
-            x0 = member_initial_state(compiled, board, study.params, study.param, mine)
-        try:
-            fields = run_members(compiled, board, x0, study.until, study.t_eval, study.corners, options, guard,
-                                 meter.chunk(a, b) if meter is not None else _Silent(), sample_start=study.sample_start)
-        except AnalogsimError as err:
-            err._first_member = a  # (its member numbers count from the block's first)
-            raise
-        traces = fields.pop("traces")
-        overloads = [o if o.member is None else replace(o, member=o.member + a) for o in fields.pop("overloads")]
-        fields.pop("members")
-        out.append(Part(a, b, fields, Moments.of(traces) if study.kind == "ensemble" else None,
-                        {name: v[:, -1].copy() for name, v in traces.items()}, overloads, traces if study.keep else None))
-        del compiled, fields, traces
-        _trim()
-    return out
+    if study.kind == "ensemble":
+        single = compile_board(board, profile=study.profile, params=study.params)
+        compiled = compile_board(board, profile=study.profile, params=study.params, ensemble=range(a, b))
+        options, guard = solver_settings(single, study.solver, hints=(), members=b - a)
+        x0 = np.repeat(single.initial_state()[:, None], b - a, axis=1)
+    else:
+        compiled = compile_board(board, profile=study.profile, params=study.params, sweep={study.param: mine})
+        options, guard = solver_settings(compiled, study.solver, hints=("method",), members=b - a)
+        x0 = member_initial_state(compiled, board, study.params, study.param, mine)
+    try:
+        # without the members' traces kept, none is held: the block's moments and last values
+        # are summed up as the samples come
+        fields = run_members(compiled, board, x0, study.until, study.t_eval, study.corners, options, guard,
+                             meter.chunk(a, b) if meter is not None else _Silent(), sample_start=study.sample_start,
+                             traces=study.keep)
+    except AnalogsimError as err:
+        err._first_member = a  # (its member numbers count from the block's first)
+        raise
+    traces, streamed = fields.pop("traces"), fields.pop("streamed")
+    overloads = [o if o.member is None else replace(o, member=o.member + a) for o in fields.pop("overloads")]
+    fields.pop("members")
+    if traces is not None:
+        moments, finals = Moments.of(traces), {name: v[:, -1].copy() for name, v in traces.items()}
+    else:
+        moments, finals = streamed
+    return Part(a, b, fields, moments if study.kind == "ensemble" else None, finals, overloads, traces)
 
 
 def _trim() -> None:

@@ -13,7 +13,7 @@ from analogsim.elements import noise
 from analogsim.errors import RunError
 from analogsim.runtime.guard import NonFiniteError
 from analogsim.runtime.ensemble import run_ensemble
-from analogsim.runtime.stats import Moments
+from analogsim.runtime.stats import Moments, Streamed
 from analogsim.runtime.study import block_members, chunk_blocks
 from analogsim.runtime.sweep import sweep_board
 from tests.support import BOARDS
@@ -87,6 +87,43 @@ def test_the_update_is_stable_far_from_zero():
     assert joined.count == 1000
     assert np.allclose(joined.variance("x"), x.var(axis=0, ddof=1), rtol=1e-9)
     assert np.allclose(joined.mean["x"], x.mean(axis=0), rtol=1e-15)
+
+
+def test_moments_summed_as_the_samples_come_are_the_moments_of_the_traces():
+    """A block that keeps no trace sums each sample's moments as the samples come, in pieces
+    of any size (a lone sample among them): the numbers of the whole traces, bit for bit."""
+    rng = np.random.default_rng(5)
+    x = 3.0 + rng.standard_normal((300, 17))
+    streamed = Streamed(1, 300)
+    for a, b in ((0, 1), (1, 3), (3, 4), (4, 11), (11, 17)):
+        streamed.add(x[:, a:b].T[None])  # (nets, samples, members)
+    moments, last = streamed.by_name(["x"])
+    whole = Moments.of({"x": x})
+    assert np.array_equal(moments.mean["x"], whole.mean["x"]) and np.array_equal(moments.m2["x"], whole.m2["x"])
+    assert np.array_equal(last["x"], x[:, -1])
+    board = analogsim.load(WIND)
+    kept = run_ensemble(board, 300, samples=51, block=128, keep_members=True)
+    summed = run_ensemble(board, 300, samples=51, block=128, keep_members=False)
+    assert summed.traces == {}
+    assert _numbers(summed) == _numbers(kept)
+    assert all(np.array_equal(summed.final[name], kept.final[name]) for name in kept.final)
+
+
+def test_nothing_of_a_block_outlives_it():
+    """A block's compiled board, noise record and solver refer to one another: the study
+    collects them before it goes on (else each block's record, tens of megabytes on a large
+    ensemble, stays while the next is solved)."""
+    import gc
+
+    board = analogsim.load(WIND)
+    gc.collect()
+    gc.disable()
+    try:
+        run_ensemble(board, 96, samples=11, block=32, keep_members=False)
+        records = [o for o in gc.get_objects() if isinstance(o, noise.NoiseSource) and o.members and o._blocks]
+    finally:
+        gc.enable()
+    assert records == []
 
 
 def test_traces_only_on_request_and_quantiles_need_them():
