@@ -62,7 +62,7 @@ def compile_board(
                              knobs=knobs)
     if ctx.pasts is not None:
         compiled.histories = ctx.pasts
-        ctx.pasts.attach(functions.nets_point, layout.net_index)
+        ctx.pasts.attach(functions.nets_point, layout.net_index, functions.nets)
     return compiled
 
 

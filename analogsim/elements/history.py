@@ -31,7 +31,7 @@ class Histories:
     def __init__(self):
         self.lines: list[tuple[str, float]] = []  # (input net, delay)
         self.start: float | None = None  # None: no run under way (the output is the input)
-        self._nets = None
+        self._nets = self._trajectory = None
         self._index: list[int] = []
         self._held: list[float] = []
         self._steps: list = []  # (t_old, t, dense) of every accepted step, in time order
@@ -46,9 +46,11 @@ class Histories:
         return len(self.lines) - 1
 
     # -- what the runtime does ------------------------------------------------------------------
-    def attach(self, nets, index) -> None:
-        """``nets(t, x)``: every net for one state; ``index(net)``: a net's place in them."""
+    def attach(self, nets, index, trajectory=None) -> None:
+        """``nets(t, x)``: every net for one state; ``index(net)``: a net's place in them;
+        ``trajectory(t, x)``: every net at many instants (``x`` of shape (n, instants))."""
         self._nets = nets
+        self._trajectory = trajectory or nets
         self._index = [index(net) for net, _ in self.lines]
 
     def begin(self, t: float, x: np.ndarray) -> None:
@@ -84,7 +86,7 @@ class Histories:
         if np.ndim(t) == 0:
             return self._at(j, float(t) - self.lines[j][1])
         times = np.asarray(t, dtype=float) - self.lines[j][1]
-        return np.array([self._at(j, float(s)) for s in times.ravel()]).reshape(times.shape)
+        return self._many(j, times.ravel()).reshape(times.shape)
 
     def _at(self, j: int, s: float) -> float:
         """Line ``j``'s input at the past instant ``s``."""
@@ -94,3 +96,20 @@ class Histories:
         t_old, t_new, dense = self._steps[i]
         s = min(max(s, t_old), t_new)  # (beyond the last step: HOLD, the state held)
         return float(self._nets(s, dense(s))[self._index[j]])
+
+    def _many(self, j: int, s: np.ndarray) -> np.ndarray:
+        """:meth:`_at` at many past instants ``s`` (1-D): the instants of one step are
+        evaluated together, on its dense output (a record's samples, a lamp's nodes: the
+        nets once a step, not once an instant)."""
+        out = np.full(s.size, self._held[j])
+        past = s > self.start
+        if not self._steps or not past.any():
+            return out
+        step = np.minimum(np.searchsorted(self._ends, s, side="left"), len(self._steps) - 1)
+        k = self._index[j]
+        for i in np.unique(step[past]):
+            mine = past & (step == i)
+            t_old, t_new, dense = self._steps[int(i)]
+            tt = np.clip(s[mine], t_old, t_new)  # (beyond the last step: HOLD, the state held)
+            out[mine] = np.broadcast_to(np.asarray(self._trajectory(tt, dense(tt))[k], dtype=float), tt.shape)
+        return out

@@ -335,7 +335,7 @@ class Screen:
 
         def peaks(i, w, members):
             if i not in cache:
-                cache[i] = on_step(i)
+                cache[i] = _remembered(on_step(i))
             return search.peaks(cache[i], float(step_t[i - 1]), float(step_t[i]), w, members)
 
         return Steps(step_t, w, i, m, bound, peaks)
@@ -348,6 +348,23 @@ class Screen:
         """The instants of the step ends ``a`` to ``b - 1`` and of their offsets: (t, t - back, t + ahead)."""
         t = self.t[a:b]
         return t, t - self.back[a:b], t + self.ahead[a:b]
+
+
+def _remembered(at: Callable) -> Callable:
+    """``at`` of a step, the nets at its nodes evaluated once: every watched output searched
+    on the step asks for them (the instants of the later looks differ)."""
+    last: dict[bytes, Callable] = {}
+
+    def remembered(tt: np.ndarray):
+        if tt.size != NODES:
+            return at(tt)
+        key = tt.tobytes()
+        if key not in last:
+            last.clear()
+            last[key] = at(tt)
+        return last[key]
+
+    return remembered
 
 
 def _first_at(g, t: np.ndarray, g_nodes: np.ndarray) -> float:
