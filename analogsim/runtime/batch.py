@@ -34,7 +34,7 @@ BLOCK_VALUES = 4_000
 #: Values per array the step ends are screened in (instants × members, three instants a step end).
 SCREEN_VALUES = 50_000
 #: States × step ends a chunk of a batch's steps holds (:meth:`Stepper.integrate`): an eighth of a
-#: single run's, so that a block of an ensemble works in about a hundred megabytes (docs/batches.md);
+#: single run's, so that a block of an ensemble works in about sixty megabytes (docs/batches.md);
 #: the chunks are not seen in the numbers.
 CHUNK_VALUES = 250_000
 

@@ -43,7 +43,7 @@ __all__ = ["Study", "Part", "BLOCK_STATES", "KEEP_BYTES", "block_members", "chun
 
 #: States a block of members holds side by side: members × the board's states (a larger
 #: block shares the solver's work per step among more members; this one's memory stays
-#: near a hundred megabytes for the wind filter, ``docs/batches.md``).
+#: near sixty megabytes for the wind filter, ``docs/batches.md``).
 BLOCK_STATES = 6144
 #: A study keeps its members' traces by default (``keep_members=None``) when they take at most this.
 KEEP_BYTES = 64e6
