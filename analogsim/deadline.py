@@ -56,21 +56,24 @@ class Deadline:
 _CURRENT: ContextVar[Deadline | None] = ContextVar("analogsim_deadline", default=None)
 
 
-def _seconds(value, source: str) -> float | None:
+def limit_of(value, source: str, unit: str) -> float | None:
+    """A limit as given to ``source`` (a wall time, a memory budget): a finite number of
+    ``unit``, at least 0; None for 0 (no limit).  One error naming ``source`` otherwise."""
+    given = f"{source}{value!r}" if source.endswith("=") else f"{source} {value!r}"  # (an argument, an option)
     try:
-        seconds = float(value)
+        number = float(value)
     except (TypeError, ValueError):
-        raise RunError(f"{source} {value!r}: expected a number of seconds (0: no limit)") from None
-    if not (seconds >= 0 and math.isfinite(seconds)):
-        raise RunError(f"{source} {value!r}: expected a finite number of seconds, at least 0 (0: no limit)")
-    return seconds or None
+        raise RunError(f"{given}: expected a number of {unit} (0: no limit)") from None
+    if not (number >= 0 and math.isfinite(number)):
+        raise RunError(f"{given}: expected a finite number of {unit}, at least 0 (0: no limit)")
+    return number or None
 
 
 @contextmanager
 def deadline(seconds, source: str = "--timeout"):
     """Within the block, the loops that may run long stop after ``seconds`` of wall
     time (None or 0: no limit of this block's own; an enclosing deadline still holds)."""
-    limit = None if seconds is None else _seconds(seconds, source)
+    limit = None if seconds is None else limit_of(seconds, source, "seconds")
     outer = _CURRENT.get()
     mine = Deadline(limit, time.monotonic(), source) if limit is not None else None
     if mine is None or (outer is not None and outer.ends <= mine.ends):

@@ -16,12 +16,12 @@ the physical memory, a control group's limit and the address-space limit),
 
 from __future__ import annotations
 
-import math
 import os
 import re
 from dataclasses import dataclass, field
 
 from ..check import SettingResolver
+from ..deadline import limit_of
 from ..elements import ELEMENTS
 from ..errors import Location, RunError
 from .batch import CHUNK_VALUES
@@ -110,13 +110,7 @@ def memory_budget(memory=None) -> float | None:
         return None if total is None else MEMORY_FRACTION * total
     if isinstance(memory, str):
         memory = parse_memory(memory)
-    try:
-        value = float(memory)
-    except (TypeError, ValueError):
-        raise RunError(f"memory={memory!r}: expected a number of bytes (0: no limit)") from None
-    if not (value >= 0 and math.isfinite(value)):
-        raise RunError(f"memory={memory!r}: expected a number of bytes, at least 0 (0: no limit)")
-    return value or None
+    return limit_of(memory, "memory=", "bytes")
 
 
 def parse_memory(text: str) -> float:

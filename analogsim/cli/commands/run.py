@@ -10,7 +10,6 @@ import numpy as np
 from ...errors import AnalogsimError
 from ...io.files import add_allow_outside, check_writable, write_output
 from ...runtime.footprint import MEMORY_FRACTION
-from ...runtime.guard import sample_count
 
 from ._common import add_timeout, budgets_epilog, count_option, number_option
 from ._common import load_any as _load_any
@@ -50,8 +49,7 @@ def _check_options(args) -> None:
 def run(args) -> int:
     from ...compile import parse_assignments
 
-    sample_count(args.samples, "--samples ")  # (0 is not "the default")
-    _check_options(args)
+    _check_options(args)  # (--samples 0 is refused there, not taken for "the default")
     board = _load_any(args.board)
     for path, what, option in ((args.csv, "CSV file", "--csv"), (args.plot, "plot", "--plot")):  # refused before the run
         if path:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import analogsim
+from analogsim.runtime.guard import MAX_SAMPLES
 from analogsim.elements import noise
 from analogsim.errors import RunError
 from analogsim.runtime import footprint
@@ -110,7 +111,7 @@ def test_a_block_drawn_in_parts_is_the_block_drawn_at_once(monkeypatch):
 def test_samples_must_be_two_or_more(cli):
     for value in ("0", "-5", "1"):
         status, _, err = cli("run", BOARDS / "harmonic_oscillator.board", "--samples", value)
-        assert status == 2 and err == f"error: --samples {value}: expected a whole number of samples, at least 2 (the ends of the run)\n"
+        assert status == 2 and err == f"error: --samples {value}: expected a whole number of samples, 2 to {MAX_SAMPLES}\n"
     board = analogsim.load(BOARDS / "harmonic_oscillator.board")
     for call in (lambda: board.run(samples=0), lambda: board.sweep("x", [0.1], samples=0), lambda: board.run(samples=2.5)):
         with pytest.raises(RunError, match="expected a whole number of samples"):
