@@ -37,7 +37,8 @@ def test_the_board_draws_its_staircase_and_switches_at_the_exact_instants():
     machine.op(UNTIL)
     result = machine.result()
     instants = math.pi / 4 + math.pi / 2 * np.arange(8)  # holds, then tracks again, four times
-    np.testing.assert_allclose(machine.switches.memories.times, instants, rtol=0, atol=1e-10)
+    # (to the run's error in w over w's slope at its zeros, 1.8 per second)
+    np.testing.assert_allclose(machine.switches.memories.times, instants, rtol=0, atol=2e-10)
     assert np.max(np.abs(result.traces["s"] - staircase(result.t))) < 1e-6
     assert not result.overloads
     # flat while it holds: every sample of a hold is the value caught at its start
