@@ -175,7 +175,7 @@ class BatchSolve:
         return top
 
     def _keep(self, t: np.ndarray, kept: np.ndarray) -> None:
-        check_finite(self.compiled, self.record, t, kept)
+        check_finite(self.compiled, self.record, t, kept, self.guard.first_member)
         a, b = self._filled, self._filled + t.size
         if b > self._times.size:  # more than the samples announced: room for them
             grow = b - self._times.size

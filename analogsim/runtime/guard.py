@@ -170,6 +170,7 @@ class RunGuard:
         self._square = self.diverge * self.diverge if self.diverge else math.inf  # (beyond floating point: inf)
         self.overloads = lambda: []  # the machine points this at its overload log
         self.members = 1  # a batched solve (sweep) lays out (states, members), raveled
+        self.first_member = 0  # the study's number of the batch's member 0 (a study in blocks)
         self.method = "DOP853"
         self.batch = None  # a batched solve's functions (CompiledBoard.batch), to name a member's fault
         self.note = None  # why a budget is not the default, said in the record and in a stop
@@ -420,11 +421,11 @@ class RunGuard:
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
                 el = drivers[compiled.net_names[k]]
-                return f"{el.designator} (net {compiled.net_names[k]!r}) of member {bad[0]} = {values[bad[0]]}"
+                return f"{el.designator} (net {compiled.net_names[k]!r}) of member {bad[0] + self.first_member} = {values[bad[0]]}"
         for i, rates in enumerate(deriv):
             bad = np.flatnonzero(~np.isfinite(rates))
             if bad.size:
-                return f"{compiled.state_elements[i].designator}'s input sum of member {bad[0]} (rate {rates[bad[0]]})"
+                return f"{compiled.state_elements[i].designator}'s input sum of member {bad[0] + self.first_member} (rate {rates[bad[0]]})"
         return None
 
     def _fastest_mode(self, t, x) -> complex | None:

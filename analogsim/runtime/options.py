@@ -94,18 +94,19 @@ def nonfinite(compiled, k: int, t: float, value=None, member: int | None = None)
     return NonFiniteError(f"{who}{driver.designator} (net {net!r}) became {when} s of machine time", driver.location)
 
 
-def check_finite(compiled, rows, t: np.ndarray, values: np.ndarray) -> None:
+def check_finite(compiled, rows, t: np.ndarray, values: np.ndarray, first: int = 0) -> None:
     """Raise :func:`nonfinite` for the first value that is not finite: ``values``
-    of the nets ``rows`` at the times ``t``, shape (rows, samples) or (rows, samples, members)."""
+    of the nets ``rows`` at the times ``t``, shape (rows, samples) or (rows, samples, members);
+    ``first``: the number of member 0 (a block of a study)."""
     bad = ~np.isfinite(values)
     if not bad.any():
         return
     where = np.nonzero(bad.any(axis=0))
     p = int(where[0][0])
-    member = int(where[1][0]) if values.ndim == 3 else None
+    member = int(where[1][0]) + first if values.ndim == 3 else None
     column = bad[:, p] if member is None else bad[:, p, member]
     r = int(np.nonzero(column)[0][0])
-    value = values[(r, p) if member is None else (r, p, member)]
+    value = values[(r, p) if member is None else (r, p, member - first)]
     raise nonfinite(compiled, int(rows[r]), float(t[p]), value, member)
 
 

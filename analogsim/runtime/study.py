@@ -26,7 +26,6 @@ traces only where they are kept.
 
 from __future__ import annotations
 
-import re
 import signal
 import sys
 import time
@@ -121,7 +120,7 @@ def solve_chunks(study: Study, spans, values=None, meter=None) -> list:
         with _one_thread():
             return _solve_chunks(study, spans, values, meter)
     except AnalogsimError as err:  # (carried back as data: an exception's own pickling loses its location)
-        return [Failure(type(err), err.message, err.location, _first_member(err))]
+        return [Failure(type(err), err.message, err.location)]
 
 
 def _solve_chunks(study, spans, values, meter) -> list:
@@ -156,15 +155,12 @@ def _solve_block(study, a: int, b: int, mine, meter) -> Part:
         compiled = compile_board(board, profile=study.profile, params=study.params, sweep={study.param: mine})
         options, guard = solver_settings(compiled, study.solver, hints=("method",), members=b - a)
         x0 = member_initial_state(compiled, board, study.params, study.param, mine)
-    try:
-        # without the members' traces kept, none is held: the block's moments and last values
-        # are summed up as the samples come
-        fields = run_members(compiled, board, x0, study.until, study.t_eval, study.corners, options, guard,
-                             meter.chunk(a, b) if meter is not None else _Silent(), sample_start=study.sample_start,
-                             traces=study.keep)
-    except AnalogsimError as err:
-        err._first_member = a  # (its member numbers count from the block's first)
-        raise
+    guard.first_member = a  # (a fault names the study's member, not the block's)
+    # without the members' traces kept, none is held: the block's moments and last values
+    # are summed up as the samples come
+    fields = run_members(compiled, board, x0, study.until, study.t_eval, study.corners, options, guard,
+                         meter.chunk(a, b) if meter is not None else _Silent(), sample_start=study.sample_start,
+                         traces=study.keep)
     traces, streamed = fields.pop("traces"), fields.pop("streamed")
     overloads = [o if o.member is None else replace(o, member=o.member + a) for o in fields.pop("overloads")]
     fields.pop("members")
@@ -193,25 +189,18 @@ def _trim() -> None:
 
 @dataclass
 class Failure:
-    """A chunk's error, as its class, message and location (``first``: the study's member
-    that member 0 of the message's block is)."""
+    """A chunk's error, as its class, message and location (a member is named by its number
+    in the study: the guard of each block counts from the block's first member)."""
 
     kind: type
     message: str
     location: object
-    first: int = 0
 
     def error(self) -> AnalogsimError:
-        # a member is named by its number in the block it was solved in: the study's number instead
-        message = re.sub(r"\bmember (\d+)", lambda m: f"member {int(m.group(1)) + self.first}", self.message)
         try:
-            return self.kind(message, self.location)
+            return self.kind(self.message, self.location)
         except TypeError:  # (an error of another signature: its text still says it all)
-            return RunError(message, self.location)
-
-
-def _first_member(err) -> int:
-    return getattr(err, "_first_member", 0)
+            return RunError(self.message, self.location)
 
 
 class _one_thread:
