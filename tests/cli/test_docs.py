@@ -35,6 +35,7 @@ def test_the_docs_cite_only_files_the_repository_has():
     for path, text in texts.items():
         for target in re.findall(r"\]\(([^)#\s]+\.md)(?:#[^)]*)?\)", text):  # markdown links to documents
             assert (path.parent / target).is_file(), f"{path.name} links to {target}"
-    sources = [*texts.values(), *(p.read_text(encoding="utf-8") for p in (ROOT / "analogsim").rglob("*.py"))]
+    sources = [*texts.values(), *(p.read_text(encoding="utf-8") for p in (ROOT / "analogsim").rglob("*.py")),
+               *(p.read_text(encoding="utf-8") for p in (ROOT / "analogsim" / "data").glob("*.csv"))]
     for name in ("equations.md", "launch-vehicle-data.md"):  # notes outside the repository
         assert not any(name in text for text in sources), name

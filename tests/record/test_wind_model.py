@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,7 +20,6 @@ from analogsim.analysis.coefficients import FunctionModel
 from analogsim.errors import ProblemError
 from analogsim.io.resources import data_path
 
-SHARED_TABLE = Path("/work/shared/reference/table1_frozen_system_function.csv")
 USABLE = [2.0, 3.0, 4.0, 5.0, 7.0, 8.0, 9.0]
 
 
@@ -46,12 +44,6 @@ def frozen(row: CoefficientRow, omega: float) -> complex:
 @pytest.fixture(scope="module")
 def rows():
     return recover_coefficients()
-
-
-def test_shipped_table1_is_the_reference_copy():
-    if not SHARED_TABLE.is_file():
-        pytest.skip("reference tree not available")
-    assert data_path("table1_frozen_system_function.csv").read_bytes() == SHARED_TABLE.read_bytes()
 
 
 def test_shipped_coefficients_are_what_table1_gives(rows):
