@@ -120,7 +120,10 @@ def _draw(ax, layout: Layout, settings: dict) -> None:
 def _net_label(ax, p, layout: Layout) -> None:
     net = p.element.output
     ox, oy = p.out()
-    ax.text(ox + 0.06, oy + 0.05, net, fontsize=_SMALL, ha="left", va="bottom", style="italic")
+    if p.turned:  # its output on the left
+        ax.text(ox - 0.06, oy + 0.05, net, fontsize=_SMALL, ha="right", va="bottom", style="italic")
+    else:
+        ax.text(ox + 0.06, oy + 0.05, net, fontsize=_SMALL, ha="left", va="bottom", style="italic")
 
 
 def _pen(ax, name: str, x: float, y: float, where) -> None:

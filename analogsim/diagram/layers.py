@@ -155,13 +155,30 @@ def _loose(board: Board, conns: list[Conn], back: set[tuple[str, str]]) -> set[t
     return loose
 
 
-def columns(board: Board, conns: list[Conn], hints: dict[str, Hint]) -> dict[str, int]:
-    """Element -> its column (see the module's doc); a hint's column wins."""
+def _turnable(board: Board, conns: list[Conn], back: set[tuple[str, str]], pinned: dict[str, int]) -> set[str]:
+    """The pots that may be drawn turned round, in the feedback wire they read: a pot whose
+    one cord in is feedback, not pinned to a column and recording no pen.  Turned, it
+    stands beside what it feeds, reads the wire coming back from the right and feeds
+    to the left, so the feedback wire no longer runs past its reader to come back to it."""
+    recorded = {ch.net for ch in board.channels}
+    ins: dict[str, list[tuple[str, str]]] = {}
+    for c in conns:
+        ins.setdefault(c.reader, []).append((c.source, c.reader))
+    out = set()
+    for el in board.elements:
+        cords = ins.get(el.designator, [])
+        if ELEMENTS[el.kind].symbol.shape != "potentiometer" or el.designator in pinned or el.output in recorded:
+            continue
+        if len(cords) == 1 and cords[0] in back:
+            out.add(el.designator)
+    return out
+
+
+def _solve(board: Board, conns: list[Conn], back, pinned: dict[str, int], turned: set[str]) -> dict[str, int]:
+    """Element -> its column, the pots of ``turned`` turned round: such a pot's output runs
+    to the channel on its left and its input comes from the channel on its right."""
     names = [el.designator for el in board.elements]
     index = {n: i for i, n in enumerate(names)}
-    back = feedback(board, conns)
-    back |= _loose(board, conns, back)
-    pinned = {n: h.col for n, h in hints.items() if h.col is not None and n in index}
     pots = _precedes(board)
     states = {el.designator for el in board.elements if ELEMENTS[el.kind].integrates}
     lp = _Programme([(pinned.get(n, 0), pinned.get(n)) for n in names])
@@ -170,24 +187,53 @@ def columns(board: Board, conns: list[Conn], hints: dict[str, Hint]) -> dict[str
         lp.at_least([(wide, 1.0), (index[n], -1.0)], 0.0)
     extent: dict[str, tuple[int, int]] = {}
     for net, u, v in sorted(set((c.net, c.source, c.reader) for c in conns)):
+        tu, tv = float(u in turned), float(v in turned)
         if net not in extent:  # the first and last channel the net's wires run in
             w = _NEAR if u in pots else (_STATE if u in states else _OTHER)
             lo, hi = lp.variable(-w), lp.variable(w)
             extent[net] = (lo, hi)
-            lp.at_least([(index[u], 1.0), (lo, -1.0)], 0.0)
-            lp.at_least([(hi, 1.0), (index[u], -1.0)], 0.0)
+            lp.at_least([(index[u], 1.0), (lo, -1.0)], tu)
+            lp.at_least([(hi, 1.0), (index[u], -1.0)], -tu)
         lo, hi = extent[net]
-        lp.at_least([(index[v], 1.0), (lo, -1.0)], 1.0)
-        lp.at_least([(hi, 1.0), (index[v], -1.0)], -1.0)
+        lp.at_least([(index[v], 1.0), (lo, -1.0)], 1.0 - tv)
+        lp.at_least([(hi, 1.0), (index[v], -1.0)], tv - 1.0)
         if (u, v) in back:  # feedback: back or forth, as the wires come shortest
             continue
         terms = [(index[v], 1.0), (index[u], -1.0)]
         if u in pinned or v in pinned:
             terms.append((lp.variable(_FORCED, 0.0), 1.0))
-        lp.at_least(terms, 1.0)
+        lp.at_least(terms, 1.0 - tu - tv)
     x = lp.solve()
-    level = {n: int(round(x[index[n]])) for n in names}
+    return {n: int(round(x[index[n]])) for n in names}
+
+
+def _misturned(conns: list[Conn], level: dict[str, int], turned: set[str]) -> set[str]:
+    """The turned pots whose wire in does not come from the right, or whose readers do not
+    stand beside them: turned, they would only send their wires round."""
+    bad = set()
+    for c in conns:
+        if c.reader in turned and level[c.source] - (c.source in turned) < level[c.reader]:
+            bad.add(c.reader)
+        if c.source in turned and level[c.reader] - (c.reader in turned) != level[c.source]:
+            bad.add(c.source)
+    return bad
+
+
+def columns(board: Board, conns: list[Conn], hints: dict[str, Hint], turn: bool = True) -> tuple[dict[str, int], set[str]]:
+    """Element -> its column (see the module's doc), a hint's column winning; and the pots
+    drawn turned round (their input on the right, their output on the left), if ``turn``."""
+    back = feedback(board, conns)
+    back |= _loose(board, conns, back)
+    names = {el.designator for el in board.elements}
+    pinned = {n: h.col for n, h in hints.items() if h.col is not None and n in names}
+    turned = _turnable(board, conns, back, pinned) if turn else set()
+    while True:
+        level = _solve(board, conns, back, pinned, turned)
+        bad = _misturned(conns, level, turned)
+        if not bad:
+            break
+        turned -= bad
     if not pinned:
         used = sorted(set(level.values()))
         level = {n: used.index(c) for n, c in level.items()}
-    return level
+    return level, turned

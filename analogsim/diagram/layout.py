@@ -20,11 +20,14 @@ and row M of a grid of rows as high as the tallest symbol.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+from ..elements import ELEMENTS
 from ..netlist.ir import Board, Element
 from .hints import placement_hints
 from .crossings import Wiring
+from .hops import crossings as hop_points
 from .items import Column, Item, channel_sides
 from .labels import element_settings
 from .layers import columns
@@ -56,6 +59,7 @@ class Placed:
     x: float = 0.0  # the symbol's origin: the middle of its left edge
     y: float = 0.0
     right: float = 0.0  # the right edge of its column
+    turned: bool = False  # drawn turned round: its inputs on the right, its output on the left
 
     @property
     def designator(self) -> str:
@@ -67,11 +71,14 @@ class Placed:
         return (self.x, self.y - s.height / 2, self.x + s.width, self.y + s.height / 2)
 
     def out(self) -> tuple[float, float]:
-        return (self.x + self.shape.output[0], self.y + self.shape.output[1])
+        return (self._across(self.shape.output[0]), self.y + self.shape.output[1])
 
     def port(self, port) -> tuple[float, float]:
         dx, dy = self.shape.ic if port == "ic" else self.shape.inputs[port]
-        return (self.x + dx, self.y + dy)
+        return (self._across(dx), self.y + dy)
+
+    def _across(self, dx: float) -> float:
+        return self.x + (self.shape.width - dx if self.turned else dx)
 
 
 @dataclass(frozen=True)
@@ -160,11 +167,35 @@ def _title_lines(title: str, width: float) -> list[str]:
 
 def layout_board(board: Board, title: str | None = None) -> Layout:
     """Place every element of ``board`` and route its wires (see the module's doc);
-    ``title`` (default: the board's) is written over it, on as many lines as it needs."""
+    ``title`` (default: the board's) is written over it, on as many lines as it needs.
+
+    The pots that read a feedback wire are drawn turned round where that gives a drawing
+    with no more crossings and no longer wires (for the sheet's size) than drawing every
+    element the one way round; the columns and orders found either way differ enough that
+    neither is always the better."""
+    plain = _layout(board, title, turn=False)
+    if not any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements):
+        return plain
+    turned = _layout(board, title, turn=True)
+    if not any(p.turned for p in turned.placed.values()):
+        return plain
+    (a, la), (b, lb) = _figures(plain), _figures(turned)
+    return turned if b <= a and lb <= la else plain
+
+
+def _figures(layout: Layout) -> tuple[int, float]:
+    """The crossings of a layout's wires, and their length over the sheet's diagonal."""
+    length = sum(abs(q[0] - p[0]) + abs(q[1] - p[1]) for w in layout.wires for p, q in zip(w.points, w.points[1:]))
+    over = sum(len(xs) for xs in hop_points(layout.wires).values())
+    return over, length / math.hypot(layout.width, layout.height)
+
+
+def _layout(board: Board, title: str | None, turn: bool) -> Layout:
+    """One layout of ``board``: with the pots that read a feedback wire turned round, if ``turn``."""
     hints = placement_hints(board)
     conns = connections(board)
-    col = columns(board, conns, hints)
-    layers = columns_of(board, conns, col, element_settings(board), hints)
+    col, turned = columns(board, conns, hints, turn)
+    layers = columns_of(board, conns, col, element_settings(board), hints, turned)
     wiring = Wiring(layers)
     depth = order(layers, wiring)
     apart: list = []
@@ -194,8 +225,10 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     for c, column in enumerate(layers):
         for it in column:
             if it.element is not None:
-                p = Placed(it.element, c, int(depth[it] // pitch), shape_of(it.element))
-                p.x, p.y, p.right = sheet.col_x[c] + SYMBOL_X, -(top + depth[it]), sheet.chan_x[c]
+                p = Placed(it.element, c, int(depth[it] // pitch), shape_of(it.element), turned=it.name in turned)
+                # a turned pot keeps the room for its inputs' wires on its right, its writing on its left
+                x = sheet.chan_x[c] - SYMBOL_X - p.shape.width if p.turned else sheet.col_x[c] + SYMBOL_X
+                p.x, p.y, p.right = x, -(top + depth[it]), sheet.chan_x[c]
                 placed[it.name] = p
     placed = {el.designator: placed[el.designator] for el in board.elements}
     segments, pens = _wires(layers, depth, sheet, placed, conns, recorded, top)
@@ -224,7 +257,7 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
                 segs.append((it.net, (sheet.lane_x(c - 1, it.net), y), (sheet.lane_x(c, it.net), y)))
     for net, src, dst, port in conns:
         p = placed[dst]
-        k = p.col - 1
+        k = p.col if p.turned else p.col - 1
         if port == "ic":
             ix, iy = p.port("ic")
             hook = iy + IC_HOOK
@@ -236,7 +269,7 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
     for p in placed.values():
         net = p.element.output
         ox, oy = p.out()
-        end = [sheet.lane_x(p.col, net)] if net in fed else []
+        end = [sheet.lane_x(p.col - p.turned, net)] if net in fed else []
         px = ox + PEN_DX
         for name in recorded.get(p.designator, []):
             pens[name] = (px, oy - PEN_DROP)
@@ -244,6 +277,6 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
             end.append(px)
             px += pen_width(name) + PEN_GAP
         if end:
-            segs.append((net, (ox, oy), (max(end), oy)))
+            segs.append((net, (ox, oy), (min(end) if p.turned else max(end), oy)))
     return segs, pens
 

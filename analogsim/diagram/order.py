@@ -63,11 +63,21 @@ def _element_item(el: Element, col: int, conns: list[Conn], text: str | None, pe
     return item
 
 
-def columns_of(board: Board, conns: list[Conn], col: dict[str, int], texts: dict, hints: dict[str, Hint]) -> list[Column]:
-    """The items of every column, in a first order (the board's)."""
+def _turn(item: Item) -> Item:
+    """A pot turned round: its input on the right, its output on the left (a pot is drawn
+    alike both ways round)."""
+    item.left, item.right = item.right, item.left
+    return item
+
+
+def columns_of(
+    board: Board, conns: list[Conn], col: dict[str, int], texts: dict, hints: dict[str, Hint], turned=frozenset()
+) -> list[Column]:
+    """The items of every column, in a first order (the board's); the pots of ``turned``
+    turned round (they read from the channel on their right and feed the one on their left)."""
     read = defaultdict(list)
     for c in conns:
-        read[c.net].append(col[c.reader] - 1)
+        read[c.net].append(col[c.reader] - 1 + (c.reader in turned))
     pens = defaultdict(int)
     drivers = board.drivers()
     for ch in board.channels:
@@ -77,13 +87,15 @@ def columns_of(board: Board, conns: list[Conn], col: dict[str, int], texts: dict
     layers: list[Column] = [[] for _ in range(ncols)]
     for el in board.elements:
         item = _element_item(el, col[el.designator], conns, texts.get(el.designator), pens[el.designator], bool(read[el.output]))
+        if el.designator in turned:
+            _turn(item)
         hint = hints.get(el.designator)
         item.row = hint.row if hint else None
         layers[item.col].append(item)
     for el in board.elements:
         if not read[el.output]:
             continue
-        out = col[el.designator]
+        out = col[el.designator] - (el.designator in turned)
         lo, hi = min(out, *read[el.output]), max(out, *read[el.output])
         for c in range(lo + 1, hi + 1):
             layers[c].append(Item(f"{el.output}|{c}", c, [(el.output, 0.0)], [(el.output, 0.0)], net=el.output))

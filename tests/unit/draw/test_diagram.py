@@ -224,12 +224,18 @@ def test_summing_points_start_rows_and_their_pots_stand_before_them():
         cols = [placed[d].col for d in chain]
         assert cols == sorted(cols) and len(set(cols)) == len(cols)
     # the sign changers of -Hr and -Hi, whose wires run back anyway, stand among their
-    # readers, the terms before the summing points, not at the end of the rows
+    # readers, the terms before the summing points, not at the end of the rows: their
+    # outputs run into the channels their readers read from
     for changer, readers in (("A5", ("P4", "P8")), ("A9", ("P9",))):
-        cols = [placed[r].col for r in readers]
-        assert min(cols) - 1 <= placed[changer].col < max(cols), changer
-    for pot, amplifier in (("P4", "A2"), ("P9", "A6"), ("P10", "A6"), ("P5", "A3"), ("P11", "A7")):
-        assert placed[pot].col == placed[amplifier].col - 1, pot  # a pot stands just before what it feeds
+        reads = [placed[r].col - 1 + placed[r].turned for r in readers]
+        assert min(reads) <= placed[changer].col <= max(reads), changer
+    for pot, amplifier in (("P10", "A6"), ("P5", "A3"), ("P11", "A7")):
+        assert not placed[pot].turned and placed[pot].col == placed[amplifier].col - 1, pot  # just before what it feeds
+    # the pots that read the feedback wires stand turned round in the column of what they
+    # feed: the wire coming back from the right ends at them, not past them
+    for pot, amplifier in (("P2", "A10"), ("P3", "A10"), ("P7", "A11"), ("P8", "A11")):
+        assert placed[pot].turned and placed[pot].col == placed[amplifier].col, pot
+        assert placed[pot].out()[0] < placed[pot].port(0)[0], pot  # its output on the left
 
 
 def test_draw_writes_png_and_pdf_and_refuses_other_suffixes(cli, tmp_path):
