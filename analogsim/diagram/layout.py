@@ -48,6 +48,9 @@ __all__ = [
 CELL_W = 1.4
 #: How many times the placement may be asked to part wires the lanes cannot keep apart.
 _PARTINGS = 3
+#: The layouts tried besides the first: (pots reading feedback turned round, what sifting
+#: an element pays in crossings for a unit of vertical wire).
+_TRIES = ((True, 0.0), (False, 0.1), (True, 0.1))
 
 
 @dataclass
@@ -169,18 +172,23 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     """Place every element of ``board`` and route its wires (see the module's doc);
     ``title`` (default: the board's) is written over it, on as many lines as it needs.
 
-    The pots that read a feedback wire are drawn turned round where that gives a drawing
-    with no more crossings and no longer wires (for the sheet's size) than drawing every
-    element the one way round; the columns and orders found either way differ enough that
-    neither is always the better."""
-    plain = _layout(board, title, turn=False)
-    if not any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements):
-        return plain
-    turned = _layout(board, title, turn=True)
-    if not any(p.turned for p in turned.placed.values()):
-        return plain
-    (a, la), (b, lb) = _figures(plain), _figures(turned)
-    return turned if b <= a and lb <= la else plain
+    A few layouts are made: with the pots that read a feedback wire turned round or not,
+    with the order sifted for crossings alone or for shorter wires too.  The columns and
+    orders found differ enough that none is always the better; the one kept has the
+    shortest wires (for the sheet's size) of those with no more crossings and no longer
+    wires than the first (every element one way round, crossings alone)."""
+    turnable = any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements)
+    first = _layout(board, title, turn=False, run=0.0)
+    cross, length = _figures(first)
+    best, best_key = first, (length, cross)
+    for turn, run in _TRIES:
+        if turn and not turnable:
+            continue
+        other = _layout(board, title, turn, run)
+        c, n = _figures(other)
+        if c <= cross and n <= length and (n, c) < best_key:
+            best, best_key = other, (n, c)
+    return best
 
 
 def _figures(layout: Layout) -> tuple[int, float]:
@@ -190,14 +198,15 @@ def _figures(layout: Layout) -> tuple[int, float]:
     return over, length / math.hypot(layout.width, layout.height)
 
 
-def _layout(board: Board, title: str | None, turn: bool) -> Layout:
-    """One layout of ``board``: with the pots that read a feedback wire turned round, if ``turn``."""
+def _layout(board: Board, title: str | None, turn: bool, run: float) -> Layout:
+    """One layout of ``board``: with the pots that read a feedback wire turned round, if
+    ``turn``; ``run``, what sifting an element pays for its vertical wire (:func:`.order.order`)."""
     hints = placement_hints(board)
     conns = connections(board)
     col, turned = columns(board, conns, hints, turn)
     layers = columns_of(board, conns, col, element_settings(board), hints, turned)
     wiring = Wiring(layers)
-    depth = order(layers, wiring)
+    depth = order(layers, wiring, run)
     apart: list = []
     for attempt in range(_PARTINGS + 1):
         lanes, clash = lane_orders(wiring, depth)

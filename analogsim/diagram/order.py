@@ -201,9 +201,10 @@ def _refine(layers, down: bool, depth: dict, pull: float) -> None:
             y += it.down
 
 
-def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
+def _sift(layers, wiring: Wiring, depth: np.ndarray, run: float) -> bool:
     """Move each item of a column to the place in it where the crossings on its two sides
-    are fewest (the item put midway between its new neighbours).  Whether any moved."""
+    are fewest (the item put midway between its new neighbours), an element's place paying
+    ``run`` for each unit of the vertical wire of its channels.  Whether any moved."""
     moved = False
     for c, column in enumerate(layers):
         for item in list(column):
@@ -215,7 +216,7 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
             ys = [depth[wiring.index[it]] for it in rest]
             slots = [ys[0] - item.down - 1.0] if ys else [old]
             slots += [(a + b) / 2 for a, b in zip(ys, ys[1:])] + ([ys[-1] + item.up + 1.0] if ys else [])
-            price = _RUN if item.element is None else 0.0
+            price = _RUN if item.element is None else run
             best, where = wiring.score(depth, (c - 1, c), price), here
             for q, y in enumerate(slots):
                 if q == here:
@@ -252,8 +253,9 @@ def _by_heights(layers, wiring: Wiring, depth: dict) -> tuple[int, list, dict]:
     return best
 
 
-def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
-    """Order the items of every column (in place) for few crossings; their depths."""
+def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, float]:
+    """Order the items of every column (in place) for few crossings; their depths.  ``run``:
+    what sifting an element pays, in crossings, for a unit of vertical wire."""
     for column in layers:
         _pin_rows(column)
     best, best_order = _total(layers), [list(c) for c in layers]
@@ -266,7 +268,7 @@ def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
     count, saved, depth = _by_heights(layers, wiring, depths(layers))
     _restore(layers, saved)
     for _ in range(_PATIENCE):
-        if count == 0 or not _sift(layers, wiring, wiring.vector(depth)):
+        if count == 0 or not _sift(layers, wiring, wiring.vector(depth), run):
             break
         new = depths(layers)
         new_count = wiring.least(wiring.vector(new))
