@@ -17,6 +17,10 @@
    A sign changer of a state whose wires are all feedback, when the state's own wire
    runs back anyway, leaves the end of the chain for its readers: its wire then no
    longer crosses the sheet beside its state's.
+3. **Turned pots.** A pot whose input is a feedback wire may be drawn turned round,
+   as the period drew a pot in a feedback path: it stands in the column of what it
+   feeds, reads the wire coming back from the right and feeds to the left, so that
+   wire ends at it instead of running past its reader and back.
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@ drawing in the manner of Sugiyama, Tagawa and Toda, with the period's convention
 
 1. **Columns** follow the signal (:mod:`.layers`): the loops are opened where
    they enter the terms of a summing point, and the rest flows left to right,
-   each pot in the column just before what it feeds.
+   each pot in the column just before what it feeds, or, turned round, in the
+   column of what it feeds when it reads a feedback wire.
 2. **Order** within the columns (:mod:`.order`): elements and the wires that
    pass a column, ordered for few crossings.
 3. **Heights** (:mod:`.place`): chains of elements on straight lines, wires
@@ -48,9 +49,11 @@ __all__ = [
 CELL_W = 1.4
 #: How many times the placement may be asked to part wires the lanes cannot keep apart.
 _PARTINGS = 3
-#: The layouts tried besides the first: (pots reading feedback turned round, what sifting
-#: an element pays in crossings for a unit of vertical wire).
-_TRIES = ((True, 0.0), (False, 0.1), (True, 0.1))
+#: What sifting an element pays, in crossings, for a unit of vertical wire, in the layouts
+#: tried (0: crossings alone).
+_RUNS = (0.0, 0.1, 0.3, 1.0, 3.0)
+#: What a crossing weighs against wire, in diagonals of the sheet, when the layout kept is chosen.
+_CROSSING = 0.05
 
 
 @dataclass
@@ -173,22 +176,27 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     ``title`` (default: the board's) is written over it, on as many lines as it needs.
 
     A few layouts are made: with the pots that read a feedback wire turned round or not,
-    with the order sifted for crossings alone or for shorter wires too.  The columns and
-    orders found differ enough that none is always the better; the one kept has the
-    shortest wires (for the sheet's size) of those with no more crossings and no longer
-    wires than the first (every element one way round, crossings alone)."""
-    turnable = any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements)
+    the order sifted for crossings alone or for shorter wires too (:data:`_RUNS`).  The
+    columns and orders found differ enough that none is always the better.  Of those with
+    no more crossings and no longer wires than the first (every element one way round,
+    crossings alone), the one kept has the least wire over the sheet's diagonal, each
+    crossing counted as :data:`_CROSSING` of it."""
     first = _layout(board, title, turn=False, run=0.0)
     cross, length = _figures(first)
-    best, best_key = first, (length, cross)
-    for turn, run in _TRIES:
-        if turn and not turnable:
-            continue
+    best, least = first, length + _CROSSING * cross
+    for turn, run in _tries(board):
         other = _layout(board, title, turn, run)
         c, n = _figures(other)
-        if c <= cross and n <= length and (n, c) < best_key:
-            best, best_key = other, (n, c)
+        if c <= cross and n <= length and n + _CROSSING * c < least:
+            best, least = other, n + _CROSSING * c
     return best
+
+
+def _tries(board: Board) -> list[tuple[bool, float]]:
+    """The layouts tried besides the first: (turn, run); turned ones only if a pot turns."""
+    turn = any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements)
+    turn = turn and bool(columns(board, connections(board), placement_hints(board), True)[1])
+    return [(t, r) for t in ((False, True) if turn else (False,)) for r in _RUNS if t or r]
 
 
 def _figures(layout: Layout) -> tuple[int, float]:

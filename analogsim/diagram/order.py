@@ -234,22 +234,29 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray, run: float) -> bool:
     return moved
 
 
-def _by_heights(layers, wiring: Wiring, depth: dict) -> tuple[int, list, dict]:
-    """Pass 2 (see the module's doc) from the present order: (crossings, order, depths)."""
+def _by_heights(layers, wiring: Wiring, depth: dict, run: float) -> tuple[int, list, dict]:
+    """Pass 2 (see the module's doc) from the present order: (crossings, order, depths) of
+    the order with the fewest crossings, each unit of vertical wire counted as ``run`` of one."""
     start = [list(c) for c in layers]
-    best = (wiring.least(wiring.vector(depth)), start, depth)
+
+    def value(d):
+        v = wiring.vector(d)
+        return wiring.least(v), wiring.score(v, wiring.channels, run)
+
+    count, score = value(depth)
+    best = (count, start, depth)
     for pull in _PULLS:
         _restore(layers, start)
         now, stale = dict(depth), 0
         for i in range(_REFINE):
-            if best[0] == 0 or stale >= _PATIENCE:
+            if score == 0 or stale >= _PATIENCE:
                 break
             _refine(layers, i % 2 == 0, dict(now), pull)
             now = depths(layers)
-            count = wiring.least(wiring.vector(now))
+            c, v = value(now)
             stale += 1
-            if count < best[0]:
-                best, stale = (count, [list(c) for c in layers], now), 0
+            if v < score:
+                best, score, stale = (c, [list(c_) for c_ in layers], now), v, 0
     return best
 
 
@@ -265,16 +272,17 @@ def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, 
         if count < best:
             best, best_order = count, [list(c) for c in layers]
     _restore(layers, best_order)
-    count, saved, depth = _by_heights(layers, wiring, depths(layers))
+    count, saved, depth = _by_heights(layers, wiring, depths(layers), run)
     _restore(layers, saved)
+    value = wiring.score(wiring.vector(depth), wiring.channels, run)
     for _ in range(_PATIENCE):
-        if count == 0 or not _sift(layers, wiring, wiring.vector(depth), run):
+        if (count == 0 and not run) or not _sift(layers, wiring, wiring.vector(depth), run):
             break
         new = depths(layers)
-        new_count = wiring.least(wiring.vector(new))
-        if new_count >= count:
+        new_count, new_value = wiring.least(wiring.vector(new)), wiring.score(wiring.vector(new), wiring.channels, run)
+        if new_count > count or new_value >= value:  # sifting for shorter wires never adds a crossing
             break
-        count, depth, saved = new_count, new, [list(c) for c in layers]
+        count, value, depth, saved = new_count, new_value, new, [list(c) for c in layers]
     _restore(layers, saved)
     return depth
 
