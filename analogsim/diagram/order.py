@@ -234,6 +234,52 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray, run: float) -> bool:
     return moved
 
 
+def _runs_through(layers) -> list[list[Item]]:
+    """The passing wires of each net through two or more columns in a row."""
+    by_net = defaultdict(list)
+    for column in layers:
+        by_net.update({it.net: by_net[it.net] + [it] for it in column if it.element is None})
+    runs = []
+    for items in by_net.values():
+        for it in items:
+            if runs and runs[-1][-1].net == it.net and runs[-1][-1].col == it.col - 1:
+                runs[-1].append(it)
+            else:
+                runs.append([it])
+    return [r for r in runs if len(r) > 1]
+
+
+def _sift_runs(layers, wiring: Wiring, depth: np.ndarray, run: float) -> bool:
+    """Move each net's wire through a row of columns, all its passing wires at once, to the
+    height where the crossings and vertical wire (at ``run``, at least what a passing wire
+    pays) of the channels on its way are least: one passing wire moved alone would only
+    bend its wire.  Whether any moved."""
+    moved = False
+    price = max(run, _RUN)
+    for items in _runs_through(layers):
+        at = [wiring.index[it] for it in items]
+        old = depth[at].copy()
+        ways = range(items[0].col - 1, items[-1].col + 1)
+        ys = sorted({float(depth[wiring.index[o]]) for it in items for o in layers[it.col] if o is not it})
+        heights = [(a + b) / 2 for a, b in zip(ys, ys[1:])] + ([ys[0] - 1.0, ys[-1] + 1.0] if ys else [])
+        best, where = wiring.score(depth, ways, price), None
+        for y in heights:
+            depth[at] = y
+            value = wiring.score(depth, ways, price)
+            if value < best - 1e-9:
+                best, where = value, y
+        if where is None:
+            depth[at] = old
+            continue
+        depth[at] = where
+        for it in items:  # into its column's order at its new height
+            rest = [o for o in layers[it.col] if o is not it]
+            k = sum(1 for o in rest if depth[wiring.index[o]] < where)
+            layers[it.col][:] = rest[:k] + [it] + rest[k:]
+        moved = True
+    return moved
+
+
 def _by_heights(layers, wiring: Wiring, depth: dict, run: float) -> tuple[int, list, dict]:
     """Pass 2 (see the module's doc) from the present order: (crossings, order, depths) of
     the order with the fewest crossings, each unit of vertical wire counted as ``run`` of one."""
@@ -275,14 +321,22 @@ def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, 
     count, saved, depth = _by_heights(layers, wiring, depths(layers), run)
     _restore(layers, saved)
     value = wiring.score(wiring.vector(depth), wiring.channels, run)
+    steps = [_sift, _sift_runs] if run else [_sift]
     for _ in range(_PATIENCE):
-        if (count == 0 and not run) or not _sift(layers, wiring, wiring.vector(depth), run):
+        if count == 0 and not run:
             break
-        new = depths(layers)
-        new_count, new_value = wiring.least(wiring.vector(new)), wiring.score(wiring.vector(new), wiring.channels, run)
-        if new_count > count or new_value >= value:  # sifting for shorter wires never adds a crossing
+        better = False
+        for step in steps:
+            if not step(layers, wiring, wiring.vector(depth), run):
+                continue
+            new = depths(layers)
+            new_count, new_value = wiring.least(wiring.vector(new)), wiring.score(wiring.vector(new), wiring.channels, run)
+            if new_count > count or new_value >= value:  # sifting for shorter wires never adds a crossing
+                _restore(layers, saved)
+                continue
+            count, value, depth, saved, better = new_count, new_value, new, [list(c) for c in layers], True
+        if not better:
             break
-        count, value, depth, saved = new_count, new_value, new, [list(c) for c in layers]
     _restore(layers, saved)
     return depth
 
