@@ -238,6 +238,18 @@ def test_summing_points_start_rows_and_their_pots_stand_before_them():
         assert placed[pot].out()[0] < placed[pot].port(0)[0], pot  # its output on the left
 
 
+def test_a_hint_keeps_a_pot_the_one_way_round_in_its_column(tmp_path):
+    # P2 reads the feedback wire H̄r' and is drawn turned round, unless a hint pins it
+    for name in ("wind_coefficients.csv", "system_function_w0p1.problem"):
+        (tmp_path / name).write_text((BOARDS / name).read_text())
+    text = (BOARDS / "fig25_system_function_w0p1.board").read_text()
+    path = tmp_path / "fig25.board"
+    path.write_text(text.replace("k=0.5           # 0.5 H̄r' of", "k=0.5           # @place col=2 0.5 H̄r' of", 1))
+    placed = layout_board(load_board(path)).placed
+    assert placed["P2"].col == 2 and not placed["P2"].turned
+    assert placed["P2"].out()[0] > placed["P2"].port(0)[0]
+
+
 def test_draw_writes_png_and_pdf_and_refuses_other_suffixes(cli, tmp_path):
     board = BOARDS / "damped_oscillator.board"
     for suffix in (".png", ".pdf"):
