@@ -213,12 +213,13 @@ def _solve(board: Board, conns: list[Conn], back, pinned: dict[str, int], turned
 
 def _misturned(conns: list[Conn], level: dict[str, int], turned: set[str]) -> set[str]:
     """The turned pots whose wire in does not come from the right, or whose readers do not
-    stand beside them: turned, they would only send their wires round."""
+    read from the channel on their left: turned, they would only send their wires round.
+    (An element reads from the channel on its left, a turned one from that on its right.)"""
     bad = set()
     for c in conns:
         if c.reader in turned and level[c.source] - (c.source in turned) < level[c.reader]:
             bad.add(c.reader)
-        if c.source in turned and level[c.reader] - (c.reader in turned) != level[c.source]:
+        if c.source in turned and level[c.reader] + (c.reader in turned) != level[c.source]:
             bad.add(c.source)
     return bad
 

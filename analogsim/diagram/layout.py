@@ -49,7 +49,7 @@ __all__ = [
 CELL_W = 1.4
 #: How many times the placement may be asked to part wires the lanes cannot keep apart.
 _PARTINGS = 3
-#: What sifting an element pays, in crossings, for a unit of vertical wire, in the layouts
+#: What a unit of vertical wire costs, in crossings, when the order is found, in the layouts
 #: tried (0: crossings alone).
 _RUNS = (0.0, 0.1, 0.3, 1.0, 3.0)
 #: What a crossing weighs against wire, in diagonals of the sheet, when the layout kept is chosen.
@@ -208,7 +208,7 @@ def _figures(layout: Layout) -> tuple[int, float]:
 
 def _layout(board: Board, title: str | None, turn: bool, run: float) -> Layout:
     """One layout of ``board``: with the pots that read a feedback wire turned round, if
-    ``turn``; ``run``, what sifting an element pays for its vertical wire (:func:`.order.order`)."""
+    ``turn``; ``run``, what a unit of vertical wire costs in the order (:func:`.order.order`)."""
     hints = placement_hints(board)
     conns = connections(board)
     col, turned = columns(board, conns, hints, turn)

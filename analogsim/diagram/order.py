@@ -15,6 +15,10 @@ each keeping the order with the fewest crossings it has seen:
 3. sifting: each item tried in every place of its column; a passing wire's
    place also pays for the length of its vertical runs (no long detour for one
    crossing fewer).
+
+Asked for shorter wires too, passes 2 and 3 count each unit of vertical wire as a
+part of a crossing, and sifting also moves a net's wire through a row of columns
+all at once; an order it finds so is kept only if it adds no crossing.
 """
 
 from __future__ import annotations
@@ -238,7 +242,9 @@ def _runs_through(layers) -> list[list[Item]]:
     """The passing wires of each net through two or more columns in a row."""
     by_net = defaultdict(list)
     for column in layers:
-        by_net.update({it.net: by_net[it.net] + [it] for it in column if it.element is None})
+        for it in column:
+            if it.element is None:
+                by_net[it.net].append(it)
     runs = []
     for items in by_net.values():
         for it in items:
@@ -284,12 +290,7 @@ def _by_heights(layers, wiring: Wiring, depth: dict, run: float) -> tuple[int, l
     """Pass 2 (see the module's doc) from the present order: (crossings, order, depths) of
     the order with the fewest crossings, each unit of vertical wire counted as ``run`` of one."""
     start = [list(c) for c in layers]
-
-    def value(d):
-        v = wiring.vector(d)
-        return wiring.least(v), wiring.score(v, wiring.channels, run)
-
-    count, score = value(depth)
+    count, score = _value(wiring, depth, run)
     best = (count, start, depth)
     for pull in _PULLS:
         _restore(layers, start)
@@ -299,16 +300,23 @@ def _by_heights(layers, wiring: Wiring, depth: dict, run: float) -> tuple[int, l
                 break
             _refine(layers, i % 2 == 0, dict(now), pull)
             now = depths(layers)
-            c, v = value(now)
+            count, value = _value(wiring, now, run)
             stale += 1
-            if v < score:
-                best, score, stale = (c, [list(c_) for c_ in layers], now), v, 0
+            if value < score:
+                best, score, stale = (count, [list(c) for c in layers], now), value, 0
     return best
+
+
+def _value(wiring: Wiring, depth: dict, run: float) -> tuple[int, float]:
+    """The floor of the crossings at ``depth``; and that with each unit of vertical wire
+    counted as ``run`` of a crossing."""
+    vector = wiring.vector(depth)
+    return wiring.least(vector), wiring.score(vector, wiring.channels, run)
 
 
 def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, float]:
     """Order the items of every column (in place) for few crossings; their depths.  ``run``:
-    what sifting an element pays, in crossings, for a unit of vertical wire."""
+    what a unit of vertical wire costs, in crossings, in passes 2 and 3 (0: crossings alone)."""
     for column in layers:
         _pin_rows(column)
     best, best_order = _total(layers), [list(c) for c in layers]
@@ -320,7 +328,7 @@ def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, 
     _restore(layers, best_order)
     count, saved, depth = _by_heights(layers, wiring, depths(layers), run)
     _restore(layers, saved)
-    value = wiring.score(wiring.vector(depth), wiring.channels, run)
+    value = _value(wiring, depth, run)[1]
     steps = [_sift, _sift_runs] if run else [_sift]
     for _ in range(_PATIENCE):
         if count == 0 and not run:
@@ -330,7 +338,7 @@ def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, 
             if not step(layers, wiring, wiring.vector(depth), run):
                 continue
             new = depths(layers)
-            new_count, new_value = wiring.least(wiring.vector(new)), wiring.score(wiring.vector(new), wiring.channels, run)
+            new_count, new_value = _value(wiring, new, run)
             if new_count > count or new_value >= value:  # sifting for shorter wires never adds a crossing
                 _restore(layers, saved)
                 continue
