@@ -3,7 +3,8 @@ drawing in the manner of Sugiyama, Tagawa and Toda, with the period's convention
 
 1. **Columns** follow the signal (:mod:`.layers`): the loops are opened where
    they enter the terms of a summing point, and the rest flows left to right,
-   each pot in the column just before what it feeds.
+   each pot in the column just before what it feeds, or, turned round, in the
+   column of what it feeds when it reads a feedback wire.
 2. **Order** within the columns (:mod:`.order`): elements and the wires that
    pass a column, ordered for few crossings.
 3. **Heights** (:mod:`.place`): chains of elements on straight lines, wires
@@ -20,11 +21,14 @@ and row M of a grid of rows as high as the tallest symbol.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+from ..elements import ELEMENTS
 from ..netlist.ir import Board, Element
 from .hints import placement_hints
 from .crossings import Wiring
+from .hops import crossings as hop_points
 from .items import Column, Item, channel_sides
 from .labels import element_settings
 from .layers import columns
@@ -45,6 +49,11 @@ __all__ = [
 CELL_W = 1.4
 #: How many times the placement may be asked to part wires the lanes cannot keep apart.
 _PARTINGS = 3
+#: What a unit of vertical wire costs, in crossings, when the order is found, in the layouts
+#: tried (0: crossings alone).
+_RUNS = (0.0, 0.1, 0.3, 1.0, 3.0)
+#: What a crossing weighs against wire, in diagonals of the sheet, when the layout kept is chosen.
+_CROSSING = 0.05
 
 
 @dataclass
@@ -56,6 +65,7 @@ class Placed:
     x: float = 0.0  # the symbol's origin: the middle of its left edge
     y: float = 0.0
     right: float = 0.0  # the right edge of its column
+    turned: bool = False  # drawn turned round: its inputs on the right, its output on the left
 
     @property
     def designator(self) -> str:
@@ -67,11 +77,14 @@ class Placed:
         return (self.x, self.y - s.height / 2, self.x + s.width, self.y + s.height / 2)
 
     def out(self) -> tuple[float, float]:
-        return (self.x + self.shape.output[0], self.y + self.shape.output[1])
+        return (self._across(self.shape.output[0]), self.y + self.shape.output[1])
 
     def port(self, port) -> tuple[float, float]:
         dx, dy = self.shape.ic if port == "ic" else self.shape.inputs[port]
-        return (self.x + dx, self.y + dy)
+        return (self._across(dx), self.y + dy)
+
+    def _across(self, dx: float) -> float:
+        return self.x + (self.shape.width - dx if self.turned else dx)
 
 
 @dataclass(frozen=True)
@@ -160,13 +173,48 @@ def _title_lines(title: str, width: float) -> list[str]:
 
 def layout_board(board: Board, title: str | None = None) -> Layout:
     """Place every element of ``board`` and route its wires (see the module's doc);
-    ``title`` (default: the board's) is written over it, on as many lines as it needs."""
+    ``title`` (default: the board's) is written over it, on as many lines as it needs.
+
+    A few layouts are made: with the pots that read a feedback wire turned round or not,
+    the order sifted for crossings alone or for shorter wires too (:data:`_RUNS`).  The
+    columns and orders found differ enough that none is always the better.  Of those with
+    no more crossings and no longer wires than the first (every element one way round,
+    crossings alone), the one kept has the least wire over the sheet's diagonal, each
+    crossing counted as :data:`_CROSSING` of it."""
+    first = _layout(board, title, turn=False, run=0.0)
+    cross, length = _figures(first)
+    best, least = first, length + _CROSSING * cross
+    for turn, run in _tries(board):
+        other = _layout(board, title, turn, run)
+        c, n = _figures(other)
+        if c <= cross and n <= length and n + _CROSSING * c < least:
+            best, least = other, n + _CROSSING * c
+    return best
+
+
+def _tries(board: Board) -> list[tuple[bool, float]]:
+    """The layouts tried besides the first: (turn, run); turned ones only if a pot turns."""
+    turn = any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements)
+    turn = turn and bool(columns(board, connections(board), placement_hints(board), True)[1])
+    return [(t, r) for t in ((False, True) if turn else (False,)) for r in _RUNS if t or r]
+
+
+def _figures(layout: Layout) -> tuple[int, float]:
+    """The crossings of a layout's wires, and their length over the sheet's diagonal."""
+    length = sum(abs(q[0] - p[0]) + abs(q[1] - p[1]) for w in layout.wires for p, q in zip(w.points, w.points[1:]))
+    over = sum(len(xs) for xs in hop_points(layout.wires).values())
+    return over, length / math.hypot(layout.width, layout.height)
+
+
+def _layout(board: Board, title: str | None, turn: bool, run: float) -> Layout:
+    """One layout of ``board``: with the pots that read a feedback wire turned round, if
+    ``turn``; ``run``, what a unit of vertical wire costs in the order (:func:`.order.order`)."""
     hints = placement_hints(board)
     conns = connections(board)
-    col = columns(board, conns, hints)
-    layers = columns_of(board, conns, col, element_settings(board), hints)
+    col, turned = columns(board, conns, hints, turn)
+    layers = columns_of(board, conns, col, element_settings(board), hints, turned)
     wiring = Wiring(layers)
-    depth = order(layers, wiring)
+    depth = order(layers, wiring, run)
     apart: list = []
     for attempt in range(_PARTINGS + 1):
         lanes, clash = lane_orders(wiring, depth)
@@ -194,8 +242,10 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     for c, column in enumerate(layers):
         for it in column:
             if it.element is not None:
-                p = Placed(it.element, c, int(depth[it] // pitch), shape_of(it.element))
-                p.x, p.y, p.right = sheet.col_x[c] + SYMBOL_X, -(top + depth[it]), sheet.chan_x[c]
+                p = Placed(it.element, c, int(depth[it] // pitch), shape_of(it.element), turned=it.name in turned)
+                # a turned pot keeps the room for its inputs' wires on its right, its writing on its left
+                x = sheet.chan_x[c] - SYMBOL_X - p.shape.width if p.turned else sheet.col_x[c] + SYMBOL_X
+                p.x, p.y, p.right = x, -(top + depth[it]), sheet.chan_x[c]
                 placed[it.name] = p
     placed = {el.designator: placed[el.designator] for el in board.elements}
     segments, pens = _wires(layers, depth, sheet, placed, conns, recorded, top)
@@ -224,7 +274,7 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
                 segs.append((it.net, (sheet.lane_x(c - 1, it.net), y), (sheet.lane_x(c, it.net), y)))
     for net, src, dst, port in conns:
         p = placed[dst]
-        k = p.col - 1
+        k = p.col if p.turned else p.col - 1
         if port == "ic":
             ix, iy = p.port("ic")
             hook = iy + IC_HOOK
@@ -236,7 +286,7 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
     for p in placed.values():
         net = p.element.output
         ox, oy = p.out()
-        end = [sheet.lane_x(p.col, net)] if net in fed else []
+        end = [sheet.lane_x(p.col - p.turned, net)] if net in fed else []
         px = ox + PEN_DX
         for name in recorded.get(p.designator, []):
             pens[name] = (px, oy - PEN_DROP)
@@ -244,6 +294,6 @@ def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
             end.append(px)
             px += pen_width(name) + PEN_GAP
         if end:
-            segs.append((net, (ox, oy), (max(end), oy)))
+            segs.append((net, (ox, oy), (min(end) if p.turned else max(end), oy)))
     return segs, pens
 

@@ -15,6 +15,10 @@ each keeping the order with the fewest crossings it has seen:
 3. sifting: each item tried in every place of its column; a passing wire's
    place also pays for the length of its vertical runs (no long detour for one
    crossing fewer).
+
+Asked for shorter wires too, passes 2 and 3 count each unit of vertical wire as a
+part of a crossing, and sifting also moves a net's wire through a row of columns
+all at once; an order it finds so is kept only if it adds no crossing.
 """
 
 from __future__ import annotations
@@ -63,11 +67,21 @@ def _element_item(el: Element, col: int, conns: list[Conn], text: str | None, pe
     return item
 
 
-def columns_of(board: Board, conns: list[Conn], col: dict[str, int], texts: dict, hints: dict[str, Hint]) -> list[Column]:
-    """The items of every column, in a first order (the board's)."""
+def _turn(item: Item) -> Item:
+    """A pot turned round: its input on the right, its output on the left (a pot is drawn
+    alike both ways round)."""
+    item.left, item.right = item.right, item.left
+    return item
+
+
+def columns_of(
+    board: Board, conns: list[Conn], col: dict[str, int], texts: dict, hints: dict[str, Hint], turned=frozenset()
+) -> list[Column]:
+    """The items of every column, in a first order (the board's); the pots of ``turned``
+    turned round (they read from the channel on their right and feed the one on their left)."""
     read = defaultdict(list)
     for c in conns:
-        read[c.net].append(col[c.reader] - 1)
+        read[c.net].append(col[c.reader] - 1 + (c.reader in turned))
     pens = defaultdict(int)
     drivers = board.drivers()
     for ch in board.channels:
@@ -77,13 +91,15 @@ def columns_of(board: Board, conns: list[Conn], col: dict[str, int], texts: dict
     layers: list[Column] = [[] for _ in range(ncols)]
     for el in board.elements:
         item = _element_item(el, col[el.designator], conns, texts.get(el.designator), pens[el.designator], bool(read[el.output]))
+        if el.designator in turned:
+            _turn(item)
         hint = hints.get(el.designator)
         item.row = hint.row if hint else None
         layers[item.col].append(item)
     for el in board.elements:
         if not read[el.output]:
             continue
-        out = col[el.designator]
+        out = col[el.designator] - (el.designator in turned)
         lo, hi = min(out, *read[el.output]), max(out, *read[el.output])
         for c in range(lo + 1, hi + 1):
             layers[c].append(Item(f"{el.output}|{c}", c, [(el.output, 0.0)], [(el.output, 0.0)], net=el.output))
@@ -189,9 +205,10 @@ def _refine(layers, down: bool, depth: dict, pull: float) -> None:
             y += it.down
 
 
-def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
+def _sift(layers, wiring: Wiring, depth: np.ndarray, run: float) -> bool:
     """Move each item of a column to the place in it where the crossings on its two sides
-    are fewest (the item put midway between its new neighbours).  Whether any moved."""
+    are fewest (the item put midway between its new neighbours), an element's place paying
+    ``run`` for each unit of the vertical wire of its channels.  Whether any moved."""
     moved = False
     for c, column in enumerate(layers):
         for item in list(column):
@@ -203,7 +220,7 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
             ys = [depth[wiring.index[it]] for it in rest]
             slots = [ys[0] - item.down - 1.0] if ys else [old]
             slots += [(a + b) / 2 for a, b in zip(ys, ys[1:])] + ([ys[-1] + item.up + 1.0] if ys else [])
-            price = _RUN if item.element is None else 0.0
+            price = _RUN if item.element is None else run
             best, where = wiring.score(depth, (c - 1, c), price), here
             for q, y in enumerate(slots):
                 if q == here:
@@ -221,27 +238,85 @@ def _sift(layers, wiring: Wiring, depth: np.ndarray) -> bool:
     return moved
 
 
-def _by_heights(layers, wiring: Wiring, depth: dict) -> tuple[int, list, dict]:
-    """Pass 2 (see the module's doc) from the present order: (crossings, order, depths)."""
+def _runs_through(layers) -> list[list[Item]]:
+    """The passing wires of each net through two or more columns in a row."""
+    by_net = defaultdict(list)
+    for column in layers:
+        for it in column:
+            if it.element is None:
+                by_net[it.net].append(it)
+    runs = []
+    for items in by_net.values():
+        for it in items:
+            if runs and runs[-1][-1].net == it.net and runs[-1][-1].col == it.col - 1:
+                runs[-1].append(it)
+            else:
+                runs.append([it])
+    return [r for r in runs if len(r) > 1]
+
+
+def _sift_runs(layers, wiring: Wiring, depth: np.ndarray, run: float) -> bool:
+    """Move each net's wire through a row of columns, all its passing wires at once, to the
+    height where the crossings and vertical wire (at ``run``, at least what a passing wire
+    pays) of the channels on its way are least: one passing wire moved alone would only
+    bend its wire.  Whether any moved."""
+    moved = False
+    price = max(run, _RUN)
+    for items in _runs_through(layers):
+        at = [wiring.index[it] for it in items]
+        old = depth[at].copy()
+        ways = range(items[0].col - 1, items[-1].col + 1)
+        ys = sorted({float(depth[wiring.index[o]]) for it in items for o in layers[it.col] if o is not it})
+        heights = [(a + b) / 2 for a, b in zip(ys, ys[1:])] + ([ys[0] - 1.0, ys[-1] + 1.0] if ys else [])
+        best, where = wiring.score(depth, ways, price), None
+        for y in heights:
+            depth[at] = y
+            value = wiring.score(depth, ways, price)
+            if value < best - 1e-9:
+                best, where = value, y
+        if where is None:
+            depth[at] = old
+            continue
+        depth[at] = where
+        for it in items:  # into its column's order at its new height
+            rest = [o for o in layers[it.col] if o is not it]
+            k = sum(1 for o in rest if depth[wiring.index[o]] < where)
+            layers[it.col][:] = rest[:k] + [it] + rest[k:]
+        moved = True
+    return moved
+
+
+def _by_heights(layers, wiring: Wiring, depth: dict, run: float) -> tuple[int, list, dict]:
+    """Pass 2 (see the module's doc) from the present order: (crossings, order, depths) of
+    the order with the fewest crossings, each unit of vertical wire counted as ``run`` of one."""
     start = [list(c) for c in layers]
-    best = (wiring.least(wiring.vector(depth)), start, depth)
+    count, score = _value(wiring, depth, run)
+    best = (count, start, depth)
     for pull in _PULLS:
         _restore(layers, start)
         now, stale = dict(depth), 0
         for i in range(_REFINE):
-            if best[0] == 0 or stale >= _PATIENCE:
+            if score == 0 or stale >= _PATIENCE:
                 break
             _refine(layers, i % 2 == 0, dict(now), pull)
             now = depths(layers)
-            count = wiring.least(wiring.vector(now))
+            count, value = _value(wiring, now, run)
             stale += 1
-            if count < best[0]:
-                best, stale = (count, [list(c) for c in layers], now), 0
+            if value < score:
+                best, score, stale = (count, [list(c) for c in layers], now), value, 0
     return best
 
 
-def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
-    """Order the items of every column (in place) for few crossings; their depths."""
+def _value(wiring: Wiring, depth: dict, run: float) -> tuple[int, float]:
+    """The floor of the crossings at ``depth``; and that with each unit of vertical wire
+    counted as ``run`` of a crossing."""
+    vector = wiring.vector(depth)
+    return wiring.least(vector), wiring.score(vector, wiring.channels, run)
+
+
+def order(layers: list[Column], wiring: Wiring, run: float = 0.0) -> dict[Item, float]:
+    """Order the items of every column (in place) for few crossings; their depths.  ``run``:
+    what a unit of vertical wire costs, in crossings, in passes 2 and 3 (0: crossings alone)."""
     for column in layers:
         _pin_rows(column)
     best, best_order = _total(layers), [list(c) for c in layers]
@@ -251,16 +326,25 @@ def order(layers: list[Column], wiring: Wiring) -> dict[Item, float]:
         if count < best:
             best, best_order = count, [list(c) for c in layers]
     _restore(layers, best_order)
-    count, saved, depth = _by_heights(layers, wiring, depths(layers))
+    count, saved, depth = _by_heights(layers, wiring, depths(layers), run)
     _restore(layers, saved)
+    value = _value(wiring, depth, run)[1]
+    steps = [_sift, _sift_runs] if run else [_sift]
     for _ in range(_PATIENCE):
-        if count == 0 or not _sift(layers, wiring, wiring.vector(depth)):
+        if count == 0 and not run:
             break
-        new = depths(layers)
-        new_count = wiring.least(wiring.vector(new))
-        if new_count >= count:
+        better = False
+        for step in steps:
+            if not step(layers, wiring, wiring.vector(depth), run):
+                continue
+            new = depths(layers)
+            new_count, new_value = _value(wiring, new, run)
+            if new_count > count or new_value >= value:  # sifting for shorter wires never adds a crossing
+                _restore(layers, saved)
+                continue
+            count, value, depth, saved, better = new_count, new_value, new, [list(c) for c in layers], True
+        if not better:
             break
-        count, depth, saved = new_count, new, [list(c) for c in layers]
     _restore(layers, saved)
     return depth
 
