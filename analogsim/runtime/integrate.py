@@ -43,10 +43,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau, solve_ivp
 
-try:  # the dense output of RK23 and RK45 (scipy's own module; without it, no shortcut)
-    from scipy.integrate._ivp.rk import RkDenseOutput
-except ImportError:  # pragma: no cover - every scipy since 1.0 has it
-    RkDenseOutput = None
+try:  # the dense outputs of RK23, RK45 and DOP853 (scipy's own module; without it, no shortcut)
+    from scipy.integrate._ivp.rk import Dop853DenseOutput, RkDenseOutput
+except ImportError:  # pragma: no cover - every scipy since 1.7 has them
+    RkDenseOutput = Dop853DenseOutput = None
 
 __all__ = ["Stepper", "Integration", "METHODS"]
 
@@ -66,10 +66,11 @@ class _Samples:
 
     One interpolation per step costs more than the step itself on a small
     board (a dense-output call is a dozen numpy operations on a handful of
-    numbers), so the polynomials of RK23's and RK45's steps are kept and
-    evaluated together, the same polynomials scipy's
-    :class:`~scipy.integrate.DenseOutput` evaluates; any other method's dense
-    output is called as it comes."""
+    numbers), so the polynomials of RK23's, RK45's and DOP853's steps are kept
+    and evaluated together, the same polynomials scipy's
+    :class:`~scipy.integrate.DenseOutput` evaluates (DOP853's by the same
+    element-wise operations in the same order, so to the last bit); any other
+    method's dense output is called as it comes."""
 
     def __init__(self, t_eval: np.ndarray, n: int, window: int | None = None):
         self.t_eval = t_eval
@@ -87,7 +88,7 @@ class _Samples:
             grown = np.empty((self.values.shape[0], b - self.offset))
             grown[:, : self.values.shape[1]] = self.values
             self.values = grown
-        if now or RkDenseOutput is None or type(dense) is not RkDenseOutput:
+        if now or RkDenseOutput is None or type(dense) not in (RkDenseOutput, Dop853DenseOutput):
             self.values[:, a - self.offset : b - self.offset] = dense(self.t_eval[a:b])
             return
         self._held.append((dense, a, b))
@@ -100,17 +101,29 @@ class _Samples:
         held, self._held, self._count = self._held, [], 0
         if not held:
             return
-        counts = np.array([b - a for _, a, b in held])
-        step = np.repeat(np.arange(len(held)), counts)
-        where = np.concatenate([np.arange(a, b) for _, a, b in held])
-        t_old = np.array([d.t_old for d, _, _ in held])[step]
-        h = np.array([d.h for d, _, _ in held])[step]
-        x = (self.t_eval[where] - t_old) / h
-        order = held[0][0].order
-        p = np.cumprod(np.repeat(x[:, None], order + 1, axis=1), axis=1)  # x, x^2, ... as scipy forms them
-        Q = np.stack([d.Q for d, _, _ in held])  # (steps, n, order + 1)
-        y_old = np.stack([d.y_old for d, _, _ in held])  # (steps, n)
-        self.values[:, where - self.offset] = (h[:, None] * np.einsum("snk,sk->sn", Q[step], p) + y_old[step]).T
+        for kind in {type(d) for d, _, _ in held}:
+            these = [entry for entry in held if type(entry[0]) is kind]
+            counts = np.array([b - a for _, a, b in these])
+            step = np.repeat(np.arange(len(these)), counts)
+            where = np.concatenate([np.arange(a, b) for _, a, b in these])
+            t_old = np.array([d.t_old for d, _, _ in these])[step]
+            h = np.array([d.h for d, _, _ in these])[step]
+            x = (self.t_eval[where] - t_old) / h
+            y_old = np.stack([d.y_old for d, _, _ in these])[step]  # (samples, n)
+            if kind is RkDenseOutput:
+                order = these[0][0].order
+                p = np.cumprod(np.repeat(x[:, None], order + 1, axis=1), axis=1)  # x, x^2, ... as scipy forms them
+                Q = np.stack([d.Q for d, _, _ in these])  # (steps, n, order + 1)
+                y = h[:, None] * np.einsum("snk,sk->sn", Q[step], p) + y_old
+            else:  # DOP853: scipy's nested form, term by term
+                F = np.stack([d.F for d, _, _ in these])[step]  # (samples, terms, n)
+                x = x[:, None]
+                y = np.zeros_like(y_old)
+                for i in range(F.shape[1]):
+                    y += F[:, F.shape[1] - 1 - i]
+                    y *= x if i % 2 == 0 else 1 - x
+                y += y_old
+            self.values[:, where - self.offset] = y.T
 
     def between(self, a: int, b: int) -> np.ndarray:
         """Samples ``a`` to ``b`` (exclusive), not let go."""
