@@ -31,18 +31,20 @@ class _Channel:
         self.net, self.item, self.dy, self.side = a[:, 0].astype(int), a[:, 1].astype(int), a[:, 2], a[:, 3].astype(int)
         self.onehot = np.zeros((len(rows), len(names)))
         self.onehot[np.arange(len(rows)), self.net] = 1.0
+        # the ends net by net, for the top and bottom of every run in one reduction each
+        self._order = np.argsort(self.net, kind="stable")
+        self._starts = np.flatnonzero(np.r_[True, np.diff(self.net[self._order]) != 0]) if len(rows) else np.zeros(0, int)
 
     def ends(self, depth: np.ndarray) -> np.ndarray:
         return depth[self.item] + self.dy
 
     def _runs(self, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The heights of the ends; the top and bottom of each net's vertical run."""
-        n = len(self.names)
         y = self.ends(depth)
-        lo, hi = np.full(n, np.inf), np.full(n, -np.inf)
-        np.minimum.at(lo, self.net, y)
-        np.maximum.at(hi, self.net, y)
-        return y, lo, hi
+        if not y.size:
+            return y, np.zeros(0), np.zeros(0)
+        grouped = y[self._order]  # (every net has two ends or more: none is empty)
+        return y, np.minimum.reduceat(grouped, self._starts), np.maximum.reduceat(grouped, self._starts)
 
     def costs(self, depth: np.ndarray) -> np.ndarray:
         y, lo, hi = self._runs(depth)
@@ -62,7 +64,8 @@ class _Channel:
         if len(self.names) < 2:
             return 0
         cost = self.costs(depth)
-        return int(np.triu(np.minimum(cost, cost.T), 1).sum())
+        both = np.minimum(cost, cost.T)  # symmetric: the pairs above the diagonal are half of the rest
+        return int(round((both.sum() - np.trace(both)) / 2))
 
 
 class Wiring:
