@@ -337,7 +337,8 @@ def settle(board: Board, profile: Profile, freeze: dict[str, float], sweep: dict
                        guard, watched, compiled)
     y = np.repeat(compiled.initial_state()[:, None], m, axis=1).reshape(-1)
     shared = np.array([compiled.net_index(el.output) in compiled.batch.shared for el in compiled.state_elements], bool)
-    peak = _peaks(compiled, watched, y[:, None], m)
+    solve.look(np.array([0.0]), y[:, None])  # (the ICs: recorded as a sample is)
+    peak = _drained_peaks(solve, m)
     diverged = np.zeros(m, bool)
     t, half = 0.0, None
     while True:
@@ -355,9 +356,7 @@ def settle(board: Board, profile: Profile, freeze: dict[str, float], sweep: dict
             break
         samples = t + np.arange(LOOK, CHUNK + 0.5 * LOOK, LOOK)
         run = solve.solve(t, t + CHUNK, y, samples, ())
-        _, recorded = solve.drain()  # (watched, members, samples)
-        if recorded.size:
-            peak = np.maximum(peak, np.abs(recorded).max(axis=(0, 2)))
+        peak = np.maximum(peak, _drained_peaks(solve, m))
         y, t = np.ascontiguousarray(run.y_end), t + CHUNK
     nets = compiled.batch.nets(t, y.reshape(n, m))
     clip = compiled.profile.clip
@@ -369,10 +368,8 @@ def settle(board: Board, profile: Profile, freeze: dict[str, float], sweep: dict
     return Settled(readings, rest, saturated & rest, diverged, peak > compiled.profile.overload, t)
 
 
-def _peaks(compiled, watched, Y: np.ndarray, m: int) -> np.ndarray:
-    """The largest |output| of any watched amplifier of each member at t = 0 (states ``Y``: (n·m, 1))."""
-    if not watched:
-        return np.zeros(m)
-    n = compiled.n_states
-    values = compiled.batch.members(np.zeros((1, 1)), np.ascontiguousarray(Y.reshape(n, m, 1).transpose(0, 2, 1)))
-    return np.max([np.max(np.abs(np.broadcast_to(values[k], (1, m))), axis=0) for k in watched], axis=0)
+def _drained_peaks(solve: BatchSolve, m: int) -> np.ndarray:
+    """The largest |output| of any watched amplifier of each member over the samples the
+    batch recorded since the last look, which it then lets go."""
+    _, recorded = solve.drain()  # (watched, members, samples)
+    return np.abs(recorded).max(axis=(0, 2)) if recorded.size else np.zeros(m)

@@ -103,11 +103,11 @@ def check_finite(compiled, rows, t: np.ndarray, values: np.ndarray, first: int =
         return
     where = np.nonzero(bad.any(axis=0))
     p = int(where[0][0])
-    member = int(where[1][0]) + first if values.ndim == 3 else None
-    column = bad[:, p] if member is None else bad[:, p, member]
+    j = int(where[1][0]) if values.ndim == 3 else None  # the member, in this batch
+    column = bad[:, p] if j is None else bad[:, p, j]
     r = int(np.nonzero(column)[0][0])
-    value = values[(r, p) if member is None else (r, p, member - first)]
-    raise nonfinite(compiled, int(rows[r]), float(t[p]), value, member)
+    value = values[(r, p) if j is None else (r, p, j)]
+    raise nonfinite(compiled, int(rows[r]), float(t[p]), value, None if j is None else j + first)
 
 
 def refiner(lamps, index, step_t: np.ndarray, dense, value):
