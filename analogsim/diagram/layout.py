@@ -181,22 +181,26 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     no more crossings and no longer wires than the first (every element one way round,
     crossings alone), the one kept has the least wire over the sheet's diagonal, each
     crossing counted as :data:`_CROSSING` of it."""
-    first = _layout(board, title, turn=False, run=0.0)
+    hints = placement_hints(board)
+    conns = connections(board)
+    # the columns of each way round, solved once for every layout drawn that way
+    ways = {False: columns(board, conns, hints, False)}
+    if any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements):
+        turned = columns(board, conns, hints, True)
+        if turned[1]:  # (no pot turns: the same columns as the other way)
+            ways[True] = turned
+    first = _layout(board, title, hints, conns, ways[False], 0.0)
     cross, length = _figures(first)
     best, least = first, length + _CROSSING * cross
-    for turn, run in _tries(board):
-        other = _layout(board, title, turn, run)
-        c, n = _figures(other)
-        if c <= cross and n <= length and n + _CROSSING * c < least:
-            best, least = other, n + _CROSSING * c
+    for turn, way in ways.items():
+        for run in _RUNS:
+            if not (turn or run):  # (the first)
+                continue
+            other = _layout(board, title, hints, conns, way, run)
+            c, n = _figures(other)
+            if c <= cross and n <= length and n + _CROSSING * c < least:
+                best, least = other, n + _CROSSING * c
     return best
-
-
-def _tries(board: Board) -> list[tuple[bool, float]]:
-    """The layouts tried besides the first: (turn, run); turned ones only if a pot turns."""
-    turn = any(ELEMENTS[el.kind].symbol.shape == "potentiometer" for el in board.elements)
-    turn = turn and bool(columns(board, connections(board), placement_hints(board), True)[1])
-    return [(t, r) for t in ((False, True) if turn else (False,)) for r in _RUNS if t or r]
 
 
 def _figures(layout: Layout) -> tuple[int, float]:
@@ -206,12 +210,11 @@ def _figures(layout: Layout) -> tuple[int, float]:
     return over, length / math.hypot(layout.width, layout.height)
 
 
-def _layout(board: Board, title: str | None, turn: bool, run: float) -> Layout:
-    """One layout of ``board``: with the pots that read a feedback wire turned round, if
-    ``turn``; ``run``, what a unit of vertical wire costs in the order (:func:`.order.order`)."""
-    hints = placement_hints(board)
-    conns = connections(board)
-    col, turned = columns(board, conns, hints, turn)
+def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, int], set[str]], run: float) -> Layout:
+    """One layout of ``board`` in the columns ``way`` (:func:`.layers.columns`: each element's
+    column and the pots turned round); ``run``, what a unit of vertical wire costs in the
+    order (:func:`.order.order`)."""
+    col, turned = way
     layers = columns_of(board, conns, col, element_settings(board), hints, turned)
     wiring = Wiring(layers)
     depth = order(layers, wiring, run)
