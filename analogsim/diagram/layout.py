@@ -47,6 +47,7 @@ __all__ = [
 
 #: The narrowest column.
 CELL_W = 1.4
+_EPS = 1e-6
 #: How many times the placement may be asked to part wires the lanes cannot keep apart.
 _PARTINGS = 3
 #: What a unit of vertical wire costs, in crossings, when the order is found, in the layouts
@@ -218,9 +219,15 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
     layers = columns_of(board, conns, col, element_settings(board), hints, turned)
     wiring = Wiring(layers)
     depth = order(layers, wiring, run)
+    drivers = board.drivers()
+    recorded: dict[str, list[str]] = {}
+    for ch in board.channels:
+        if ch.net in drivers:
+            recorded.setdefault(drivers[ch.net].designator, []).append(ch.name)
     apart: list = []
     for attempt in range(_PARTINGS + 1):
-        lanes, clash = lane_orders(wiring, depth)
+        gutter = _gutters(layers, depth)
+        lanes, clash = lane_orders(wiring, depth, gutter)
         if not clash or attempt == _PARTINGS:
             break
         more = [
@@ -232,11 +239,6 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
         except Infeasible:  # these ends cannot part as well as those parted before: keep the last lanes
             break
         apart += more
-    drivers = board.drivers()
-    recorded: dict[str, list[str]] = {}
-    for ch in board.channels:
-        if ch.net in drivers:
-            recorded.setdefault(drivers[ch.net].designator, []).append(ch.name)
     sheet = _Sheet(layers, lanes, recorded)
     lines = _title_lines(board.title if title is None else title, sheet.width)
     top = MARGIN + (TITLE_ROOM + TITLE_LINE * len(lines) if lines else 0.0)
@@ -251,7 +253,7 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
                 p.x, p.y, p.right = x, -(top + depth[it]), sheet.chan_x[c]
                 placed[it.name] = p
     placed = {el.designator: placed[el.designator] for el in board.elements}
-    segments, pens = _wires(layers, depth, sheet, placed, conns, recorded, top)
+    segments, pens = _wires(layers, depth, sheet, placed, conns, recorded, top, gutter)
     wires, dots = polylines(segments)
     bottom = max((depth[it] + it.down for column in layers for it in column), default=0.0)
     rows = max((p.row for p in placed.values()), default=0) + 1
@@ -260,36 +262,64 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
     )
 
 
-def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top):
+def _gutters(layers: list[Column], depth: dict) -> dict[int, set[str]]:
+    """Channel -> the nets whose wire there runs down the room just left of the next
+    column's symbols (its gutter), not in a lane of the channel.
+
+    A net whose every end in a channel lies on its right, on items of the next column
+    (a turned pot's output and the input of the amplifier it feeds; a wire that comes
+    back round the foot of the column to an input), needs no lane: its wire can drop
+    beside the inputs it feeds, if no other wire enters the column between its ends
+    (it would cross it).  Its wire is then shorter, and crosses no lane of the channel."""
+    out: dict[int, set[str]] = {}
+    for c in range(len(layers)):
+        left, _ = channel_sides(layers, c - 1)
+        ends = [(net, depth[it] + dy) for it in layers[c] for net, dy in it.left]
+        nets = {net for net, _ in ends if net not in left}
+        for net in sorted(nets):
+            ys = [y for n, y in ends if n == net]
+            if len(ys) < 2:
+                continue
+            lo, hi = min(ys), max(ys)
+            if not any(lo + _EPS < y < hi - _EPS for n, y in ends if n != net):
+                out.setdefault(c - 1, set()).add(net)
+    return out
+
+
+def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top, gutter):
     """Every segment (net, p, q) of the layout; and the pens (channel -> top of the pen)."""
     segs = []
     fed = {c.net for c in conns}
-    for k, lanes in sheet.lane.items():
+
+    def lane_x(k: int, net: str) -> float:
+        return sheet.col_x[k + 1] + SYMBOL_X / 2 if net in gutter.get(k, ()) else sheet.lane_x(k, net)
+
+    for k in sorted(set(sheet.lane) | set(gutter)):
         left, right = channel_sides(layers, k)
-        for net in lanes:
+        for net in sorted(set(sheet.lane.get(k, ())) | gutter.get(k, set())):
             ys = [-(top + depth[it] + dy) for it, dy in left.get(net, []) + right.get(net, [])]
-            x = sheet.lane_x(k, net)
+            x = lane_x(k, net)
             segs.append((net, (x, min(ys)), (x, max(ys))))
     for c, column in enumerate(layers):
         for it in column:
             if it.element is None:
                 y = -(top + depth[it])
-                segs.append((it.net, (sheet.lane_x(c - 1, it.net), y), (sheet.lane_x(c, it.net), y)))
+                segs.append((it.net, (lane_x(c - 1, it.net), y), (lane_x(c, it.net), y)))
     for net, src, dst, port in conns:
         p = placed[dst]
         k = p.col if p.turned else p.col - 1
         if port == "ic":
             ix, iy = p.port("ic")
             hook = iy + IC_HOOK
-            segs += [(net, (sheet.lane_x(k, net), hook), (ix, hook)), (net, (ix, hook), (ix, iy))]
+            segs += [(net, (lane_x(k, net), hook), (ix, hook)), (net, (ix, hook), (ix, iy))]
         else:
             px, py = p.port(port)
-            segs.append((net, (sheet.lane_x(k, net), py), (px, py)))
+            segs.append((net, (lane_x(k, net), py), (px, py)))
     pens = {}
     for p in placed.values():
         net = p.element.output
         ox, oy = p.out()
-        end = [sheet.lane_x(p.col - p.turned, net)] if net in fed else []
+        end = [lane_x(p.col - p.turned, net)] if net in fed else []
         px = ox + PEN_DX
         for name in recorded.get(p.designator, []):
             pens[name] = (px, oy - PEN_DROP)

@@ -175,15 +175,23 @@ def _tracks(nets: dict[str, dict], order: list[str]) -> dict[str, int]:
     return track
 
 
-def lane_orders(wiring: Wiring, depth: dict) -> tuple[dict[int, dict[str, int]], list]:
+def lane_orders(wiring: Wiring, depth: dict, skip: dict[int, set[str]] | None = None) -> tuple[dict[int, dict[str, int]], list]:
     """Channel -> net -> its lane (0 at the left); and the ends that no order keeps
     apart, for the placement to part: [(channel, net, height on the left, other net,
-    height on the right)]."""
+    height on the right)].  ``skip``: channel -> the nets given no lane there (their
+    wire runs elsewhere)."""
     out, clash = {}, []
     vector = wiring.vector(depth)
     for k, nets in wiring.ends(vector).items():
+        if not nets:
+            continue
+        cost = wiring.channels[k].costs(vector)
+        gone = (skip or {}).get(k, set())
+        if gone & set(nets):
+            keep = [i for i, n in enumerate(nets) if n not in gone]
+            nets, cost = {n: v for n, v in nets.items() if n not in gone}, cost[np.ix_(keep, keep)]
         if nets:
-            out[k] = _tracks(nets, _order(nets, wiring.channels[k].costs(vector)))
+            out[k] = _tracks(nets, _order(nets, cost))
             clash += [(k, *c) for c in clashes(nets)]
     return out, clash
 

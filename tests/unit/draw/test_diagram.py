@@ -18,7 +18,8 @@ from analogsim import loads
 from analogsim.diagram import draw_board, element_settings, layout_board, placement_hints, render
 from analogsim.elements import ELEMENTS
 from analogsim.netlist.writer import format_number
-from analogsim.diagram.layout import connections
+from analogsim.diagram.items import Item
+from analogsim.diagram.layout import SYMBOL_X, _gutters, connections
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
 
@@ -236,6 +237,38 @@ def test_summing_points_start_rows_and_their_pots_stand_before_them():
     for pot, amplifier in (("P2", "A10"), ("P3", "A10"), ("P7", "A11"), ("P8", "A11")):
         assert placed[pot].turned and placed[pot].col == placed[amplifier].col, pot
         assert placed[pot].out()[0] < placed[pot].port(0)[0], pot  # its output on the left
+
+
+def test_a_turned_pot_feeds_its_amplifier_down_the_room_beside_the_inputs():
+    # Figure 25: P7 stands turned round just above A11 and feeds its first input; its wire
+    # drops beside A11's inputs, not out into the channel before the column and back
+    layout = layout_board(load_board(BOARDS / "fig25_system_function_w0p1.board"))
+    pot, amplifier = layout.placed["P7"], layout.placed["A11"]
+    assert pot.turned and pot.col == amplifier.col
+    xs = [x for w in layout.wires if w.net == pot.element.output for x, _ in w.points]
+    assert amplifier.x - SYMBOL_X < min(xs) < amplifier.x
+    assert max(xs) == pytest.approx(pot.out()[0])
+
+
+def _column(*ends):
+    """Items of one column, each with one end (net, depth) on its left."""
+    return [Item(f"I{i}", 1, left=[(net, 0.0)]) for i, (net, _) in enumerate(ends)], {f"I{i}": d for i, (_, d) in enumerate(ends)}
+
+
+@pytest.mark.parametrize(
+    "ends, fed_from_the_left, expected",
+    [
+        ((("n", 1.0), ("n", 3.0)), False, {0: {"n"}}),
+        ((("n", 1.0), ("m", 2.0), ("n", 3.0)), False, {}),  # m's tap would cross n's drop
+        ((("n", 1.0), ("n", 3.0), ("m", 4.0)), False, {0: {"n"}}),
+        ((("n", 1.0), ("n", 3.0)), True, {}),  # n also leaves the column before: it needs its lane
+    ],
+)
+def test_a_net_drops_beside_the_inputs_only_where_no_other_wire_enters_between(ends, fed_from_the_left, expected):
+    column, at = _column(*ends)
+    before = [Item("S", 0, right=[("n", 0.0)] if fed_from_the_left else [])]
+    depth = {it: at.get(it.name, 0.0) for it in [*before, *column]}
+    assert _gutters([before, column], depth) == expected
 
 
 def test_a_hint_keeps_a_pot_the_one_way_round_in_its_column(tmp_path):
