@@ -239,6 +239,25 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
         except Infeasible:  # these ends cannot part as well as those parted before: keep the last lanes
             break
         apart += more
+    drawn = _drawn(board, title, layers, depth, lanes, gutter, conns, recorded, turned)
+    extra = _crossing_gutters(layers, depth, gutter, drawn[2], drawn[0])
+    if extra:  # drop these too, and draw the channels again without their lanes
+        for k, nets in extra.items():
+            gutter.setdefault(k, set()).update(nets)
+        lanes, _ = lane_orders(wiring, depth, gutter)
+        drawn = _drawn(board, title, layers, depth, lanes, gutter, conns, recorded, turned)
+    sheet, placed, segments, pens, lines, top = drawn
+    wires, dots = polylines(segments)
+    bottom = max((depth[it] + it.down for column in layers for it in column), default=0.0)
+    rows = max((p.row for p in placed.values()), default=0) + 1
+    return Layout(
+        board, placed, [Wire(n, tuple(pts)) for n, pts in wires], dots, sheet.width, top + bottom + MARGIN, len(layers), rows, pens, lines
+    )
+
+
+def _drawn(board, title, layers, depth, lanes, gutter, conns, recorded, turned):
+    """The sheet, the placed elements, the wires' segments and the pens, the title's lines
+    and the top of the drawing, for lanes and gutters found."""
     sheet = _Sheet(layers, lanes, recorded)
     lines = _title_lines(board.title if title is None else title, sheet.width)
     top = MARGIN + (TITLE_ROOM + TITLE_LINE * len(lines) if lines else 0.0)
@@ -254,12 +273,22 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
                 placed[it.name] = p
     placed = {el.designator: placed[el.designator] for el in board.elements}
     segments, pens = _wires(layers, depth, sheet, placed, conns, recorded, top, gutter)
-    wires, dots = polylines(segments)
-    bottom = max((depth[it] + it.down for column in layers for it in column), default=0.0)
-    rows = max((p.row for p in placed.values()), default=0) + 1
-    return Layout(
-        board, placed, [Wire(n, tuple(pts)) for n, pts in wires], dots, sheet.width, top + bottom + MARGIN, len(layers), rows, pens, lines
-    )
+    return sheet, placed, segments, pens, lines, top
+
+
+def _drops(layers: list[Column], depth: dict) -> dict[int, dict[str, list[tuple[str, float]]]]:
+    """Channel -> the nets whose every end in it lies on its right, on items of the next
+    column -> the ends of other nets' wires into that column between theirs, (net, depth)."""
+    out: dict[int, dict[str, list[tuple[str, float]]]] = {}
+    for c in range(len(layers)):
+        left, _ = channel_sides(layers, c - 1)
+        ends = [(net, depth[it] + dy) for it in layers[c] for net, dy in it.left]
+        for net in sorted({net for net, _ in ends if net not in left}):
+            ys = [y for n, y in ends if n == net]
+            if len(ys) >= 2:
+                lo, hi = min(ys), max(ys)
+                out.setdefault(c - 1, {})[net] = sorted({(n, y) for n, y in ends if n != net and lo + _EPS < y < hi - _EPS})
+    return out
 
 
 def _gutters(layers: list[Column], depth: dict) -> dict[int, set[str]]:
@@ -270,20 +299,54 @@ def _gutters(layers: list[Column], depth: dict) -> dict[int, set[str]]:
     (a turned pot's output and the input of the amplifier it feeds; a wire that comes
     back round the foot of the column to an input), needs no lane: its wire can drop
     beside the inputs it feeds, if no other wire enters the column between its ends
-    (it would cross it).  Its wire is then shorter, and crosses no lane of the channel."""
+    (it would cross it).  Its wire is then shorter, and crosses no lane of the channel.
+    (:func:`_crossing_gutters` drops more, once the lanes are known.)"""
     out: dict[int, set[str]] = {}
-    for c in range(len(layers)):
-        left, _ = channel_sides(layers, c - 1)
-        ends = [(net, depth[it] + dy) for it in layers[c] for net, dy in it.left]
-        nets = {net for net, _ in ends if net not in left}
-        for net in sorted(nets):
-            ys = [y for n, y in ends if n == net]
-            if len(ys) < 2:
-                continue
-            lo, hi = min(ys), max(ys)
-            if not any(lo + _EPS < y < hi - _EPS for n, y in ends if n != net):
-                out.setdefault(c - 1, set()).add(net)
+    for k, nets in _drops(layers, depth).items():
+        for net, between in nets.items():
+            if not between:
+                out.setdefault(k, set()).add(net)
     return out
+
+
+def _crossing_gutters(layers: list[Column], depth: dict, gutter: dict[int, set[str]], segments, sheet: _Sheet) -> dict[int, set[str]]:
+    """The nets that may drop down a gutter (see :func:`_gutters`) across other wires into
+    the column, because their wire in the channel crosses at least as many: each such
+    wire is then crossed once by the drop instead, and the wire is shorter.  A drop never
+    meets the end of a wire in the gutter (that would read as a junction)."""
+    out: dict[int, set[str]] = {}
+    for k, nets in _drops(layers, depth).items():
+        x = sheet.col_x[k + 1] + SYMBOL_X / 2
+        taken = set(gutter.get(k, ()))
+        gains = []
+        for net, between in nets.items():
+            if net in taken or not between:
+                continue
+            crossed = _crossed_before(segments, net, x)
+            if len(between) <= crossed:
+                gains.append((len(between) - crossed, net, between))
+        for _, net, between in sorted(gains):
+            if not {n for n, _ in between} & taken and not any(net in {n for n, _ in nets[t]} for t in taken):
+                taken.add(net)
+                out.setdefault(k, set()).add(net)
+    return out
+
+
+def _crossed_before(segments, net: str, x: float) -> int:
+    """How many times the wires of ``net`` cross another net's left of ``x``."""
+    mine = [(p, q) for n, p, q in segments if n == net]
+    others = [(p, q) for n, p, q in segments if n != net]
+    count = 0
+    for p, q in mine:
+        for r, t in others:
+            for (a, b), (c, d) in (((p, q), (r, t)), ((r, t), (p, q))):
+                # a horizontal a-b properly crossing a vertical c-d
+                if abs(a[1] - b[1]) > _EPS or abs(c[0] - d[0]) > _EPS:
+                    continue
+                cx, cy = c[0], a[1]
+                if min(a[0], b[0]) + _EPS < cx < max(a[0], b[0]) - _EPS and min(c[1], d[1]) + _EPS < cy < max(c[1], d[1]) - _EPS:
+                    count += cx < x - _EPS
+    return count
 
 
 def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top, gutter):

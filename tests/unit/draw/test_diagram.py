@@ -18,6 +18,7 @@ from analogsim import loads
 from analogsim.diagram import draw_board, element_settings, layout_board, placement_hints, render
 from analogsim.elements import ELEMENTS
 from analogsim.netlist.writer import format_number
+from analogsim.diagram.hops import crossings
 from analogsim.diagram.items import Item
 from analogsim.diagram.layout import SYMBOL_X, _gutters, connections
 from analogsim.errors import BoardError
@@ -248,6 +249,24 @@ def test_a_turned_pot_feeds_its_amplifier_down_the_room_beside_the_inputs():
     xs = [x for w in layout.wires if w.net == pot.element.output for x, _ in w.points]
     assert amplifier.x - SYMBOL_X < min(xs) < amplifier.x
     assert max(xs) == pytest.approx(pot.out()[0])
+
+
+def test_a_drop_across_other_wires_is_taken_only_where_it_crosses_no_more_of_them(monkeypatch):
+    # Figure 26: P13 and P14 feed inputs of A2 and A6 past the taps of their other inputs;
+    # their drops cross those taps once each, where their lanes crossed as many wires
+    board = load_board(BOARDS / "fig26_system_function_w0p01.board")
+    layout = layout_board(board)
+    for pot, amplifier in (("P13", "A2"), ("P14", "A6")):
+        xs = [x for w in layout.wires if w.net == layout.placed[pot].element.output for x, _ in w.points]
+        assert layout.placed[amplifier].x - SYMBOL_X < min(xs), pot
+    monkeypatch.setattr("analogsim.diagram.layout._crossing_gutters", lambda *a: {})
+    lanes = layout_board(board)
+    assert sum(map(len, crossings(layout.wires).values())) <= sum(map(len, crossings(lanes.wires).values()))
+    assert _wire(layout) < _wire(lanes)
+
+
+def _wire(layout) -> float:
+    return sum(abs(q[0] - p[0]) + abs(q[1] - p[1]) for w in layout.wires for p, q in zip(w.points, w.points[1:]))
 
 
 def _column(*ends):

@@ -139,7 +139,7 @@ BEFORE = {
 }
 #: The cross-coupled equations of these boards send their feedback wires across most of
 #: the sheet: their wire is longer than seven diagonals (docs/diagrams.md).
-LONG = {"fig26_system_function_w0p01": 7.03, "launch_vehicle_forward": 7.28}
+LONG = {"launch_vehicle_forward": 7.28}
 BOARD_FILES = sorted(BOARDS.glob("*.board"))
 
 
