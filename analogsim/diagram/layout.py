@@ -53,8 +53,9 @@ _PARTINGS = 3
 #: What a unit of vertical wire costs, in crossings, when the order is found, in the layouts
 #: tried (0: crossings alone).
 _RUNS = (0.0, 0.1, 0.3, 1.0, 3.0)
-#: What a crossing weighs against wire, in diagonals of the sheet, when the layout kept is chosen.
-_CROSSING = 0.05
+#: What a crossing weighs against wire, in diagonals of the sheet, when the layout kept is chosen
+#: (a tenth: on the boards of 20-50 elements, about an inch of wire).
+_CROSSING = 0.1
 
 
 @dataclass
