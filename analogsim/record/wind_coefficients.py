@@ -11,7 +11,7 @@ import numpy as np
 from ..analysis.sysfun import solve_system_function
 from . import Reproduction
 from .appendix3 import PSI_FILE, a0_check
-from .fig30 import H0, H1, starting_state
+from .fig30 import H0, H1
 from .sysfun_boards import BOARD_FILES, HM
 from .wind_model import CoefficientRow, WindModel, load_wind_coefficients, misprint_row, recover_coefficients
 

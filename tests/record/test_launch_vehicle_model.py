@@ -210,7 +210,7 @@ def test_design_wind_is_a_triangle(data):
 
 def test_chain_rule_against_a_solve_in_altitude(data, ascent, model):
     # a deterministic input x(h) = 0.01 sin(3 h): solved in h, and in t with w = sqrt(v) x(h(t))
-    h0, t0 = 2.0, ascent.time_at_altitude(2000.0)
+    h0 = 2.0
     edges_h = model.breakpoints(h0, 12.0)
 
     def xin(h):

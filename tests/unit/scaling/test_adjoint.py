@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-import analogsim
 from analogsim.analysis.adjoint import adjoint_problem, hinge_terms, linear_system
 from analogsim.analysis.variance import lyapunov_covariance, weighting_function
 from analogsim.record.wind_model import WindModel
