@@ -33,7 +33,7 @@ from .hints import Hint
 from .metrics import Conn
 from .programme import Programme as _Programme
 
-__all__ = ["columns", "feedback"]
+__all__ = ["columns", "feedback", "shifts"]
 
 #: Weight of a net's span of columns: a pot's (or reference's); a state's (an
 #: integrator's output: where the period's feedback wires start); any other's.
@@ -242,3 +242,30 @@ def columns(board: Board, conns: list[Conn], hints: dict[str, Hint], turn: bool 
         used = sorted(set(level.values()))
         level = {n: used.index(c) for n, c in level.items()}
     return level, turned
+
+
+def shifts(board: Board, conns: list[Conn], hints: dict[str, Hint], level: dict[str, int], turned: set[str]) -> list[tuple[str, int]]:
+    """The elements that may stand one column left or right of their column in ``level``,
+    every cord that is not feedback still flowing left to right and no column added or
+    left empty: (element, the other column).  Pots (each just before what it feeds),
+    turned pots and the elements a hint pins stay where they are."""
+    back = feedback(board, conns)
+    back |= _loose(board, conns, back)
+    fixed = _precedes(board) | set(turned) | {n for n, h in hints.items() if h.col is not None or h.row is not None}
+    ncols = max(level.values(), default=0) + 1
+    count: dict[int, int] = {}
+    for c in level.values():
+        count[c] = count.get(c, 0) + 1
+    cords = [(c.source, c.reader) for c in conns if (c.source, c.reader) not in back]
+    out = []
+    for el in board.elements:
+        n = el.designator
+        if n in fixed or count[level[n]] < 2:
+            continue
+        for to in (level[n] - 1, level[n] + 1):
+            if not 0 <= to < ncols:
+                continue
+            moved = {**level, n: to}
+            if all(moved[v] - moved[u] >= 1 - (u in turned) - (v in turned) for u, v in cords):
+                out.append((n, to))
+    return out

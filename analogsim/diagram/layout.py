@@ -31,11 +31,11 @@ from .crossings import Wiring
 from .hops import crossings as hop_points
 from .items import Column, Item, channel_sides
 from .labels import element_settings
-from .layers import columns
+from .layers import columns, shifts
 from .metrics import BIG_PT, LANE, MARGIN, PAD, PEN_BOX, PEN_DROP, PEN_DX, PEN_GAP, PEN_INSET, SMALL_PT  # noqa: F401
 from .metrics import SYMBOL_X, TITLE_LINE, TITLE_PT, TITLE_ROOM, UNIT_INCHES, connections, label_width, pen_width
 from .order import columns_of, order
-from .place import depths, row_pitch
+from .place import depths, gap, row_pitch
 from .programme import Infeasible
 from .route import lane_orders, lane_width, polylines
 from .symbols import IC_HOOK, Shape, shape_of
@@ -55,6 +55,9 @@ _PARTINGS = 3
 _RUNS = (0.0, 0.1, 0.3, 1.0, 3.0)
 #: What a crossing weighs against wire, in diagonals of the sheet, when the layout kept is chosen.
 _CROSSING = 0.05
+#: What a unit of vertical wire costs in the order of the layout tried last, with an element
+#: moved out of the tallest column (:func:`_lighter`).
+_LIGHTER_RUN = 0.1
 
 
 @dataclass
@@ -181,7 +184,10 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
     columns and orders found differ enough that none is always the better.  Of those with
     no more crossings and no longer wires than the first (every element one way round,
     crossings alone), the one kept has the least wire over the sheet's diagonal, each
-    crossing counted as :data:`_CROSSING` of it."""
+    crossing counted as :data:`_CROSSING` of it.  The tallest column sets the drawing's
+    height; one more layout, its columns those of the one kept with an element moved out
+    of the tallest column to the column beside it (:func:`_lighter`), replaces it if it
+    has no more crossings and less wire over the diagonal."""
     hints = placement_hints(board)
     conns = connections(board)
     # the columns of each way round, solved once for every layout drawn that way
@@ -192,7 +198,7 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
             ways[True] = turned
     first = _layout(board, title, hints, conns, ways[False], 0.0)
     cross, length = _figures(first)
-    best, least = first, length + _CROSSING * cross
+    best, least, kept = first, length + _CROSSING * cross, False
     for turn, way in ways.items():
         for run in _RUNS:
             if not (turn or run):  # (the first)
@@ -200,8 +206,40 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
             other = _layout(board, title, hints, conns, way, run)
             c, n = _figures(other)
             if c <= cross and n <= length and n + _CROSSING * c < least:
-                best, least = other, n + _CROSSING * c
+                best, least, kept = other, n + _CROSSING * c, turn
+    # the tallest column sets the drawing's height: an element moved out of it may lower it
+    lighter = _lighter(board, conns, hints, ways[kept])
+    if lighter is not None:
+        cross, length = _figures(best)
+        other = _layout(board, title, hints, conns, lighter, _LIGHTER_RUN)
+        c, n = _figures(other)
+        if c <= cross and n < length:
+            best = other
     return best
+
+
+def _stack(column: Column) -> float:
+    """The least height of a column: its items one above the other, as close as they may stand."""
+    return column[0].up + sum(gap(a, b) for a, b in zip(column, column[1:])) + column[-1].down if column else 0.0
+
+
+def _lighter(board: Board, conns, hints, way: tuple[dict[str, int], set[str]]) -> tuple[dict[str, int], set[str]] | None:
+    """The columns of ``way`` with one element of the tallest column moved to the column
+    beside it (:func:`.layers.shifts`), the move that leaves the tallest column lowest
+    (the first on the board of such moves), if any leaves it lower than it was."""
+    col, turned = way
+    texts = element_settings(board)
+    stacks = [_stack(c) for c in columns_of(board, conns, col, texts, hints, turned)]
+    tall = max(stacks, default=0.0)
+    best, low = None, tall
+    for name, to in shifts(board, conns, hints, col, turned):
+        if stacks[col[name]] < tall - _EPS:
+            continue
+        moved = {**col, name: to}
+        height = max(_stack(c) for c in columns_of(board, conns, moved, texts, hints, turned))
+        if height < low - _EPS:
+            best, low = moved, height
+    return None if best is None else (best, turned)
 
 
 def _figures(layout: Layout) -> tuple[int, float]:

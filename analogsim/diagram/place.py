@@ -17,7 +17,7 @@ from .items import Column, Item, channel_sides
 from .metrics import GAP, LANE, PASS
 from .programme import Programme
 
-__all__ = ["depths", "row_pitch", "PART"]
+__all__ = ["depths", "gap", "row_pitch", "PART"]
 
 #: Weights: a channel's vertical wire of a net; one that carries a wire passing a column
 #: on a side; the drawing's height; a hint's row; a wire from an output to the input of
@@ -33,7 +33,7 @@ def row_pitch(layers: list[Column]) -> float:
     return max((it.up + it.down + GAP for col in layers for it in col if it.element is not None), default=1.0)
 
 
-def _gap(a: Item, b: Item) -> float:
+def gap(a: Item, b: Item) -> float:
     if a.element is None and b.element is None:
         return LANE
     return a.down + b.up + (GAP if a.element is not None and b.element is not None else PASS)
@@ -63,7 +63,7 @@ def depths(layers: list[Column], apart=()) -> dict[Item, float]:
     chain = _chains(layers)
     for col in layers:
         for a, b in zip(col, col[1:]):
-            lp.at_least([(index[b], 1.0), (index[a], -1.0)], _gap(a, b))
+            lp.at_least([(index[b], 1.0), (index[a], -1.0)], gap(a, b))
         for it in col:
             lp.at_least([(index[it], 1.0)], it.up)
             lp.at_least([(height, 1.0), (index[it], -1.0)], it.down)
