@@ -20,7 +20,9 @@ from analogsim.elements import ELEMENTS
 from analogsim.netlist.writer import format_number
 from analogsim.diagram.hops import crossings
 from analogsim.diagram.items import Item
-from analogsim.diagram.layout import SYMBOL_X, _gutters, connections
+from analogsim.diagram.layers import columns, feedback, shifts
+from analogsim.diagram.layout import SYMBOL_X, _gutters, _lighter, _stack, connections
+from analogsim.diagram.order import columns_of
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
 
@@ -267,6 +269,26 @@ def test_a_drop_across_other_wires_is_taken_only_where_it_crosses_no_more_of_the
 
 def _wire(layout) -> float:
     return sum(abs(q[0] - p[0]) + abs(q[1] - p[1]) for w in layout.wires for p, q in zip(w.points, w.points[1:]))
+
+
+def test_an_element_leaves_the_tallest_column_only_where_the_signal_still_flows_left_to_right():
+    # the launch vehicle's column of products, sign changers and function generators sets
+    # the drawing's height; an element may move to a column beside it, never a pot (it
+    # stands just before what it feeds) and never against a cord that is not feedback
+    board = load_board(BOARDS / "launch_vehicle_forward.board")
+    conns, hints = connections(board), placement_hints(board)
+    col, turned = columns(board, conns, hints, False)
+    back = feedback(board, conns)
+    moves = shifts(board, conns, hints, col, turned)
+    assert moves
+    for name, to in moves:
+        assert abs(to - col[name]) == 1 and ELEMENTS[board.element(name).kind].symbol.shape != "potentiometer"
+        moved = {**col, name: to}
+        assert all(moved[c.reader] > moved[c.source] for c in conns if (c.source, c.reader) not in back), name
+    texts = element_settings(board)
+    tallest = max(_stack(c) for c in columns_of(board, conns, col, texts, hints, turned))
+    for moved, _ in _lighter(board, conns, hints, (col, turned)):
+        assert max(_stack(c) for c in columns_of(board, conns, moved, texts, hints, turned)) < tallest
 
 
 def _column(*ends):

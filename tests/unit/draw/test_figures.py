@@ -137,9 +137,6 @@ BEFORE = {
     "van_der_pol": (10, 4.24), "wind_filter_0_20km": (39, 6.28), "wind_filter_adjoint": (46, 5.77),
     "wind_filter_forward": (39, 6.28),
 }
-#: The cross-coupled equations of these boards send their feedback wires across most of
-#: the sheet: their wire is longer than seven diagonals (docs/diagrams.md).
-LONG = {"launch_vehicle_forward": 7.28}
 BOARD_FILES = sorted(BOARDS.glob("*.board"))
 
 
@@ -166,4 +163,4 @@ def test_the_drawing_of_every_board_reads(path):
         assert 3 * f.crossings <= crossings, f"{f.crossings} crossings, before {crossings}"
     else:
         assert f.crossings <= crossings, f"{f.crossings} crossings, before {crossings}"
-    assert f.length <= LONG.get(path.stem, 7.0)
+    assert f.length <= 7.0
