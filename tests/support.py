@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -20,3 +21,13 @@ def run_json(cli, folder, text: str, *args: str):
     status, out, err = cli("run", path, *args, "--json", "--quiet")
     assert status == 0, err
     return json.loads(out), err
+
+
+@functools.cache
+def laid_out(name: str):
+    """The layout of the shipped board ``name``, made once for all the tests that only read it
+    (a big board takes seconds to lay out)."""
+    from analogsim.diagram import layout_board
+    from analogsim.netlist import load_board
+
+    return layout_board(load_board(BOARDS / f"{name}.board"))

@@ -26,7 +26,7 @@ from analogsim.diagram.order import columns_of
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
 
-from tests.support import BOARDS, board_text
+from tests.support import BOARDS, board_text, laid_out
 
 SVG = "{http://www.w3.org/2000/svg}"
 BOARD_FILES = sorted(BOARDS.glob("*.board"))
@@ -150,8 +150,8 @@ def _on(s, x, y) -> bool:
 
 @pytest.mark.parametrize("name", ["fig25_system_function_w0p1", "bouncing_ball", "lorenz", "balloon_coupled_ramp"])
 def test_every_patch_cord_is_a_connected_wire(name):
-    board = load_board(BOARDS / f"{name}.board")
-    layout = layout_board(board)
+    layout = laid_out(name)
+    board = layout.board
     by_net = defaultdict(list)
     for s in layout.segments:
         assert s.x0 == s.x1 or s.y0 == s.y1, "wires run horizontally or vertically"
@@ -165,7 +165,7 @@ def test_every_patch_cord_is_a_connected_wire(name):
 
 @pytest.mark.parametrize("name", ["fig25_system_function_w0p1", "bouncing_ball", "lorenz", "balloon_coupled_ramp"])
 def test_wires_of_different_nets_never_run_together_nor_through_symbols(name):
-    layout = layout_board(load_board(BOARDS / f"{name}.board"))
+    layout = laid_out(name)
     segs = layout.segments
     for a, b in itertools.combinations(segs, 2):
         if a.net == b.net:
@@ -215,14 +215,14 @@ def test_no_label_overlaps_another_nor_lies_on_another_symbol(name):
 
 
 def test_a_chain_of_integrators_is_drawn_left_to_right_on_one_row():
-    layout = layout_board(load_board(BOARDS / "harmonic_oscillator.board"))
+    layout = laid_out("harmonic_oscillator")
     cols = {d: (p.col, p.row) for d, p in layout.placed.items()}
     assert cols == {"A1": (0, 0), "A2": (1, 0), "A3": (2, 0)}
 
 
 def test_summing_points_start_rows_and_their_pots_stand_before_them():
     # Figure 25: the two equations (36), (37) are each a row A2 -> P5 -> A3 -> P6 -> A4
-    placed = layout_board(load_board(BOARDS / "fig25_system_function_w0p1.board")).placed
+    placed = laid_out("fig25_system_function_w0p1").placed
     for chain in (("A2", "P5", "A3", "P6", "A4"), ("A6", "P11", "A7", "P12", "A8")):
         assert len({placed[d].row for d in chain}) == 1, chain
         cols = [placed[d].col for d in chain]
@@ -245,7 +245,7 @@ def test_summing_points_start_rows_and_their_pots_stand_before_them():
 def test_a_turned_pot_feeds_its_amplifier_down_the_room_beside_the_inputs():
     # Figure 25: P7 stands turned round just above A11 and feeds its first input; its wire
     # drops beside A11's inputs, not out into the channel before the column and back
-    layout = layout_board(load_board(BOARDS / "fig25_system_function_w0p1.board"))
+    layout = laid_out("fig25_system_function_w0p1")
     pot, amplifier = layout.placed["P7"], layout.placed["A11"]
     assert pot.turned and pot.col == amplifier.col
     xs = [x for w in layout.wires if w.net == pot.element.output for x, _ in w.points]
@@ -256,8 +256,8 @@ def test_a_turned_pot_feeds_its_amplifier_down_the_room_beside_the_inputs():
 def test_a_drop_across_other_wires_is_taken_only_where_it_crosses_no_more_of_them(monkeypatch):
     # Figure 26: P13 and P14 feed inputs of A2 and A6 past the taps of their other inputs;
     # their drops cross those taps once each, where their lanes crossed as many wires
-    board = load_board(BOARDS / "fig26_system_function_w0p01.board")
-    layout = layout_board(board)
+    layout = laid_out("fig26_system_function_w0p01")
+    board = layout.board
     for pot, amplifier in (("P13", "A2"), ("P14", "A6")):
         xs = [x for w in layout.wires if w.net == layout.placed[pot].element.output for x, _ in w.points]
         assert layout.placed[amplifier].x - SYMBOL_X < min(xs), pot
@@ -463,7 +463,7 @@ def test_the_geometrys_wires_drawn_alone_are_the_diagrams_wires(name):
 
 @pytest.mark.parametrize("name", ["fig25_system_function_w0p1", "lorenz", "launch_vehicle_forward"])
 def test_junction_dots_stand_where_three_wires_of_a_net_meet_and_nowhere_else(name):
-    layout = layout_board(load_board(BOARDS / f"{name}.board"))
+    layout = laid_out(name)
     ends: dict = defaultdict(Counter)
     for w in layout.wires:
         assert len(w.points) >= 2

@@ -7,12 +7,10 @@ import math
 
 import pytest
 
-from analogsim.diagram import layout_board
 from analogsim.diagram.figures import figures
 from analogsim.diagram.geometry import geometry
-from analogsim.netlist import load_board
 
-from tests.support import BOARDS
+from tests.support import BOARDS, laid_out
 
 
 def _geometry(*wires, elements=(), pens=(), sheet=(300.0, 400.0)):
@@ -151,8 +149,9 @@ def test_every_board_of_patchboards_is_measured():
 
 @pytest.mark.parametrize("path", BOARD_FILES, ids=[p.stem for p in BOARD_FILES])
 def test_the_drawing_of_every_board_reads(path):
-    board = load_board(path)
-    f = figures(geometry(layout_board(board)))
+    layout = laid_out(path.stem)
+    board = layout.board
+    f = figures(geometry(layout))
     assert (f.near_parallel, f.through_boxes, f.touches) == (0, 0, 0)
     if path.stem in LATER:
         assert 2 * f.crossings <= len(board.elements), f"{f.crossings} crossings of {len(board.elements)} elements"
