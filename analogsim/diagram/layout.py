@@ -13,7 +13,10 @@ drawing in the manner of Sugiyama, Tagawa and Toda, with the period's convention
 4. **Wires** (:mod:`.route`): orthogonal, each net with its own lane in every
    channel between two columns, lanes 9 pt apart, no wire through a symbol;
    where no order of the lanes keeps two nets' wires apart, the placement is
-   asked to part them.
+   asked to part them.  A net that only drops into the next column (a turned
+   pot into its amplifier) runs down beside the inputs instead (:func:`_gutters`).
+5. **The tallest column** sets the drawing's height: an element may move out of
+   it to the column beside it, if that makes a shorter drawing (:func:`_lighter`).
 
 ``# @place col=N row=M`` on an element line pins it (:mod:`.hints`): column N,
 and row M of a grid of rows as high as the tallest symbol.
