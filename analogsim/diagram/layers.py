@@ -159,6 +159,13 @@ def _loose(board: Board, conns: list[Conn], back: set[tuple[str, str]]) -> set[t
     return loose
 
 
+def _free(board: Board, conns: list[Conn]) -> set[tuple[str, str]]:
+    """The cords that may run back or forth: the feedback, and the cords into the sign
+    changers that may stand by their readers."""
+    back = feedback(board, conns)
+    return back | _loose(board, conns, back)
+
+
 def _turnable(board: Board, conns: list[Conn], back: set[tuple[str, str]], pinned: dict[str, int]) -> set[str]:
     """The pots that may be drawn turned round, in the feedback wire they read: a pot whose
     one cord in is feedback, not pinned to a column and recording no pen.  Turned, it
@@ -227,8 +234,7 @@ def _misturned(conns: list[Conn], level: dict[str, int], turned: set[str]) -> se
 def columns(board: Board, conns: list[Conn], hints: dict[str, Hint], turn: bool = True) -> tuple[dict[str, int], set[str]]:
     """Element -> its column (see the module's doc), a hint's column winning; and the pots
     drawn turned round (their input on the right, their output on the left), if ``turn``."""
-    back = feedback(board, conns)
-    back |= _loose(board, conns, back)
+    back = _free(board, conns)
     names = {el.designator for el in board.elements}
     pinned = {n: h.col for n, h in hints.items() if h.col is not None and n in names}
     turned = _turnable(board, conns, back, pinned) if turn else set()
@@ -249,8 +255,7 @@ def shifts(board: Board, conns: list[Conn], hints: dict[str, Hint], level: dict[
     every cord that is not feedback still flowing left to right and no column added or
     left empty: (element, the other column).  Pots (each just before what it feeds),
     turned pots and the elements a hint pins stay where they are."""
-    back = feedback(board, conns)
-    back |= _loose(board, conns, back)
+    back = _free(board, conns)
     fixed = _precedes(board) | set(turned) | {n for n, h in hints.items() if h.col is not None or h.row is not None}
     ncols = max(level.values(), default=0) + 1
     count: dict[int, int] = {}

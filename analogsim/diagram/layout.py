@@ -203,7 +203,8 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
             ways[True] = turned
     first = _layout(board, title, hints, conns, ways[False], 0.0)
     cross, length = _figures(first)
-    best, least, kept = first, length + _CROSSING * cross, False
+    best, figures, kept = first, (cross, length), False
+    least = length + _CROSSING * cross
     for turn, way in ways.items():
         for run in _RUNS:
             if not (turn or run):  # (the first)
@@ -211,10 +212,9 @@ def layout_board(board: Board, title: str | None = None) -> Layout:
             other = _layout(board, title, hints, conns, way, run)
             c, n = _figures(other)
             if c <= cross and n <= length and n + _CROSSING * c < least:
-                best, least, kept = other, n + _CROSSING * c, turn
+                best, figures, kept, least = other, (c, n), turn, n + _CROSSING * c
     # the tallest column sets the drawing's height: an element moved out of it may lower it
-    cross, length = _figures(best)
-    least = length + _CROSSING * cross
+    cross, length = figures
     for lighter in _lighter(board, conns, hints, ways[kept]):
         other = _layout(board, title, hints, conns, lighter, _LIGHTER_RUN)
         c, n = _figures(other)
@@ -269,7 +269,8 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
             recorded.setdefault(drivers[ch.net].designator, []).append(ch.name)
     apart: list = []
     for attempt in range(_PARTINGS + 1):
-        gutter = _gutters(layers, depth)
+        drops = _drops(layers, depth)
+        gutter = _gutters(drops)
         lanes, clash = lane_orders(wiring, depth, gutter)
         if not clash or attempt == _PARTINGS:
             break
@@ -283,7 +284,7 @@ def _layout(board: Board, title: str | None, hints, conns, way: tuple[dict[str, 
             break
         apart += more
     drawn = _drawn(board, title, layers, depth, lanes, gutter, conns, recorded, turned)
-    extra = _crossing_gutters(layers, depth, gutter, drawn[2], drawn[0])
+    extra = _crossing_gutters(drops, gutter, drawn[2], drawn[0])
     if extra:  # drop these too, and draw the channels again without their lanes
         for k, nets in extra.items():
             gutter.setdefault(k, set()).update(nets)
@@ -334,7 +335,7 @@ def _drops(layers: list[Column], depth: dict) -> dict[int, dict[str, list[tuple[
     return out
 
 
-def _gutters(layers: list[Column], depth: dict) -> dict[int, set[str]]:
+def _gutters(drops: dict[int, dict[str, list[tuple[str, float]]]]) -> dict[int, set[str]]:
     """Channel -> the nets whose wire there runs down the room just left of the next
     column's symbols (its gutter), not in a lane of the channel.
 
@@ -343,22 +344,23 @@ def _gutters(layers: list[Column], depth: dict) -> dict[int, set[str]]:
     back round the foot of the column to an input), needs no lane: its wire can drop
     beside the inputs it feeds, if no other wire enters the column between its ends
     (it would cross it).  Its wire is then shorter, and crosses no lane of the channel.
-    (:func:`_crossing_gutters` drops more, once the lanes are known.)"""
+    ``drops``: as :func:`_drops` finds them.  (:func:`_crossing_gutters` drops more, once
+    the lanes are known.)"""
     out: dict[int, set[str]] = {}
-    for k, nets in _drops(layers, depth).items():
+    for k, nets in drops.items():
         for net, between in nets.items():
             if not between:
                 out.setdefault(k, set()).add(net)
     return out
 
 
-def _crossing_gutters(layers: list[Column], depth: dict, gutter: dict[int, set[str]], segments, sheet: _Sheet) -> dict[int, set[str]]:
+def _crossing_gutters(drops, gutter: dict[int, set[str]], segments, sheet: _Sheet) -> dict[int, set[str]]:
     """The nets that may drop down a gutter (see :func:`_gutters`) across other wires into
     the column, because their wire in the channel crosses at least as many: each such
     wire is then crossed once by the drop instead, and the wire is shorter.  A drop never
     meets the end of a wire in the gutter (that would read as a junction)."""
     out: dict[int, set[str]] = {}
-    for k, nets in _drops(layers, depth).items():
+    for k, nets in drops.items():
         x = sheet.col_x[k + 1] + SYMBOL_X / 2
         taken = set(gutter.get(k, ()))
         gains = []
@@ -377,19 +379,9 @@ def _crossing_gutters(layers: list[Column], depth: dict, gutter: dict[int, set[s
 
 def _crossed_before(segments, net: str, x: float) -> int:
     """How many times the wires of ``net`` cross another net's left of ``x``."""
-    mine = [(p, q) for n, p, q in segments if n == net]
-    others = [(p, q) for n, p, q in segments if n != net]
-    count = 0
-    for p, q in mine:
-        for r, t in others:
-            for (a, b), (c, d) in (((p, q), (r, t)), ((r, t), (p, q))):
-                # a horizontal a-b properly crossing a vertical c-d
-                if abs(a[1] - b[1]) > _EPS or abs(c[0] - d[0]) > _EPS:
-                    continue
-                cx, cy = c[0], a[1]
-                if min(a[0], b[0]) + _EPS < cx < max(a[0], b[0]) - _EPS and min(c[1], d[1]) + _EPS < cy < max(c[1], d[1]) - _EPS:
-                    count += cx < x - _EPS
-    return count
+    # every other net under one name: the crossings found are then all with ``net``'s wires
+    wires = [Wire(n if n == net else "", (p, q)) for n, p, q in segments]
+    return sum(cx < x - _EPS for xs in hop_points(wires).values() for cx in xs)
 
 
 def _wires(layers, depth, sheet: _Sheet, placed, conns, recorded, top, gutter):

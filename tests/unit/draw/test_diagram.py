@@ -21,7 +21,7 @@ from analogsim.netlist.writer import format_number
 from analogsim.diagram.hops import crossings
 from analogsim.diagram.items import Item
 from analogsim.diagram.layers import columns, feedback, shifts
-from analogsim.diagram.layout import SYMBOL_X, _gutters, _lighter, _stack, connections
+from analogsim.diagram.layout import SYMBOL_X, _drops, _gutters, _lighter, _stack, connections
 from analogsim.diagram.order import columns_of
 from analogsim.errors import BoardError
 from analogsim.netlist import load_board
@@ -309,7 +309,7 @@ def test_a_net_drops_beside_the_inputs_only_where_no_other_wire_enters_between(e
     column, at = _column(*ends)
     before = [Item("S", 0, right=[("n", 0.0)] if fed_from_the_left else [])]
     depth = {it: at.get(it.name, 0.0) for it in [*before, *column]}
-    assert _gutters([before, column], depth) == expected
+    assert _gutters(_drops([before, column], depth)) == expected
 
 
 def test_a_hint_keeps_a_pot_the_one_way_round_in_its_column(tmp_path):
